@@ -1,0 +1,81 @@
+# volrender: an OpenCL volume ray-caster checked against an independent scalar C++ reference.
+cmake_minimum_required(VERSION 3.21)
+project(volrender VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(VOLRENDER_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(VOLRENDER_TESTS "Build the test suite" ON)
+option(VOLRENDER_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+
+# The OpenCL 1.2 API is all we use, so any conformant ICD works.
+add_compile_definitions(CL_TARGET_OPENCL_VERSION=120)
+
+find_package(OpenCL REQUIRED)
+find_package(glm REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(ZLIB REQUIRED)
+find_path(STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
+
+set(VR_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+if(VOLRENDER_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Kernel sources: plain .cl/.h files embedded into the binary at build time.
+file(GLOB VR_KERNEL_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/kernels/*.cl ${CMAKE_SOURCE_DIR}/kernels/*.h)
+set(VR_EMBEDDED ${CMAKE_BINARY_DIR}/generated/embedded_kernels.cpp)
+add_custom_command(
+  OUTPUT ${VR_EMBEDDED}
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${VR_EMBEDDED} "-DINPUTS=${VR_KERNEL_FILES}"
+          -P ${CMAKE_SOURCE_DIR}/scripts/embed_kernels.cmake
+  DEPENDS ${VR_KERNEL_FILES} ${CMAKE_SOURCE_DIR}/scripts/embed_kernels.cmake
+  COMMENT "Embedding OpenCL kernels"
+  VERBATIM)
+
+# vr_core: everything but main(), shared by the executable, the tests and the fuzzers.
+file(GLOB_RECURSE VR_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/*.cpp)
+list(FILTER VR_CORE_SOURCES EXCLUDE REGEX "/host/main\\.cpp$")
+add_library(vr_core STATIC ${VR_CORE_SOURCES} ${VR_EMBEDDED})
+target_include_directories(vr_core PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR})
+target_include_directories(vr_core SYSTEM PUBLIC ${STB_INCLUDE_DIR})
+target_link_libraries(vr_core PUBLIC OpenCL::OpenCL glm::glm CLI11::CLI11 nlohmann_json::nlohmann_json ZLIB::ZLIB)
+target_compile_options(vr_core PRIVATE ${VR_WARNINGS})
+target_compile_definitions(vr_core PUBLIC VOLRENDER_VERSION="${PROJECT_VERSION}" GLM_FORCE_XYZW_ONLY)
+find_package(Threads REQUIRED)
+target_link_libraries(vr_core PUBLIC Threads::Threads)
+
+add_executable(volrender host/main.cpp)
+target_link_libraries(volrender PRIVATE vr_core)
+target_compile_options(volrender PRIVATE ${VR_WARNINGS})
+
+if(VOLRENDER_TESTS)
+  find_package(Catch2 2 REQUIRED)
+  include(CTest)
+  include(Catch)
+  file(GLOB VR_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*.cpp)
+  add_executable(vr_tests ${VR_TEST_SOURCES})
+  target_link_libraries(vr_tests PRIVATE vr_core Catch2::Catch2)
+  target_compile_options(vr_tests PRIVATE ${VR_WARNINGS})
+  target_compile_definitions(vr_tests PRIVATE
+    VOLRENDER_EXE="$<TARGET_FILE:volrender>"
+    VOLRENDER_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  add_dependencies(vr_tests volrender)
+  # Device tests carry the ctest label "device"; a user with no OpenCL device opts out with
+  # `ctest -LE device`. They are never skipped silently: without a device they fail.
+  catch_discover_tests(vr_tests TEST_SPEC "[device]" TEST_PREFIX "device: "
+                       PROPERTIES LABELS device)
+  catch_discover_tests(vr_tests TEST_SPEC "~[device]" TEST_PREFIX "host: "
+                       PROPERTIES LABELS host)
+endif()
+
+if(VOLRENDER_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()

@@ -1,0 +1,33 @@
+// `volrender devices`: every OpenCL platform and device.
+#include <cstdio>
+
+#include "app/commands.h"
+#include "cl/runtime.h"
+
+namespace vr::app {
+
+void add_devices_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("devices", "List OpenCL platforms and devices");
+  cmd->callback([] {
+    const auto devices = cl::list_devices();
+    if (devices.empty()) {
+      std::printf("no OpenCL platform with a device found (install pocl-opencl-icd, or use --backend reference)\n");
+      return;
+    }
+    int last_platform = -1;
+    for (const auto& d : devices) {
+      if (d.platform_index != last_platform) {
+        std::printf("platform %d: %s (%s)\n", d.platform_index, d.platform_name.c_str(), d.platform_vendor.c_str());
+        last_platform = d.platform_index;
+      }
+      std::printf("  device %d: %s\n", d.device_index, d.name.c_str());
+      std::printf("    vendor: %s\n    type: %s\n    version: %s\n    driver: %s\n", d.vendor.c_str(),
+                  d.type_name().c_str(), d.version.c_str(), d.driver_version.c_str());
+      std::printf("    compute_units: %u\n    global_memory_mib: %.1f\n    max_allocation_mib: %.1f\n",
+                  d.compute_units, double(d.global_mem) / 1048576.0, double(d.max_alloc) / 1048576.0);
+      std::printf("    max_work_group_size: %zu\n", d.max_work_group_size);
+    }
+  });
+}
+
+}  // namespace vr::app

@@ -1,0 +1,49 @@
+// `volrender info`: what a volume is and its max gradient norm from the chosen backend.
+#include <cstdio>
+#include <memory>
+
+#include "app/commands.h"
+#include "app/options.h"
+#include "reference/gradient.h"
+#include "render/device_volume.h"
+
+namespace vr::app {
+
+void add_info_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("info", "Describe a volume: dims, spacing, range, max gradient norm");
+  auto vol = std::make_shared<VolumeOptions>();
+  auto dev = std::make_shared<DeviceOptions>();
+  add_volume_options(*cmd, *vol, /*required=*/true);
+  add_device_options(*cmd, *dev);
+  cmd->callback([vol, dev] {
+    const Volume v = vol->load();
+    float gmax = 0;
+    std::string device = "host (scalar C++)";
+    if (dev->backend_kind() == Backend::opencl) {
+      const cl::DeviceInfo info = dev->select();
+      const cl::Context ctx(info);
+      const DeviceVolume dv(ctx, v);
+      gmax = dv.max_gradient_norm();
+      device = info.name + " (" + info.platform_name + ")";
+    } else {
+      gmax = reference::max_gradient_norm(reference::central_difference_gradient(v));
+    }
+    const auto& s = v.source;
+    const glm::vec3 box = v.box_size();
+    const glm::vec2 dr = value_range(v.density);
+    std::printf("source: %s\nformat: %s\ndtype: %s\n", s.name.c_str(), s.format.c_str(), s.dtype.c_str());
+    std::printf("dims: %d %d %d\n", v.dims.x, v.dims.y, v.dims.z);
+    std::printf("spacing: %.9g %.9g %.9g\n", s.file_spacing.x, s.file_spacing.y, s.file_spacing.z);
+    std::printf("origin: %.9g %.9g %.9g\n", s.file_origin.x, s.file_origin.y, s.file_origin.z);
+    std::printf("world: %s\n", vol->world.c_str());
+    std::printf("world_spacing: %.9g %.9g %.9g\n", v.spacing.x, v.spacing.y, v.spacing.z);
+    std::printf("world_box: %.9g %.9g %.9g\n", box.x, box.y, box.z);
+    std::printf("range: %.9g %.9g\n", s.raw_min, s.raw_max);
+    std::printf("mapping: %s\n", s.mapping.c_str());
+    std::printf("density_range: %.9g %.9g\n", dr.x, dr.y);
+    std::printf("max_gradient_norm: %.9g\n", gmax);
+    std::printf("backend: %s\ndevice: %s\n", dev->backend.c_str(), device.c_str());
+  });
+}
+
+}  // namespace vr::app

@@ -1,0 +1,12 @@
+// Subcommands of the volrender executable. Each registers itself on the app and runs through
+// its callback; errors propagate as vr::Error to main()'s catch ladder.
+#pragma once
+#include <CLI/CLI.hpp>
+
+namespace vr::app {
+
+void add_devices_command(CLI::App& app);
+void add_info_command(CLI::App& app);
+void add_slice_command(CLI::App& app);
+
+}  // namespace vr::app

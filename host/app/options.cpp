@@ -1,0 +1,75 @@
+// Shared option definitions and the volume loading they drive.
+#include "app/options.h"
+
+#include "util/error.h"
+#include "volume/procedural.h"
+
+namespace vr::app {
+
+cl::DeviceInfo DeviceOptions::select() const {
+  cl::DeviceSelector s = selector;
+  s.fill_from_environment();
+  return cl::select_device(s);
+}
+
+void add_device_options(CLI::App& cmd, DeviceOptions& opt) {
+  cmd.add_option("--backend", opt.backend, "opencl (a device) or reference (scalar C++ on the host)")
+      ->check(CLI::IsMember({"opencl", "reference"}))
+      ->capture_default_str();
+  cmd.add_option("--platform", opt.selector.platform,
+                 "OpenCL platform: index, or substring of its name/vendor (env VOLRENDER_PLATFORM)");
+  cmd.add_option("--device", opt.selector.device,
+                 "OpenCL device: index within the platform, or substring of its name (env VOLRENDER_DEVICE)");
+}
+
+void add_volume_options(CLI::App& cmd, VolumeOptions& opt, bool required) {
+  auto* file = cmd.add_option("--volume", opt.volume_file, "volume file (.bin, .nrrd/.nhdr, .mhd/.mha, .vtk, .raw)");
+  auto* proc = cmd.add_option("--procedural", opt.procedural, "procedural volume NAME[:N]: plume, sphere, marschner-lobb, linear");
+  file->excludes(proc);
+  if (required) {
+    auto* group = cmd.add_option_group("volume input");
+    group->add_option(file);
+    group->add_option(proc);
+    group->require_option(1);
+  }
+  cmd.add_option("--world", opt.world, "world units: normalized (longest side 1) or physical (the file's units)")
+      ->check(CLI::IsMember({"normalized", "physical"}))
+      ->capture_default_str();
+  cmd.add_option("--dims", opt.dims, "raw input: X,Y,Z")->delimiter(',')->expected(3);
+  cmd.add_option("--dtype", opt.dtype, "raw input: element type")
+      ->check(CLI::IsMember({"uint8", "int8", "uint16", "int16", "uint32", "int32", "float32", "float64"}));
+  cmd.add_option("--endian", opt.endian, "raw input: byte order")->check(CLI::IsMember({"little", "big"}))->capture_default_str();
+  cmd.add_option("--spacing", opt.spacing, "raw input: SX,SY,SZ")->delimiter(',')->expected(3);
+  cmd.add_option("--header-bytes", opt.header_bytes, "raw input: bytes to skip")->check(CLI::NonNegativeNumber);
+  cmd.add_option("--range", opt.range, "map values LO,HI to densities [0,1] (clamped)")->delimiter(',')->expected(2);
+  cmd.add_option("--nan-as", opt.nan_as, "replace NaN/Inf values by V instead of rejecting the file");
+  cmd.add_option("--max-voxels", opt.max_voxels, "refuse volumes with more voxels than this")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd.add_option("--seed", opt.seed, "seed of procedural volumes")->capture_default_str();
+}
+
+LoadOptions VolumeOptions::load_options() const {
+  LoadOptions o;
+  o.limits.max_voxels = size_t(max_voxels);
+  o.world = world == "physical" ? WorldUnits::physical : WorldUnits::normalized;
+  o.nan_as = nan_as;
+  if (range.size() == 2) o.range = std::array<double, 2>{range[0], range[1]};
+  if (dims.size() == 3) o.raw.dims = std::array<long long, 3>{dims[0], dims[1], dims[2]};
+  o.raw.dtype = dtype;
+  o.raw.endian = endian;
+  if (spacing.size() == 3) o.raw.spacing = std::array<double, 3>{spacing[0], spacing[1], spacing[2]};
+  o.raw.header_bytes = header_bytes;
+  o.seed = seed;
+  return o;
+}
+
+Volume VolumeOptions::load() const {
+  const LoadOptions o = load_options();
+  if (!volume_file.empty()) return load_volume_file(volume_file, o);
+  Volume v = make_procedural(procedural.empty() ? "plume" : procedural, seed);
+  if (o.limits.max_voxels < v.voxel_count())
+    throw InputError("procedural volume exceeds --max-voxels " + std::to_string(o.limits.max_voxels));
+  place_in_world(v, o.world);
+  return v;
+}
+
+}  // namespace vr::app

@@ -1,0 +1,46 @@
+// Command-line options shared by the subcommands: device choice and volume input.
+#pragma once
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "cl/runtime.h"
+#include "volume/load.h"
+
+namespace vr::app {
+
+enum class Backend { opencl, reference };
+
+struct DeviceOptions {
+  std::string backend = "opencl";
+  cl::DeviceSelector selector;
+  Backend backend_kind() const { return backend == "reference" ? Backend::reference : Backend::opencl; }
+  // Picks the device (flags, then VOLRENDER_PLATFORM/VOLRENDER_DEVICE, then the default rule).
+  cl::DeviceInfo select() const;
+};
+
+struct VolumeOptions {
+  std::string volume_file;
+  std::string procedural;
+  std::string world = "normalized";
+  std::vector<long long> dims;
+  std::string dtype;
+  std::string endian = "little";
+  std::vector<double> spacing;
+  long long header_bytes = 0;
+  std::vector<double> range;
+  std::optional<float> nan_as;
+  unsigned long long max_voxels = VolumeLimits{}.max_voxels;
+  uint32_t seed = 1;
+  LoadOptions load_options() const;
+  // The file, the procedural volume, or the default scene's plume.
+  Volume load() const;
+};
+
+void add_device_options(CLI::App& cmd, DeviceOptions& opt);
+void add_volume_options(CLI::App& cmd, VolumeOptions& opt, bool required = false);
+
+}  // namespace vr::app

@@ -1,0 +1,151 @@
+// Thin RAII layer over the OpenCL 1.2 C API: handles, device discovery and selection, a
+// context with one profiling-enabled in-order queue, typed buffers, programs and kernels.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "cl/error.h"
+
+namespace vr::cl {
+
+// Reference-counted OpenCL object: released once, movable, not copyable.
+template <typename T, cl_int (*Release)(T)>
+class Handle {
+ public:
+  Handle() = default;
+  explicit Handle(T h) : h_(h) {}
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  Handle(Handle&& o) noexcept : h_(std::exchange(o.h_, nullptr)) {}
+  Handle& operator=(Handle&& o) noexcept {
+    if (this != &o) {
+      reset();
+      h_ = std::exchange(o.h_, nullptr);
+    }
+    return *this;
+  }
+  ~Handle() { reset(); }
+  void reset() {
+    if (h_) VR_CL_CHECK_DTOR(Release(h_));
+    h_ = nullptr;
+  }
+  T get() const { return h_; }
+  explicit operator bool() const { return h_ != nullptr; }
+
+ private:
+  T h_ = nullptr;
+};
+
+using ContextHandle = Handle<cl_context, clReleaseContext>;
+using QueueHandle = Handle<cl_command_queue, clReleaseCommandQueue>;
+using MemHandle = Handle<cl_mem, clReleaseMemObject>;
+using ProgramHandle = Handle<cl_program, clReleaseProgram>;
+using KernelHandle = Handle<cl_kernel, clReleaseKernel>;
+using EventHandle = Handle<cl_event, clReleaseEvent>;
+
+// What `volrender devices` lists about one device.
+struct DeviceInfo {
+  int platform_index = 0;
+  int device_index = 0;
+  cl_platform_id platform = nullptr;
+  cl_device_id device = nullptr;
+  std::string platform_name, platform_vendor;
+  std::string name, vendor, version, driver_version;
+  cl_device_type type = 0;
+  cl_uint compute_units = 0;
+  cl_ulong global_mem = 0, max_alloc = 0, local_mem = 0;
+  size_t max_work_group_size = 0;
+  std::string type_name() const;  // "GPU", "CPU", "ACCELERATOR", ...
+};
+
+// Every device of every platform (platforms without devices contribute nothing).
+std::vector<DeviceInfo> list_devices();
+
+// How the user picks a device. Empty strings mean "not given"; the environment variables
+// VOLRENDER_PLATFORM / VOLRENDER_DEVICE fill them in (see resolve_from_environment()).
+struct DeviceSelector {
+  std::string platform;  // platform index, or case-insensitive substring of its name or vendor
+  std::string device;    // device index within the platform, or substring of its name
+  void fill_from_environment();
+};
+
+// Default: the first GPU of any platform, else the first CPU device, else the first device.
+// Throws NoDeviceError with a hint when nothing matches.
+DeviceInfo select_device(const DeviceSelector& selector);
+
+// A context on one device with one in-order, profiling-enabled queue.
+class Context {
+ public:
+  explicit Context(const DeviceInfo& device);
+  const DeviceInfo& device() const { return device_; }
+  cl_context context() const { return context_.get(); }
+  cl_command_queue queue() const { return queue_.get(); }
+  void finish() const;
+
+ private:
+  DeviceInfo device_;
+  ContextHandle context_;
+  QueueHandle queue_;
+};
+
+// Untyped device buffer. Sizes are checked against the device's limits before allocating, so an
+// oversized request gives a DeviceLimitError naming the sizes, not a driver status.
+class Buffer {
+ public:
+  Buffer() = default;
+  Buffer(const Context& ctx, size_t bytes, cl_mem_flags flags = CL_MEM_READ_WRITE, const char* what = "buffer");
+  cl_mem get() const { return mem_.get(); }
+  size_t bytes() const { return bytes_; }
+  // Blocking transfers; the returned event (if asked for) carries the profiling times.
+  void write(const Context& ctx, const void* data, size_t bytes, cl_event* event = nullptr) const;
+  void read(const Context& ctx, void* data, size_t bytes, cl_event* event = nullptr) const;
+
+ private:
+  MemHandle mem_;
+  size_t bytes_ = 0;
+};
+
+// An OpenCL program assembled from embedded kernel files (see kernel_source.h).
+class Program {
+ public:
+  // `files` are kernel file names in order, e.g. {"shared_types.h", "common.cl", "gradient.cl"};
+  // `defines` are prepended as "#define NAME VALUE" lines.
+  Program(const Context& ctx, const std::vector<std::string>& files,
+          const std::vector<std::pair<std::string, std::string>>& defines = {},
+          const std::string& options = "");
+  cl_program get() const { return program_.get(); }
+
+ private:
+  ProgramHandle program_;
+};
+
+class Kernel {
+ public:
+  Kernel(const Program& program, const char* name);
+  cl_kernel get() const { return kernel_.get(); }
+  const std::string& name() const { return name_; }
+  template <typename T>
+  void set_arg(cl_uint index, const T& value) {
+    VR_CL_CHECK(clSetKernelArg(kernel_.get(), index, sizeof(T), &value));
+  }
+  void set_arg(cl_uint index, const Buffer& buffer) { set_arg(index, buffer.get()); }
+  void set_local_arg(cl_uint index, size_t bytes) {
+    VR_CL_CHECK(clSetKernelArg(kernel_.get(), index, bytes, nullptr));
+  }
+  // Enqueue with a global size rounded up to a multiple of `local` (kernels guard the extra
+  // work-items). `local` is checked against the device and kernel limits first.
+  void launch(const Context& ctx, cl_uint dims, const size_t* global, const size_t* local,
+              cl_event* event = nullptr, const size_t* offset = nullptr) const;
+
+ private:
+  KernelHandle kernel_;
+  std::string name_;
+};
+
+// Device time of a finished, profiled command in milliseconds (END - START).
+double event_milliseconds(cl_event event);
+
+}  // namespace vr::cl

@@ -1,0 +1,73 @@
+// Upload, gradient kernel and max-norm reduction for DeviceVolume.
+#include "render/device_volume.h"
+
+#include <algorithm>
+
+namespace vr {
+namespace {
+constexpr size_t kNormGroup = 64;   // must match NORM_GROUP_SIZE passed to gradient.cl
+constexpr size_t kNormGroups = 64;  // partial maxima reduced on the host
+}  // namespace
+
+gpu::VolumeDesc make_volume_desc(const Volume& v) {
+  gpu::VolumeDesc d{};
+  d.dims = {{v.dims.x, v.dims.y, v.dims.z, 0}};
+  d.origin = {{v.origin.x, v.origin.y, v.origin.z, 0.0f}};
+  d.spacing = {{v.spacing.x, v.spacing.y, v.spacing.z, 0.0f}};
+  for (int a = 0; a < 3; ++a) d.inv_spacing.s[a] = v.dims[a] > 1 ? 1.0f / v.spacing[a] : 0.0f;
+  const glm::vec3 lo = v.box_min(), hi = v.box_max();
+  d.box_min = {{lo.x, lo.y, lo.z, 0.0f}};
+  d.box_max = {{hi.x, hi.y, hi.z, 0.0f}};
+  d.max_gradient_norm = 0.0f;
+  return d;
+}
+
+DeviceVolume::DeviceVolume(const cl::Context& ctx, const Volume& volume) : ctx_(ctx), desc_(make_volume_desc(volume)) {
+  const size_t count = volume.voxel_count();
+  density_ = cl::Buffer(ctx, count * sizeof(float), CL_MEM_READ_ONLY, "density volume");
+  gradient_density_ = cl::Buffer(ctx, count * 4 * sizeof(float), CL_MEM_READ_WRITE, "gradient+density volume");
+  desc_buffer_ = cl::Buffer(ctx, sizeof(gpu::VolumeDesc), CL_MEM_READ_ONLY, "volume descriptor");
+  cl::Buffer partial(ctx, kNormGroups * sizeof(float), CL_MEM_WRITE_ONLY, "norm partials");
+
+  cl_event ev = nullptr;
+  density_.write(ctx, volume.density.data(), count * sizeof(float), &ev);
+  times_.upload_ms = cl::event_milliseconds(ev);
+  clReleaseEvent(ev);
+  desc_buffer_.write(ctx, &desc_, sizeof(desc_));
+
+  static const std::vector<std::string> files = {"shared_types.h", "gradient.cl"};
+  const cl::Program program(ctx, files, {{"NORM_GROUP_SIZE", std::to_string(kNormGroup)}});
+
+  cl::Kernel grad(program, "compute_gradients");
+  grad.set_arg(0, density_);
+  grad.set_arg(1, desc_buffer_);
+  grad.set_arg(2, gradient_density_);
+  const size_t global[3] = {size_t(volume.dims.x), size_t(volume.dims.y), size_t(volume.dims.z)};
+  grad.launch(ctx, 3, global, nullptr, &ev);
+  times_.gradient_ms = cl::event_milliseconds(ev);
+  clReleaseEvent(ev);
+
+  cl::Kernel norm(program, "gradient_norm_max");
+  const cl_uint n = cl_uint(count);
+  const cl_uint chunk = cl_uint((count + kNormGroup * kNormGroups - 1) / (kNormGroup * kNormGroups));
+  norm.set_arg(0, gradient_density_);
+  norm.set_arg(1, n);
+  norm.set_arg(2, chunk);
+  norm.set_arg(3, partial);
+  const size_t nglobal = kNormGroup * kNormGroups, nlocal = kNormGroup;
+  norm.launch(ctx, 1, &nglobal, &nlocal, &ev);
+  times_.norm_ms = cl::event_milliseconds(ev);
+  clReleaseEvent(ev);
+  std::vector<float> parts(kNormGroups);
+  partial.read(ctx, parts.data(), parts.size() * sizeof(float));
+  desc_.max_gradient_norm = *std::max_element(parts.begin(), parts.end());
+  desc_buffer_.write(ctx, &desc_, sizeof(desc_));
+}
+
+std::vector<float> DeviceVolume::download_gradient_density() const {
+  std::vector<float> out(gradient_density_.bytes() / sizeof(float));
+  gradient_density_.read(ctx_, out.data(), gradient_density_.bytes());
+  return out;
+}
+
+}  // namespace vr

@@ -1,0 +1,35 @@
+// Error types that carry an exit code, so main() can map every failure to one documented
+// status and one line on stderr. See README "Exit codes".
+#pragma once
+#include <stdexcept>
+#include <string>
+
+namespace vr {
+
+enum ExitCode : int {
+  kExitOk = 0,
+  kExitFailure = 1,      // unexpected error, or `compare` outside its tolerance
+  kExitBadInput = 2,     // bad command line, malformed input file, unwritable output
+  kExitNoDevice = 3,     // no OpenCL platform/device, or the requested one does not exist
+  kExitKernelBuild = 4,  // an OpenCL program failed to build (the log is printed)
+  kExitDeviceLimit = 5,  // the device cannot hold the volume/image, or ran out of resources
+  kExitInterrupted = 130,
+};
+
+// Base class: a message meant for the user, and the exit code that goes with it.
+class Error : public std::runtime_error {
+ public:
+  Error(int exit_code, const std::string& message) : std::runtime_error(message), exit_code_(exit_code) {}
+  int exit_code() const noexcept { return exit_code_; }
+
+ private:
+  int exit_code_;
+};
+
+// Malformed file, impossible size, bad option value: the user's input is at fault.
+class InputError : public Error {
+ public:
+  explicit InputError(const std::string& message) : Error(kExitBadInput, message) {}
+};
+
+}  // namespace vr

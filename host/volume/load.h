@@ -1,0 +1,41 @@
+// Loading volumes from files (format chosen by extension or magic) and from procedural specs,
+// with the value mapping and world placement applied.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "volume/volume.h"
+
+namespace vr {
+
+// Headerless raw input (`--dims --dtype --endian --spacing --header-bytes`).
+struct RawOptions {
+  std::optional<std::array<long long, 3>> dims;
+  std::string dtype;            // uint8|int8|uint16|int16|uint32|int32|float32|float64; empty = not given
+  std::string endian = "little";
+  std::optional<std::array<double, 3>> spacing;
+  long long header_bytes = 0;
+};
+
+struct LoadOptions {
+  VolumeLimits limits;
+  WorldUnits world = WorldUnits::normalized;
+  std::optional<float> nan_as;               // replace NaN/Inf by this value instead of rejecting
+  std::optional<std::array<double, 2>> range;  // window LO,HI mapped to [0,1] (clamped)
+  RawOptions raw;
+  uint32_t seed = 1;  // procedural volumes
+};
+
+// Loads a volume file; throws InputError naming the file and the problem.
+Volume load_volume_file(const std::string& path, const LoadOptions& options);
+
+// The report's `.bin` layout: int32 nx,ny,nz; float32 Lx,Ly,Lz; nx*ny*nz float32 densities,
+// x fastest, little endian; spacing Lx/(nx-1) on every axis, as the report's loader does.
+Volume load_bin(const std::string& path, const LoadOptions& options);
+
+// Rejects NaN/Inf (with their count) or replaces them when options.nan_as is set.
+void check_finite(std::vector<float>& values, const std::string& what, const LoadOptions& options);
+
+}  // namespace vr

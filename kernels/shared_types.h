@@ -1,0 +1,106 @@
+/* Data layouts shared by the host (C++) and the device (OpenCL C). Only layouts live here, never
+ * algorithms: the scalar reference is written separately so that comparing it with the kernels
+ * catches real bugs. Rules: no float3 (16 bytes on the device, 12 as glm::vec3), no bool or
+ * size_t, explicit padding to 16-byte groups, and host-side size/offset checks (tests also
+ * compare them with a device-side probe kernel). */
+#ifndef VOLRENDER_SHARED_TYPES_H
+#define VOLRENDER_SHARED_TYPES_H
+
+#ifdef __OPENCL_VERSION__
+typedef float vr_float;
+typedef int vr_int;
+typedef float4 vr_float4;
+typedef int4 vr_int4;
+#define VR_NAMESPACE_BEGIN
+#define VR_NAMESPACE_END
+#else
+#include <CL/cl_platform.h>
+#define VR_NAMESPACE_BEGIN \
+  namespace vr {           \
+  namespace gpu {
+#define VR_NAMESPACE_END \
+  }                      \
+  }
+#endif
+
+VR_NAMESPACE_BEGIN
+#ifndef __OPENCL_VERSION__
+typedef cl_float vr_float;
+typedef cl_int vr_int;
+typedef cl_float4 vr_float4;
+typedef cl_int4 vr_int4;
+#endif
+
+/* Interpolation, compositing and shadow modes (RenderParams.interp/composite/shadows). */
+#define VR_INTERP_NEAREST 0
+#define VR_INTERP_TRILINEAR 1
+#define VR_COMPOSITE_FORWARD 0
+#define VR_COMPOSITE_BACKWARD 1
+#define VR_SHADOWS_NONE 0
+#define VR_SHADOWS_RAYS 1
+
+/* Below this gradient norm (world units) a sample has no usable normal: it gets ambient light
+ * only, no diffuse or specular term. */
+#define VR_MIN_GRADIENT_NORM 1e-6f
+
+/* A volume on the world grid: voxel (i,j,k) sits at origin + (i,j,k)*spacing; densities are
+ * stored x-fastest, index = i + nx*(j + ny*k). */
+typedef struct VolumeDesc {
+  vr_int4 dims;          /* nx, ny, nz, unused */
+  vr_float4 origin;      /* world position of voxel (0,0,0); w unused */
+  vr_float4 spacing;     /* world distance between neighbouring voxels per axis; w unused */
+  vr_float4 inv_spacing; /* 1/spacing (0 on an axis with a single voxel) */
+  vr_float4 box_min;     /* = origin */
+  vr_float4 box_max;     /* = origin + (dims-1)*spacing */
+  vr_float max_gradient_norm;
+  vr_int pad0, pad1, pad2;
+} VolumeDesc;
+
+/* Pinhole camera: pixel (px,py), row 0 at the top, looks along
+ * normalize(forward + x*right + y*up), x = (2(px+0.5)/W - 1) tan(fov/2) W/H,
+ * y = (1 - 2(py+0.5)/H) tan(fov/2). */
+typedef struct CameraDesc {
+  vr_float4 position;
+  vr_float4 forward;
+  vr_float4 right;
+  vr_float4 up;
+  vr_float tan_half_fov;
+  vr_float aspect; /* W/H */
+  vr_int width;
+  vr_int height;
+} CameraDesc;
+
+/* Everything the ray-march kernel needs besides the volume buffers. */
+typedef struct RenderParams {
+  VolumeDesc volume;
+  CameraDesc camera;
+  vr_float4 light_position; /* world; w unused */
+  vr_float4 light_color;    /* linear RGB; w unused */
+  vr_float dt;              /* primary step, world units */
+  vr_float shadow_dt;       /* shadow-ray step, world units */
+  vr_float gain;            /* G of the report's classifier */
+  vr_float gradient_boost;  /* gamma of the report's classifier */
+  vr_float ambient;
+  vr_float kappa; /* shadow extinction coefficient */
+  vr_int shininess;  /* integer Phong exponent, evaluated by repeated squaring (no pow) */
+  vr_int interp;
+  vr_int composite;
+  vr_int shadows;
+  vr_int tile_x; /* pixel offset of the launched tile */
+  vr_int tile_y;
+} RenderParams;
+
+VR_NAMESPACE_END
+
+#ifndef __OPENCL_VERSION__
+#include <cstddef>
+static_assert(sizeof(vr::gpu::VolumeDesc) == 112, "VolumeDesc layout");
+static_assert(offsetof(vr::gpu::VolumeDesc, max_gradient_norm) == 96, "VolumeDesc layout");
+static_assert(sizeof(vr::gpu::CameraDesc) == 80, "CameraDesc layout");
+static_assert(sizeof(vr::gpu::RenderParams) == 272, "RenderParams layout");
+static_assert(offsetof(vr::gpu::RenderParams, camera) == 112, "RenderParams layout");
+static_assert(offsetof(vr::gpu::RenderParams, light_position) == 192, "RenderParams layout");
+static_assert(offsetof(vr::gpu::RenderParams, dt) == 224, "RenderParams layout");
+#endif
+
+#endif /* VOLRENDER_SHARED_TYPES_H */

@@ -1,0 +1,22 @@
+/* Test-only kernels: a layout probe that reports sizeof/offsetof of the shared structs as the
+ * device compiler sees them (tests/test_layout.cpp compares them with the host's). */
+
+#define VR_PROBE_OFFSET(type, member) ((int)(size_t)(&(((type*)0)->member)))
+
+__kernel void layout_probe(__global int* out) {
+  if (get_global_id(0) != 0) return;
+  out[0] = (int)sizeof(VolumeDesc);
+  out[1] = VR_PROBE_OFFSET(VolumeDesc, origin);
+  out[2] = VR_PROBE_OFFSET(VolumeDesc, box_max);
+  out[3] = VR_PROBE_OFFSET(VolumeDesc, max_gradient_norm);
+  out[4] = (int)sizeof(CameraDesc);
+  out[5] = VR_PROBE_OFFSET(CameraDesc, tan_half_fov);
+  out[6] = VR_PROBE_OFFSET(CameraDesc, height);
+  out[7] = (int)sizeof(RenderParams);
+  out[8] = VR_PROBE_OFFSET(RenderParams, camera);
+  out[9] = VR_PROBE_OFFSET(RenderParams, light_position);
+  out[10] = VR_PROBE_OFFSET(RenderParams, light_color);
+  out[11] = VR_PROBE_OFFSET(RenderParams, dt);
+  out[12] = VR_PROBE_OFFSET(RenderParams, shininess);
+  out[13] = VR_PROBE_OFFSET(RenderParams, tile_y);
+}

@@ -1,0 +1,158 @@
+// Gradient preprocessing: the reference against analytic truth and the boundary rule, then the
+// device kernel and its max-norm reduction against the reference.
+#include <cmath>
+#include <random>
+
+#include <catch2/catch.hpp>
+
+#include "compare.h"
+#include "device_fixture.h"
+#include "reference/gradient.h"
+#include "render/device_volume.h"
+#include "volume/load.h"
+#include "volume/procedural.h"
+
+using namespace vr;
+
+namespace {
+
+// A linear field on an odd, non-cubic, anisotropic grid.
+Volume linear_volume(glm::ivec3 dims, glm::vec3 spacing, glm::vec3 a, float b) {
+  Volume v;
+  v.dims = dims;
+  v.spacing = spacing;
+  v.origin = glm::vec3(0.25f, -0.5f, 1.0f);
+  v.density.resize(v.voxel_count());
+  for (int k = 0; k < dims.z; ++k)
+    for (int j = 0; j < dims.y; ++j)
+      for (int i = 0; i < dims.x; ++i) v.density[v.index(i, j, k)] = glm::dot(a, glm::vec3(i, j, k) * spacing) + b;
+  return v;
+}
+
+Volume random_volume(glm::ivec3 dims, glm::vec3 spacing, unsigned seed) {
+  Volume v;
+  v.dims = dims;
+  v.spacing = spacing;
+  v.density.resize(v.voxel_count());
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  for (auto& d : v.density) d = u(rng);
+  return v;
+}
+
+// sin(2x) cos(3y) exp(z): smooth, so central differences converge at second order.
+struct SmoothField final : AnalyticField {
+  float value(glm::dvec3 p) const override { return float(std::sin(2 * p.x) * std::cos(3 * p.y) * std::exp(p.z)); }
+  glm::dvec3 gradient(glm::dvec3 p) const override {
+    return {2 * std::cos(2 * p.x) * std::cos(3 * p.y) * std::exp(p.z), -3 * std::sin(2 * p.x) * std::sin(3 * p.y) * std::exp(p.z),
+            std::sin(2 * p.x) * std::cos(3 * p.y) * std::exp(p.z)};
+  }
+};
+
+double interior_max_error(int n) {
+  const SmoothField f;
+  const Volume v = sample_field(f, n, "smooth");
+  const auto g = reference::central_difference_gradient(v);
+  double err = 0;
+  for (int k = 1; k < n - 1; ++k)
+    for (int j = 1; j < n - 1; ++j)
+      for (int i = 1; i < n - 1; ++i) {
+        const glm::dvec3 truth = f.gradient(glm::dvec3(v.position(i, j, k)));
+        err = std::fmax(err, glm::length(glm::dvec3(glm::vec3(g[v.index(i, j, k)])) - truth));
+      }
+  return err;
+}
+
+void check_device_matches_reference(const Volume& v) {
+  const auto& ctx = test::device_context();
+  const auto ref = reference::central_difference_gradient(v);
+  const float ref_max = reference::max_gradient_norm(ref);
+  const DeviceVolume dv(ctx, v);
+  const auto dev = dv.download_gradient_density();
+  const float* ref_flat = &ref[0].x;
+  // Same float expression on both sides; OpenCL allows 2.5 ulp for division, hence 1e-5 relative.
+  const double abs_tol = 1e-6 * std::fmax(1.0, double(ref_max));
+  static const char* const channels[4] = {"gx", "gy", "gz", "density"};
+  const auto m = test::compare_arrays(ref_flat, dev.data(), dev.size(), abs_tol, 1e-5, 4, channels);
+  INFO("volume " << v.source.name << " " << v.dims.x << "x" << v.dims.y << "x" << v.dims.z << ": " << m.count
+                 << " mismatches, max abs " << m.max_abs << "\n" << m.report);
+  CHECK(m.count == 0);
+  INFO("max norm: reference " << ref_max << ", device " << dv.max_gradient_norm());
+  CHECK(std::fabs(dv.max_gradient_norm() - ref_max) <= 1e-5 * std::fmax(ref_max, 1e-30f));
+}
+
+}  // namespace
+
+TEST_CASE("reference gradient is exact on linear fields, boundary included", "[gradient]") {
+  const glm::vec3 a(0.7f, -1.3f, 2.1f);
+  const Volume v = linear_volume({37, 53, 29}, {0.01f, 0.02f, 0.015f}, a, 0.5f);
+  const auto g = reference::central_difference_gradient(v);
+  for (size_t i = 0; i < g.size(); ++i) {
+    REQUIRE(g[i].x == Approx(a.x).epsilon(1e-3));
+    REQUIRE(g[i].y == Approx(a.y).epsilon(1e-3));
+    REQUIRE(g[i].z == Approx(a.z).epsilon(1e-3));
+    REQUIRE(g[i].w == v.density[i]);
+  }
+}
+
+TEST_CASE("reference gradient converges at second order in the interior", "[gradient]") {
+  const double e32 = interior_max_error(17), e64 = interior_max_error(33);
+  INFO("max interior error: N=17 " << e32 << ", N=33 " << e64);
+  // Halving h divides a second-order error by 4; allow for the higher-order terms.
+  CHECK(e32 / e64 > 3.5);
+  CHECK(e32 / e64 < 4.5);
+}
+
+TEST_CASE("boundary voxels copy the gradient of the clamped interior index", "[gradient]") {
+  const Volume v = random_volume({7, 5, 6}, {0.1f, 0.2f, 0.3f}, 42u);
+  const auto g = reference::central_difference_gradient(v);
+  const glm::ivec3 n = v.dims;
+  for (int k = 0; k < n.z; ++k)
+    for (int j = 0; j < n.y; ++j)
+      for (int i = 0; i < n.x; ++i) {
+        const int ci = std::clamp(i, 1, n.x - 2), cj = std::clamp(j, 1, n.y - 2), ck = std::clamp(k, 1, n.z - 2);
+        const glm::vec3 want((v.at(ci + 1, cj, ck) - v.at(ci - 1, cj, ck)) / (2 * 0.1f),
+                             (v.at(ci, cj + 1, ck) - v.at(ci, cj - 1, ck)) / (2 * 0.2f),
+                             (v.at(ci, cj, ck + 1) - v.at(ci, cj, ck - 1)) / (2 * 0.3f));
+        const glm::vec4 got = g[v.index(i, j, k)];
+        INFO("voxel " << i << "," << j << "," << k);
+        REQUIRE(got.x == want.x);
+        REQUIRE(got.y == want.y);
+        REQUIRE(got.z == want.z);
+        // The whole vector of the inner neighbour, not only the normal component.
+        REQUIRE(glm::vec3(got) == glm::vec3(g[v.index(ci, cj, ck)]));
+      }
+}
+
+TEST_CASE("axes with fewer than 3 voxels have zero gradient along them", "[gradient]") {
+  const Volume v = random_volume({2, 6, 1}, {1.0f, 1.0f, 1.0f}, 7u);
+  const auto g = reference::central_difference_gradient(v);
+  for (const auto& x : g) {
+    REQUIRE(x.x == 0.0f);
+    REQUIRE(x.z == 0.0f);
+  }
+  REQUIRE(reference::max_gradient_norm(g) > 0.0f);
+}
+
+TEST_CASE("device gradient matches the reference", "[device][gradient]") {
+  SECTION("linear, odd non-cubic dims, anisotropic spacing") {
+    Volume v = linear_volume({37, 53, 29}, {0.01f, 0.02f, 0.015f}, {0.7f, -1.3f, 2.1f}, 0.5f);
+    v.source.name = "linear";
+    check_device_matches_reference(v);
+  }
+  SECTION("random field, anisotropic") {
+    Volume v = random_volume({19, 8, 23}, {0.05f, 0.01f, 0.02f}, 3u);
+    v.source.name = "random";
+    check_device_matches_reference(v);
+  }
+  SECTION("degenerate axes") {
+    Volume v = random_volume({2, 9, 1}, {0.5f, 0.25f, 1.0f}, 5u);
+    v.source.name = "degenerate";
+    check_device_matches_reference(v);
+  }
+  SECTION("marschner-lobb") { check_device_matches_reference(make_procedural("marschner-lobb:41", 1)); }
+  SECTION("plume") { check_device_matches_reference(make_procedural("plume:64", 1)); }
+  SECTION("real volume: carotid (.bin)") {
+    check_device_matches_reference(load_volume_file(VOLRENDER_SOURCE_DIR "/data/derived/carotid_76x49x45.a5.bin", {}));
+  }
+}

@@ -1,0 +1,35 @@
+// Host and device agree on the shared struct layouts (kernels/shared_types.h).
+#include <cstddef>
+
+#include <catch2/catch.hpp>
+
+#include "device_fixture.h"
+#include "kernels/shared_types.h"
+
+using vr::gpu::CameraDesc;
+using vr::gpu::RenderParams;
+using vr::gpu::VolumeDesc;
+
+TEST_CASE("shared struct layout matches on host and device", "[device][layout]") {
+  const auto& ctx = vr::test::device_context();
+  const vr::cl::Program program(ctx, {"shared_types.h", "test_entry.cl"});
+  vr::cl::Kernel probe(program, "layout_probe");
+  vr::cl::Buffer out(ctx, 16 * sizeof(cl_int));
+  probe.set_arg(0, out);
+  const size_t global = 1;
+  probe.launch(ctx, 1, &global, nullptr);
+  cl_int got[16] = {};
+  out.read(ctx, got, sizeof(got));
+  const int want[14] = {
+      int(sizeof(VolumeDesc)),          int(offsetof(VolumeDesc, origin)),
+      int(offsetof(VolumeDesc, box_max)), int(offsetof(VolumeDesc, max_gradient_norm)),
+      int(sizeof(CameraDesc)),          int(offsetof(CameraDesc, tan_half_fov)),
+      int(offsetof(CameraDesc, height)), int(sizeof(RenderParams)),
+      int(offsetof(RenderParams, camera)), int(offsetof(RenderParams, light_position)),
+      int(offsetof(RenderParams, light_color)), int(offsetof(RenderParams, dt)),
+      int(offsetof(RenderParams, shininess)), int(offsetof(RenderParams, tile_y))};
+  for (int i = 0; i < 14; ++i) {
+    INFO("layout probe entry " << i);
+    CHECK(got[i] == want[i]);
+  }
+}
