@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   vr::app::add_devices_command(app);
   vr::app::add_info_command(app);
   vr::app::add_slice_command(app);
+  vr::app::add_convert_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {

@@ -8,5 +8,8 @@ namespace vr::app {
 void add_devices_command(CLI::App& app);
 void add_info_command(CLI::App& app);
 void add_slice_command(CLI::App& app);
+void add_convert_command(CLI::App& app);  // host/app/cmd_convert.cpp
+void add_render_command(CLI::App& app);   // host/app/cmd_render.cpp
+void add_compare_command(CLI::App& app);  // host/app/cmd_render.cpp
 
 }  // namespace vr::app
