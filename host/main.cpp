@@ -15,6 +15,8 @@ int main(int argc, char** argv) {
   vr::app::add_info_command(app);
   vr::app::add_slice_command(app);
   vr::app::add_convert_command(app);
+  vr::app::add_render_command(app);
+  vr::app::add_compare_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {

@@ -86,8 +86,8 @@ typedef struct RenderParams {
   vr_int interp;
   vr_int composite;
   vr_int shadows;
-  vr_int tile_x; /* pixel offset of the launched tile */
-  vr_int tile_y;
+  vr_float early_termination; /* forward compositing stops once A >= this; >= 1 disables */
+  vr_int pad0;
 } RenderParams;
 
 VR_NAMESPACE_END

@@ -18,5 +18,5 @@ __kernel void layout_probe(__global int* out) {
   out[10] = VR_PROBE_OFFSET(RenderParams, light_color);
   out[11] = VR_PROBE_OFFSET(RenderParams, dt);
   out[12] = VR_PROBE_OFFSET(RenderParams, shininess);
-  out[13] = VR_PROBE_OFFSET(RenderParams, tile_y);
+  out[13] = VR_PROBE_OFFSET(RenderParams, early_termination);
 }

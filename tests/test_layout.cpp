@@ -27,7 +27,7 @@ TEST_CASE("shared struct layout matches on host and device", "[device][layout]")
       int(offsetof(CameraDesc, height)), int(sizeof(RenderParams)),
       int(offsetof(RenderParams, camera)), int(offsetof(RenderParams, light_position)),
       int(offsetof(RenderParams, light_color)), int(offsetof(RenderParams, dt)),
-      int(offsetof(RenderParams, shininess)), int(offsetof(RenderParams, tile_y))};
+      int(offsetof(RenderParams, shininess)), int(offsetof(RenderParams, early_termination))};
   for (int i = 0; i < 14; ++i) {
     INFO("layout probe entry " << i);
     CHECK(got[i] == want[i]);

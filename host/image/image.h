@@ -8,6 +8,8 @@
 
 namespace vr {
 
+static_assert(sizeof(glm::vec4) == 16, "pixels are read back as float4");
+
 struct Image {
   int width = 0, height = 0;
   std::vector<glm::vec4> pixels;  // row 0 at the top; rgb = premultiplied colour, a = opacity

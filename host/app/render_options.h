@@ -1,0 +1,26 @@
+// Command-line options of `render`, `compare` (and later `bench`): scene, camera, output.
+#pragma once
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "image/image.h"
+#include "render/settings.h"
+
+namespace vr::app {
+
+struct RenderOptions {
+  RenderSettings settings;
+  std::string interp = "trilinear", composite = "forward", shadows = "none";
+  std::vector<float> light, light_offset, light_color, background, camera_pos, look_at, up;
+  float gamma = 2.2f;
+  bool alpha = false;
+  // Resolves the strings and vectors into `settings` (call after parsing).
+  RenderSettings resolve() const;
+  EncodeOptions encode_options() const;
+};
+
+void add_render_options(CLI::App& cmd, RenderOptions& opt);
+
+}  // namespace vr::app

@@ -1,0 +1,193 @@
+// The reference ray marcher. Deliberately plain: explicit corner weights, per-sample exp, a
+// per-point inside test for shadow rays, std::pow for the specular exponent.
+#include "reference/raymarch.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace vr::reference {
+namespace {
+
+struct CornerWeights {
+  glm::ivec3 lo, hi;  // corner indices per axis
+  glm::vec3 w;        // weight of the hi corner per axis
+};
+
+CornerWeights corners(const Volume& vol, glm::vec3 p) {
+  CornerWeights c;
+  for (int a = 0; a < 3; ++a) {
+    const int n = vol.dims[a];
+    if (n == 1) {
+      c.lo[a] = c.hi[a] = 0;
+      c.w[a] = 0.0f;
+      continue;
+    }
+    const float u = (p[a] - vol.origin[a]) / vol.spacing[a];
+    const int i = std::min(std::max(int(std::floor(u)), 0), n - 2);
+    c.lo[a] = i;
+    c.hi[a] = i + 1;
+    c.w[a] = std::min(std::max(u - float(i), 0.0f), 1.0f);
+  }
+  return c;
+}
+
+template <typename T, typename Fetch>
+T trilinear(const CornerWeights& c, Fetch fetch) {
+  const float x = c.w.x, y = c.w.y, z = c.w.z;
+  const T c000 = fetch(c.lo.x, c.lo.y, c.lo.z), c100 = fetch(c.hi.x, c.lo.y, c.lo.z);
+  const T c010 = fetch(c.lo.x, c.hi.y, c.lo.z), c110 = fetch(c.hi.x, c.hi.y, c.lo.z);
+  const T c001 = fetch(c.lo.x, c.lo.y, c.hi.z), c101 = fetch(c.hi.x, c.lo.y, c.hi.z);
+  const T c011 = fetch(c.lo.x, c.hi.y, c.hi.z), c111 = fetch(c.hi.x, c.hi.y, c.hi.z);
+  // Along x, then y, then z (the standard formula; the report's printed one has typos).
+  const T c00 = c000 * (1 - x) + c100 * x, c01 = c001 * (1 - x) + c101 * x;
+  const T c10 = c010 * (1 - x) + c110 * x, c11 = c011 * (1 - x) + c111 * x;
+  const T c0 = c00 * (1 - y) + c10 * y, c1 = c01 * (1 - y) + c11 * y;
+  return c0 * (1 - z) + c1 * z;
+}
+
+bool inside_box(const Volume& vol, glm::vec3 q) {
+  const glm::vec3 lo = vol.box_min(), hi = vol.box_max();
+  return q.x >= lo.x && q.y >= lo.y && q.z >= lo.z && q.x <= hi.x && q.y <= hi.y && q.z <= hi.z;
+}
+
+}  // namespace
+
+bool ray_box_intersect(glm::vec3 o, glm::vec3 d, glm::vec3 box_min, glm::vec3 box_max, float& t_near, float& t_far) {
+  t_near = -INFINITY;
+  t_far = INFINITY;
+  for (int a = 0; a < 3; ++a) {
+    if (d[a] == 0.0f) {
+      // Parallel to this slab: inside it for every t, or never.
+      if (o[a] < box_min[a] || o[a] > box_max[a]) return false;
+      continue;
+    }
+    float t0 = (box_min[a] - o[a]) / d[a], t1 = (box_max[a] - o[a]) / d[a];
+    if (t0 > t1) std::swap(t0, t1);
+    t_near = std::max(t_near, t0);
+    t_far = std::min(t_far, t1);
+  }
+  return t_far >= std::max(t_near, 0.0f);
+}
+
+float sample_trilinear(const SampledVolume& v, glm::vec3 p) {
+  return trilinear<float>(corners(v.volume, p), [&](int i, int j, int k) { return v.volume.at(i, j, k); });
+}
+
+glm::vec4 sample_trilinear_gradient(const SampledVolume& v, glm::vec3 p) {
+  return trilinear<glm::vec4>(corners(v.volume, p),
+                              [&](int i, int j, int k) { return v.gradient_density[v.volume.index(i, j, k)]; });
+}
+
+glm::vec4 sample_nearest(const SampledVolume& v, glm::vec3 p) {
+  glm::ivec3 idx;
+  for (int a = 0; a < 3; ++a) {
+    const int n = v.volume.dims[a];
+    const float u = n > 1 ? (p[a] - v.volume.origin[a]) / v.volume.spacing[a] : 0.0f;
+    // Rounding half up picks the nearest corner; clamping keeps it inside the grid.
+    idx[a] = std::min(std::max(int(std::floor(u + 0.5f)), 0), n - 1);
+  }
+  return v.gradient_density[v.volume.index(idx.x, idx.y, idx.z)];
+}
+
+glm::vec3 jet_colormap(float x) {
+  x = std::min(std::max(x, 0.0f), 1.0f);
+  auto ramp = [](float t) {  // 0 below 1/8 .. rises to 1 at 3/8 .. 1 until 5/8 .. falls to 0 at 7/8
+    if (t < 0.125f) return 0.0f;
+    if (t < 0.375f) return 4.0f * t - 0.5f;
+    if (t < 0.625f) return 1.0f;
+    if (t < 0.875f) return 3.5f - 4.0f * t;
+    return 0.0f;
+  };
+  const float r = x < 0.875f ? ramp(x - 0.25f) : 4.5f - 4.0f * x;
+  const float g = ramp(x);
+  const float b = x < 0.125f ? 0.5f + 4.0f * x : ramp(x + 0.25f);
+  return {r, g, b};
+}
+
+float shadow_transmittance(const SampledVolume& v, const RenderSettings& s, glm::vec3 p, glm::vec3 light) {
+  const float dist = glm::length(light - p);
+  if (!(dist > 0.0f)) return 1.0f;
+  const glm::vec3 L = (light - p) / dist;
+  float T = 1.0f;
+  for (int j = 1;; ++j) {
+    const float t = float(j) * s.shadow_dt;
+    if (t > dist) break;  // the light is reached
+    const glm::vec3 q = p + t * L;
+    if (!inside_box(v.volume, q)) break;
+    T *= std::exp(-s.kappa * sample_trilinear(v, q) * s.shadow_dt);
+  }
+  return T;
+}
+
+glm::vec4 classify_report(const SampledVolume& v, const RenderSettings& s, glm::vec3 p, glm::vec3 view_dir,
+                          glm::vec3 light, float density, glm::vec3 gradient) {
+  const float gn = glm::length(gradient);
+  const float enhancement = v.max_gradient_norm > 0.0f ? 1.0f + s.gradient_boost * gn / v.max_gradient_norm : 1.0f;
+  glm::vec3 phong(s.ambient);
+  if (gn > VR_MIN_GRADIENT_NORM) {
+    const glm::vec3 N = gradient / gn, L = glm::normalize(light - p), V = -view_dir;
+    const float ndl = glm::dot(N, L);
+    const glm::vec3 R = 2.0f * ndl * N - L;
+    const float T = s.shadows == Shadows::rays ? shadow_transmittance(v, s, p, light) : 1.0f;
+    const glm::vec3 diffuse = std::max(ndl, 0.0f) * jet_colormap(density);
+    const glm::vec3 specular(std::pow(std::max(glm::dot(R, V), 0.0f), float(s.shininess)));
+    phong += T * s.light_color * (diffuse + specular);
+  }
+  const glm::vec3 colour = s.gain * phong * s.dt * density * enhancement;
+  const float transparency = std::exp(-density * s.dt) * enhancement;
+  const float opacity = std::min(std::max(1.0f - transparency, 0.0f), 1.0f);
+  return {colour, opacity};
+}
+
+glm::vec4 march_ray(const SampledVolume& v, const RenderSettings& s, glm::vec3 o, glm::vec3 d, glm::vec3 light) {
+  float t_near, t_far;
+  if (!ray_box_intersect(o, d, v.volume.box_min(), v.volume.box_max(), t_near, t_far)) return glm::vec4(0.0f);
+  const float t_start = std::max(t_near, 0.0f);
+  const int count = int(std::floor((t_far - t_start) / s.dt)) + 1;
+  auto sample = [&](int k, glm::vec4& out) {
+    const glm::vec3 p = o + (t_start + float(k) * s.dt) * d;
+    const glm::vec4 gd = s.interp == Interp::nearest ? sample_nearest(v, p) : sample_trilinear_gradient(v, p);
+    const float density = gd.w;
+    if (!(density > 0.0f)) return false;  // no density: no colour, no opacity
+    out = classify_report(v, s, p, d, light, density, glm::vec3(gd));
+    return true;
+  };
+  glm::vec3 C(0.0f);
+  float A = 0.0f;
+  glm::vec4 src;
+  if (s.composite == Composite::forward) {
+    // composite_front_to_back: C += (1-A) Csrc, A += (1-A) a
+    for (int k = 0; k < count; ++k) {
+      if (!sample(k, src)) continue;
+      C += (1.0f - A) * glm::vec3(src);
+      A += (1.0f - A) * src.w;
+      if (A >= s.early_termination) break;
+    }
+  } else {
+    // composite_back_to_front: C = Csrc + (1-a) C
+    for (int k = count - 1; k >= 0; --k) {
+      if (!sample(k, src)) continue;
+      C = glm::vec3(src) + (1.0f - src.w) * C;
+      A = src.w + (1.0f - src.w) * A;
+    }
+  }
+  return {C, A};
+}
+
+Image render(const SampledVolume& v, const RenderSettings& s, const Camera& camera) {
+  Image img(camera.width, camera.height);
+  const CameraBasis b = camera_basis(camera);
+  const float tan_half = std::tan(glm::radians(camera.fov_degrees) * 0.5f);
+  const float aspect = float(camera.width) / float(camera.height);
+  const glm::vec3 light = light_position(s, camera);
+  for (int py = 0; py < camera.height; ++py)
+    for (int px = 0; px < camera.width; ++px) {
+      const float x = (2.0f * (float(px) + 0.5f) / float(camera.width) - 1.0f) * tan_half * aspect;
+      const float y = (1.0f - 2.0f * (float(py) + 0.5f) / float(camera.height)) * tan_half;
+      const glm::vec3 d = glm::normalize(b.forward + x * b.right + y * b.up);
+      img.at(px, py) = march_ray(v, s, camera.position, d, light);
+    }
+  return img;
+}
+
+}  // namespace vr::reference

@@ -1,0 +1,60 @@
+// Camera placement and validation.
+#include "render/camera.h"
+
+#include <cmath>
+
+#include "util/error.h"
+
+namespace vr {
+
+CameraBasis camera_basis(const Camera& c) {
+  CameraBasis b;
+  b.forward = glm::normalize(c.look_at - c.position);
+  b.right = glm::normalize(glm::cross(b.forward, c.up));
+  b.up = glm::cross(b.right, b.forward);
+  return b;
+}
+
+Camera make_camera(const CameraSpec& spec, const Volume& volume, int width, int height) {
+  if (!(spec.fov_degrees > 0.0f && spec.fov_degrees < 180.0f)) throw InputError("--fov must be in (0, 180) degrees");
+  Camera c;
+  c.width = width;
+  c.height = height;
+  c.fov_degrees = spec.fov_degrees;
+  const glm::vec3 centre = 0.5f * (volume.box_min() + volume.box_max());
+  c.look_at = spec.look_at.value_or(centre);
+  c.up = spec.up.value_or(glm::vec3(0.0f, 1.0f, 0.0f));
+  if (spec.position) {
+    c.position = *spec.position;
+  } else if (spec.report_camera) {
+    c.position = centre - 2.5f * glm::vec3(0.0f, 0.0f, volume.box_size().z);
+  } else {
+    const float radius = 0.5f * glm::length(volume.box_size());
+    const float half_v = 0.5f * glm::radians(spec.fov_degrees);
+    const float half_h = std::atan(std::tan(half_v) * float(width) / float(height));
+    const float half = std::min(half_v, half_h);
+    const float distance = radius > 0.0f ? radius / std::sin(half) : 1.0f;
+    c.position = c.look_at - distance * glm::vec3(0.0f, 0.0f, 1.0f);
+  }
+  const glm::vec3 view = c.look_at - c.position;
+  if (!(glm::length(view) > 0.0f)) throw InputError("camera position and look-at point coincide");
+  if (!(glm::length(c.up) > 0.0f) || glm::length(glm::cross(glm::normalize(view), glm::normalize(c.up))) < 1e-6f)
+    throw InputError("--up must not be zero or parallel to the view direction");
+  return c;
+}
+
+gpu::CameraDesc make_camera_desc(const Camera& c) {
+  const CameraBasis b = camera_basis(c);
+  gpu::CameraDesc d{};
+  d.position = {{c.position.x, c.position.y, c.position.z, 0.0f}};
+  d.forward = {{b.forward.x, b.forward.y, b.forward.z, 0.0f}};
+  d.right = {{b.right.x, b.right.y, b.right.z, 0.0f}};
+  d.up = {{b.up.x, b.up.y, b.up.z, 0.0f}};
+  d.tan_half_fov = std::tan(0.5f * glm::radians(c.fov_degrees));
+  d.aspect = float(c.width) / float(c.height);
+  d.width = c.width;
+  d.height = c.height;
+  return d;
+}
+
+}  // namespace vr

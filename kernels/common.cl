@@ -1,0 +1,97 @@
+/* Device helpers shared by the ray-march kernels: ray-box intersection and volume sampling.
+ *
+ * Conventions (the same as host/volume/volume.h; the scalar reference in host/reference/
+ * implements them independently):
+ * - Voxel (i,j,k) is a sample point at origin + (i,j,k)*spacing; the box is
+ *   [origin, origin + (n-1)*spacing]. Voxel coordinates u = (p - origin) / spacing.
+ * - Boundary: positions are clamped to the box, so nothing is ever read out of bounds.
+ * - Trilinear: cell i0 = floor(u) clamped to [0, n-2], weight f = u - i0 clamped to [0,1]; an
+ *   axis with one voxel has i0 = i1 = 0. Nearest: the closest of the cell's 8 corners
+ *   (f >= 0.5 takes the upper corner, so ties go up).
+ * - Gradients are precomputed per voxel (gradient.cl) and interpolated like densities.
+ * - Ray samples sit at t_start + k*dt, k = 0 .. floor((t_end - t_start)/dt), t_start = max(t_near, 0):
+ *   the first sample is at the entry point (left end points, no midpoint offset). */
+
+/* Slab test. Axis-parallel rays (d == 0 on an axis) are handled explicitly instead of relying
+ * on inf/NaN arithmetic, which fast-math builds may not honour. Returns 0 on a miss. */
+inline int ray_box_intersect(float3 o, float3 d, float3 bmin, float3 bmax, float* t_near, float* t_far) {
+  float t0 = -INFINITY, t1 = INFINITY;
+  const float oo[3] = {o.x, o.y, o.z}, dd[3] = {d.x, d.y, d.z};
+  const float lo[3] = {bmin.x, bmin.y, bmin.z}, hi[3] = {bmax.x, bmax.y, bmax.z};
+  for (int a = 0; a < 3; ++a) {
+    if (dd[a] == 0.0f) {
+      if (oo[a] < lo[a] || oo[a] > hi[a]) return 0;
+    } else {
+      float ta = (lo[a] - oo[a]) / dd[a], tb = (hi[a] - oo[a]) / dd[a];
+      t0 = fmax(t0, fmin(ta, tb));
+      t1 = fmin(t1, fmax(ta, tb));
+    }
+  }
+  *t_near = t0;
+  *t_far = t1;
+  return t1 >= fmax(t0, 0.0f);
+}
+
+/* Trilinear cell of position p: lower corner index and weights. */
+typedef struct VolCell {
+  int i0, j0, k0; /* lower corner */
+  int di, dj, dk; /* index offset to the upper corner on each axis (0 on a one-voxel axis) */
+  float3 f;       /* weights of the upper corners */
+} VolCell;
+
+inline VolCell vol_cell(__constant VolumeDesc* v, float3 p) {
+  const float3 u = (p - v->origin.xyz) * v->inv_spacing.xyz;
+  const int3 n = v->dims.xyz;
+  const int3 c = clamp(convert_int3(floor(u)), (int3)(0), max(n - 2, (int3)(0)));
+  VolCell cell;
+  cell.i0 = c.x;
+  cell.j0 = c.y;
+  cell.k0 = c.z;
+  cell.f = clamp(u - convert_float3(c), 0.0f, 1.0f);
+  cell.di = n.x > 1 ? 1 : 0;
+  cell.dj = n.y > 1 ? n.x : 0;
+  cell.dk = n.z > 1 ? n.x * n.y : 0;
+  return cell;
+}
+
+inline size_t vol_cell_base(__constant VolumeDesc* v, VolCell c) {
+  return (size_t)c.i0 + (size_t)v->dims.x * ((size_t)c.j0 + (size_t)v->dims.y * (size_t)c.k0);
+}
+
+inline float vol_sample_trilinear(__global const float* density, __constant VolumeDesc* v, float3 p) {
+  const VolCell c = vol_cell(v, p);
+  const size_t b = vol_cell_base(v, c);
+  const float x00 = mix(density[b], density[b + c.di], c.f.x);
+  const float x10 = mix(density[b + c.dj], density[b + c.dj + c.di], c.f.x);
+  const float x01 = mix(density[b + c.dk], density[b + c.dk + c.di], c.f.x);
+  const float x11 = mix(density[b + c.dk + c.dj], density[b + c.dk + c.dj + c.di], c.f.x);
+  return mix(mix(x00, x10, c.f.y), mix(x01, x11, c.f.y), c.f.z);
+}
+
+inline float4 vol_sample_trilinear4(__global const float4* values, __constant VolumeDesc* v, float3 p) {
+  const VolCell c = vol_cell(v, p);
+  const size_t b = vol_cell_base(v, c);
+  const float4 x00 = mix(values[b], values[b + c.di], c.f.x);
+  const float4 x10 = mix(values[b + c.dj], values[b + c.dj + c.di], c.f.x);
+  const float4 x01 = mix(values[b + c.dk], values[b + c.dk + c.di], c.f.x);
+  const float4 x11 = mix(values[b + c.dk + c.dj], values[b + c.dk + c.dj + c.di], c.f.x);
+  return mix(mix(x00, x10, c.f.y), mix(x01, x11, c.f.y), c.f.z);
+}
+
+/* Index of the nearest of the cell's 8 corners. */
+inline size_t vol_nearest_index(__constant VolumeDesc* v, float3 p) {
+  const VolCell c = vol_cell(v, p);
+  return vol_cell_base(v, c) + (c.f.x >= 0.5f ? (size_t)c.di : 0) + (c.f.y >= 0.5f ? (size_t)c.dj : 0) +
+         (c.f.z >= 0.5f ? (size_t)c.dk : 0);
+}
+
+/* x^n for a non-negative integer n by repeated squaring: no pow/pown in the sample loop. */
+inline float pow_int(float x, int n) {
+  float result = 1.0f;
+  while (n > 0) {
+    if (n & 1) result *= x;
+    x *= x;
+    n >>= 1;
+  }
+  return result;
+}

@@ -1,0 +1,235 @@
+// The renderer: device against reference for every mode, analytic and property checks
+// (constant-density opacity, empty volume, shadows never brighten, camera convention),
+// forward vs backward, determinism across runs, tiles and work-group shapes.
+#include <cmath>
+#include <cstring>
+
+#include <catch2/catch.hpp>
+
+#include "device_fixture.h"
+#include "image/compare.h"
+#include "reference/gradient.h"
+#include "reference/raymarch.h"
+#include "render/device_volume.h"
+#include "render/frame.h"
+#include "render/renderer.h"
+#include "volume/load.h"
+#include "volume/procedural.h"
+
+using namespace vr;
+
+namespace {
+
+Volume constant_volume(glm::ivec3 dims, float value) {
+  Volume v;
+  v.dims = dims;
+  v.density.assign(v.voxel_count(), value);
+  v.source.file_spacing = glm::dvec3(1.0);
+  place_in_world(v, WorldUnits::normalized);
+  return v;
+}
+
+RenderSettings small(int w, int h) {
+  RenderSettings s;
+  s.width = w;
+  s.height = h;
+  return s;
+}
+
+Image render_ref(const Volume& v, const RenderSettings& s) {
+  return render_frame_reference(v, s, make_camera(s.camera, v, s.width, s.height));
+}
+Image render_dev(const Volume& v, const RenderSettings& s) {
+  return render_frame_device(test::device_context(), v, s, make_camera(s.camera, v, s.width, s.height));
+}
+
+double max_linear_difference(const Image& a, const Image& b) {
+  double m = 0;
+  for (size_t i = 0; i < a.pixels.size(); ++i)
+    for (int c = 0; c < 4; ++c) m = std::fmax(m, std::fabs(double(a.pixels[i][c]) - double(b.pixels[i][c])));
+  return m;
+}
+
+bool same_bytes(const Image& a, const Image& b) {
+  return a.pixels.size() == b.pixels.size() &&
+         std::memcmp(a.pixels.data(), b.pixels.data(), a.pixels.size() * sizeof(glm::vec4)) == 0;
+}
+
+}  // namespace
+
+TEST_CASE("device matches reference for every interpolator, compositor and shadow mode", "[device][render]") {
+  const Volume volumes[] = {make_procedural("plume:32", 1), make_procedural("marschner-lobb:24", 1),
+                            load_volume_file(VOLRENDER_SOURCE_DIR "/data/derived/carotid_76x49x45.a5.bin", {})};
+  for (const Volume& v : volumes)
+    for (Interp interp : {Interp::trilinear, Interp::nearest})
+      for (Composite comp : {Composite::forward, Composite::backward})
+        for (Shadows sh : {Shadows::none, Shadows::rays}) {
+          RenderSettings s = small(48, 40);
+          s.interp = interp;
+          s.composite = comp;
+          s.shadows = sh;
+          s.light_offset = {5.0f, 0.0f, 0.0f};
+          const ImageDiff d = compare_images(render_ref(v, s), render_dev(v, s), glm::vec3(0.0f));
+          INFO(v.source.name << (interp == Interp::nearest ? " nearest" : " trilinear")
+                             << (comp == Composite::forward ? " forward" : " backward")
+                             << (sh == Shadows::rays ? " shadows" : "") << ": max " << d.max_abs_error << " mean "
+                             << d.mean_abs_error << " frac>1/255 " << d.frac_over_1_255);
+          if (interp == Interp::trilinear) {
+            // Same samples, float rounding only (exp, division, summation order): 1e-4 per channel.
+            CHECK(d.max_abs_error <= 1e-4);
+          } else {
+            // A sample exactly between two voxels may round to either: bound the affected pixels.
+            CHECK(d.frac_over_1_255 <= 0.01);
+          }
+        }
+}
+
+TEST_CASE("forward and backward compositing agree", "[device][render]") {
+  const Volume v = make_procedural("plume:32", 3);
+  RenderSettings s = small(40, 40);
+  s.shadows = Shadows::rays;
+  const Image f_ref = render_ref(v, s), f_dev = render_dev(v, s);
+  s.composite = Composite::backward;
+  const Image b_ref = render_ref(v, s), b_dev = render_dev(v, s);
+  CHECK(max_linear_difference(f_ref, b_ref) <= 1e-5);
+  CHECK(max_linear_difference(f_dev, b_dev) <= 1e-5);
+}
+
+TEST_CASE("a constant-density box has opacity 1 - exp(-density dt K)", "[device][render]") {
+  const float rho = 0.8f;
+  const Volume v = constant_volume({9, 9, 9}, rho);
+  RenderSettings s = small(21, 21);
+  s.dt = 0.013f;
+  const Camera cam = make_camera(s.camera, v, s.width, s.height);
+  const Image ref = render_frame_reference(v, s, cam);
+  const Image dev = render_frame_device(test::device_context(), v, s, cam);
+  const CameraBasis b = camera_basis(cam);
+  const float tan_half = std::tan(glm::radians(cam.fov_degrees) * 0.5f);
+  int checked = 0;
+  for (int py = 0; py < s.height; ++py)
+    for (int px = 0; px < s.width; ++px) {
+      const float x = (2.0f * (float(px) + 0.5f) / float(s.width) - 1.0f) * tan_half;
+      const float y = (1.0f - 2.0f * (float(py) + 0.5f) / float(s.height)) * tan_half;
+      const glm::vec3 d = glm::normalize(b.forward + x * b.right + y * b.up);
+      float t0, t1;
+      if (!reference::ray_box_intersect(cam.position, d, v.box_min(), v.box_max(), t0, t1)) {
+        CHECK(ref.at(px, py).w == 0.0f);
+        CHECK(dev.at(px, py).w == 0.0f);
+        continue;
+      }
+      const float steps = (t1 - std::max(t0, 0.0f)) / s.dt;
+      const float frac = steps - std::floor(steps);
+      if (frac < 0.05f || frac > 0.95f) continue;  // K is ambiguous under rounding
+      const double K = std::floor(steps) + 1;
+      const double want = 1.0 - std::exp(-double(rho) * s.dt * K);
+      INFO("pixel " << px << "," << py << " K " << K);
+      CHECK(ref.at(px, py).w == Approx(want).epsilon(1e-5));
+      CHECK(dev.at(px, py).w == Approx(want).epsilon(1e-5));
+      ++checked;
+    }
+  CHECK(checked > 100);
+}
+
+TEST_CASE("an empty volume renders exactly the background", "[device][render]") {
+  const Volume v = constant_volume({12, 10, 8}, 0.0f);
+  RenderSettings s = small(24, 16);
+  s.shadows = Shadows::rays;
+  for (const Image& img : {render_ref(v, s), render_dev(v, s)})
+    for (const auto& p : img.pixels) REQUIRE(p == glm::vec4(0.0f));
+  const glm::vec3 bg(0.2f, 0.3f, 0.4f);
+  CHECK(over_background(render_dev(v, s).pixels[0], bg) == bg);
+}
+
+TEST_CASE("shadows never brighten a pixel", "[device][render]") {
+  const Volume v = make_procedural("plume:32", 1);
+  RenderSettings s = small(40, 40);
+  s.light_offset = {5.0f, 0.0f, 0.0f};
+  const Image lit = render_dev(v, s), lit_ref = render_ref(v, s);
+  s.shadows = Shadows::rays;
+  const Image shadowed = render_dev(v, s), shadowed_ref = render_ref(v, s);
+  int darker = 0;
+  for (size_t i = 0; i < lit.pixels.size(); ++i)
+    for (int c = 0; c < 3; ++c) {
+      REQUIRE(shadowed.pixels[i][c] <= lit.pixels[i][c] + 1e-7f);
+      REQUIRE(shadowed_ref.pixels[i][c] <= lit_ref.pixels[i][c] + 1e-7f);
+      darker += shadowed.pixels[i][c] < lit.pixels[i][c] - 1e-4f;
+    }
+  CHECK(darker > 100);  // and they do darken the self-shadowed plume
+}
+
+TEST_CASE("the camera convention: +x world is on the left when looking along +z", "[render]") {
+  // Density only in the x > 0.5 half: from the default camera (on -z, up +y), right = f x up = -x.
+  Volume v = constant_volume({16, 16, 16}, 0.0f);
+  for (int k = 0; k < 16; ++k)
+    for (int j = 0; j < 16; ++j)
+      for (int i = 9; i < 16; ++i) v.density[v.index(i, j, k)] = 1.0f;
+  const RenderSettings s = small(32, 32);
+  const Image img = render_ref(v, s);
+  double left = 0, right = 0;
+  for (int y = 0; y < 32; ++y)
+    for (int x = 0; x < 32; ++x) (x < 16 ? left : right) += img.at(x, y).w;
+  CHECK(left > 10.0);
+  CHECK(right == 0.0);
+}
+
+TEST_CASE("ray-box intersection handles axis-parallel rays and a camera inside the box", "[render]") {
+  float t0, t1;
+  CHECK(reference::ray_box_intersect({0.5f, 0.5f, -1.0f}, {0, 0, 1}, glm::vec3(0), glm::vec3(1), t0, t1));
+  CHECK(t0 == Approx(1.0f));
+  CHECK(t1 == Approx(2.0f));
+  CHECK_FALSE(reference::ray_box_intersect({1.5f, 0.5f, -1.0f}, {0, 0, 1}, glm::vec3(0), glm::vec3(1), t0, t1));
+  CHECK(reference::ray_box_intersect({0.5f, 0.5f, 0.5f}, {0, 0, 1}, glm::vec3(0), glm::vec3(1), t0, t1));
+  CHECK(t0 == Approx(-0.5f));
+  CHECK(t1 == Approx(0.5f));
+  CHECK_FALSE(reference::ray_box_intersect({0.5f, 0.5f, 2.0f}, {0, 0, 1}, glm::vec3(0), glm::vec3(1), t0, t1));
+}
+
+TEST_CASE("a camera inside the volume renders the same on both backends", "[device][render]") {
+  const Volume v = make_procedural("sphere:24", 1);
+  RenderSettings s = small(32, 32);
+  s.camera.position = glm::vec3(0.5f, 0.5f, 0.3f);
+  s.camera.fov_degrees = 90.0f;
+  const Image ref = render_ref(v, s), dev = render_dev(v, s);
+  CHECK(compare_images(ref, dev, glm::vec3(0.0f)).max_abs_error <= 1e-4);
+  double total = 0;
+  for (const auto& p : ref.pixels) total += p.w;
+  CHECK(total > 1.0);
+}
+
+TEST_CASE("reference classifier: jet colormap and the report's formulas", "[render]") {
+  CHECK(reference::jet_colormap(0.0f) == glm::vec3(0.0f, 0.0f, 0.5f));
+  CHECK(reference::jet_colormap(0.5f) == glm::vec3(0.5f, 1.0f, 0.5f));
+  CHECK(reference::jet_colormap(1.0f) == glm::vec3(0.5f, 0.0f, 0.0f));
+  CHECK(reference::jet_colormap(-3.0f) == reference::jet_colormap(0.0f));
+  // g_max = 0 gets no enhancement and never a NaN; zero gradient gets ambient only.
+  const Volume v = constant_volume({4, 4, 4}, 0.5f);
+  const auto gd = reference::central_difference_gradient(v);
+  const reference::SampledVolume sv{v, gd, 0.0f};
+  RenderSettings s;
+  const glm::vec4 c = reference::classify_report(sv, s, glm::vec3(0.5f), {0, 0, 1}, {0, 5, 0}, 0.5f, glm::vec3(0.0f));
+  CHECK(c.x == Approx(5.0f * 0.05f * 0.005f * 0.5f));
+  CHECK(c.w == Approx(1.0f - std::exp(-0.5f * 0.005f)));
+  // A strong gradient pushes transparency above 1: opacity clamps to 0 (the report's formula).
+  const reference::SampledVolume sv2{v, gd, 1.0f};
+  const glm::vec4 c2 = reference::classify_report(sv2, s, glm::vec3(0.5f), {0, 0, 1}, {0, 5, 0}, 0.5f, {1, 0, 0});
+  CHECK(c2.w == 0.0f);
+  CHECK(c2.x > 0.0f);
+}
+
+TEST_CASE("device renders are deterministic across runs, tiles and work-group shapes", "[device][render]") {
+  const auto& ctx = test::device_context();
+  const Volume v = make_procedural("plume:32", 1);
+  RenderSettings s = small(70, 50);  // not a multiple of the tile or group sizes
+  s.shadows = Shadows::rays;
+  const Camera cam = make_camera(s.camera, v, s.width, s.height);
+  const DeviceVolume dv(ctx, v);
+  DeviceRenderer r(ctx);
+  const Image a = r.render(dv, s, cam), b = r.render(dv, s, cam);
+  CHECK(same_bytes(a, b));
+  r.set_tile_size(16);
+  CHECK(same_bytes(a, r.render(dv, s, cam)));
+  r.set_local_size(16, 4);
+  CHECK(same_bytes(a, r.render(dv, s, cam)));
+  r.set_local_size(1, 1);
+  CHECK(same_bytes(a, r.render(dv, s, cam)));
+}
