@@ -17,6 +17,8 @@ int main(int argc, char** argv) {
   vr::app::add_convert_command(app);
   vr::app::add_render_command(app);
   vr::app::add_compare_command(app);
+  vr::app::add_diff_command(app);
+  vr::app::add_montage_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {

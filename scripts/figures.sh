@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Reproduces the report's figure set on the default scene (the procedural plume) into one folder:
+# forward/backward x trilinear/nearest, shadows off/on with the light offset (5,0,0), their
+# difference, and a captioned contact sheet of all of them.
+#   scripts/figures.sh [OUT_DIR] [extra render flags...]     (default OUT_DIR: figures/)
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+out=${1:-$root/figures}
+shift || true
+vr=${VOLRENDER:-$root/build/volrender}
+[[ -x "$vr" ]] || { echo "figures: build first (scripts/build.sh); $vr not found" >&2; exit 1; }
+export POCL_CACHE_DIR=${POCL_CACHE_DIR:-$root/build/pocl-cache}
+mkdir -p "$out"
+
+render() {  # name, flags...
+  local name=$1
+  shift
+  "$vr" render "$@" "${extra[@]}" --out "$out/$name.png"
+  "$vr" render "$@" "${extra[@]}" --out "$out/$name.pfm"
+}
+extra=("$@")
+render fig1_forward_trilinear --composite forward --interp trilinear
+render fig2_forward_nearest --composite forward --interp nearest
+render fig3_backward_trilinear --composite backward --interp trilinear
+render fig4_backward_nearest --composite backward --interp nearest
+render fig5_no_shadow --light-offset 5,0,0
+render fig6_shadow --light-offset 5,0,0 --shadows rays
+"$vr" diff "$out/fig5_no_shadow.pfm" "$out/fig6_shadow.pfm" --out "$out/fig7_shadow_difference.png" --scale 0.05 \
+  >"$out/fig7_shadow_difference.txt"
+"$vr" diff "$out/fig1_forward_trilinear.pfm" "$out/fig3_backward_trilinear.pfm" >"$out/forward_vs_backward.txt"
+
+"$vr" montage --out "$out/contact_sheet.png" --columns 4 --tile-size 320 \
+  "$out/fig1_forward_trilinear.png=1 forward, trilinear" \
+  "$out/fig2_forward_nearest.png=2 forward, nearest" \
+  "$out/fig3_backward_trilinear.png=3 backward, trilinear" \
+  "$out/fig4_backward_nearest.png=4 backward, nearest" \
+  "$out/fig5_no_shadow.png=5 light +5x, no shadow" \
+  "$out/fig6_shadow.png=6 light +5x, shadow rays" \
+  "$out/fig7_shadow_difference.png=7 |5 - 6|, full scale 0.05"
+echo "figures: wrote $out (contact_sheet.png); forward vs backward:"
+cat "$out/forward_vs_backward.txt"

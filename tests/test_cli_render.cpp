@@ -1,0 +1,100 @@
+// Command-line behaviour of render, compare, diff and montage: outputs, key lines, and every
+// usage/input error exits 2 with one line and leaves no output file.
+#include <cstdio>
+#include <string>
+
+#include <catch2/catch.hpp>
+
+#include "image/image.h"
+#include "run_cli.h"
+
+using vr::test::line_count;
+using vr::test::run_volrender;
+
+namespace {
+std::string tmp(const std::string& name) { return "/tmp/vr_cli_render_" + std::to_string(::getpid()) + "_" + name; }
+bool exists(const std::string& path) { return std::fopen(path.c_str(), "rb") != nullptr; }
+}  // namespace
+
+TEST_CASE("render writes PNG and PFM on the reference backend", "[cli]") {
+  const std::string png = tmp("a.png"), pfm = tmp("a.pfm"), rgba = tmp("rgba.png");
+  auto r = run_volrender("render --procedural sphere:16 --width 24 --height 16 --backend reference --out " + png);
+  CHECK(r.exit_code == 0);
+  CHECK(r.err.empty());
+  const std::string bytes = vr::test::read_text(png);
+  REQUIRE(bytes.size() > 8);
+  CHECK(bytes.substr(1, 3) == "PNG");
+  r = run_volrender("render --procedural sphere:16 --width 24 --height 16 --backend reference --background 0.5,0.5,0.5 --out " + pfm);
+  REQUIRE(r.exit_code == 0);
+  int w = 0, h = 0;
+  const auto rgb = vr::read_pfm(pfm, w, h);
+  CHECK(w == 24);
+  CHECK(h == 16);
+  CHECK(rgb[0] == glm::vec3(0.5f));  // a corner pixel misses the volume: background only
+  r = run_volrender("render --procedural sphere:16 --width 24 --height 16 --backend reference --alpha --out " + rgba);
+  CHECK(r.exit_code == 0);
+  for (const auto& f : {png, pfm, rgba}) std::remove(f.c_str());
+}
+
+TEST_CASE("render rejects bad values with one line and exit 2, writing nothing", "[cli]") {
+  const std::string out = tmp("bad.png");
+  const char* bad[] = {"--dt 0",           "--dt -1",           "--dt 1e-9",          "--width 0",
+                       "--height 99999",   "--interp cubic",    "--composite sideways", "--shadows soft",
+                       "--fov 180",        "--up 0,0,1",        "--camera-pos 0.5,0.5,0.5 --look-at 0.5,0.5,0.5",
+                       "--gamma 0",        "--shininess -1",    "--light 1,2",        "--light 0,0,0 --light-offset 1,1,1",
+                       "--report-camera --camera-pos 0,0,-2"};
+  for (const char* flags : bad) {
+    INFO(flags);
+    const auto r = run_volrender(std::string("render --procedural sphere:8 --width 8 --height 8 --backend reference ") + flags +
+                                 " --out " + out);
+    CHECK(r.exit_code == 2);
+    CHECK(line_count(r.err) == 1);
+    CHECK_FALSE(exists(out));
+  }
+  auto r = run_volrender("render --procedural sphere:8 --backend reference --out " + tmp("x.jpg"));
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find("unknown image format") != std::string::npos);
+  r = run_volrender("render --procedural sphere:8 --width 8 --height 8 --backend reference --out /nonexistent-dir/x.png");
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find("/nonexistent-dir/x.png") != std::string::npos);
+}
+
+TEST_CASE("compare prints the documented keys and passes on the default scene settings", "[device][cli]") {
+  const std::string diff = tmp("diff.png");
+  for (const char* mode : {"--interp trilinear", "--interp nearest --shadows rays --composite backward"}) {
+    INFO(mode);
+    const auto r = run_volrender(std::string("compare --procedural plume:32 --width 64 --height 48 ") + mode + " --diff " + diff);
+    CHECK(r.exit_code == 0);
+    for (const char* key : {"max_abs_error: ", "mean_abs_error: ", "frac_over_1_255: ", "within_tolerance: yes"})
+      CHECK(r.out.find(key) != std::string::npos);
+    CHECK(exists(diff));
+  }
+  // An impossible tolerance fails with exit 1 and says so.
+  const auto r = run_volrender("compare --procedural plume:32 --width 32 --height 32 --interp nearest --tolerance 0,-1");
+  CHECK(r.exit_code == 1);
+  CHECK(r.out.find("within_tolerance: no") != std::string::npos);
+  std::remove(diff.c_str());
+}
+
+TEST_CASE("diff and montage", "[cli]") {
+  const std::string a = tmp("a.pfm"), b = tmp("b.pfm"), pa = tmp("a.png"), sheet = tmp("sheet.png"), heat = tmp("heat.png");
+  const std::string base = "render --procedural sphere:12 --width 16 --height 16 --backend reference ";
+  REQUIRE(run_volrender(base + "--out " + a).exit_code == 0);
+  REQUIRE(run_volrender(base + "--gain 10 --out " + b).exit_code == 0);
+  REQUIRE(run_volrender(base + "--out " + pa).exit_code == 0);
+  auto r = run_volrender("diff " + a + " " + a);
+  CHECK(r.exit_code == 0);
+  CHECK(r.out.find("max_abs_error: 0\n") != std::string::npos);
+  r = run_volrender("diff " + a + " " + b + " --out " + heat);
+  CHECK(r.exit_code == 0);
+  CHECK(r.out.find("max_abs_error: 0\n") == std::string::npos);
+  CHECK(exists(heat));
+  r = run_volrender("montage --out " + sheet + " " + pa + "=one " + pa + "=two");
+  CHECK(r.exit_code == 0);
+  CHECK(exists(sheet));
+  r = run_volrender("montage --out " + sheet + " /nonexistent.png=x");
+  CHECK(r.exit_code == 2);
+  r = run_volrender("diff " + a + " /nonexistent.pfm");
+  CHECK(r.exit_code == 2);
+  for (const auto& f : {a, b, pa, sheet, heat}) std::remove(f.c_str());
+}
