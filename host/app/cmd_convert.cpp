@@ -1,6 +1,58 @@
-// `volrender convert IN OUT`: placeholder registration, replaced by the formats work.
+// `volrender convert IN OUT`: any readable volume to NRRD (.nrrd/.nhdr: the stored values and
+// type, spacing and origin, raw or gzip) or to the report's .bin (the densities as rendered).
+// The output format is checked before reading, and nothing is written unless all succeeds.
+#include <cstdio>
+#include <memory>
+
 #include "app/commands.h"
+#include "app/options.h"
+#include "util/error.h"
+#include "volume/header_io.h"
+#include "volume/write.h"
 
 namespace vr::app {
-void add_convert_command(CLI::App&) {}
+
+namespace {
+struct ConvertOptions {
+  VolumeOptions volume;
+  std::string output;
+  std::string encoding = "raw";
+};
+}  // namespace
+
+void add_convert_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("convert", "Convert a volume file to NRRD (.nrrd, .nhdr) or the report's .bin");
+  auto opt = std::make_shared<ConvertOptions>();
+  cmd->add_option("IN", opt->volume.volume_file, "input volume file")->required();
+  cmd->add_option("OUT", opt->output, "output file: .nrrd, .nhdr (+ .raw data file) or .bin")->required();
+  auto* encoding = cmd->add_option("--encoding", opt->encoding, "NRRD data encoding")
+                       ->check(CLI::IsMember({"raw", "gzip"}))
+                       ->capture_default_str();
+  add_volume_file_options(*cmd, opt->volume);
+  cmd->callback([opt, encoding] {
+    const std::string& out = opt->output;
+    const auto dot = out.find_last_of('.');
+    const std::string ext = dot == std::string::npos || out.find('/', dot) != std::string::npos ? "" : io::lower(out.substr(dot + 1));
+    const bool to_nrrd = ext == "nrrd" || ext == "nhdr";
+    if (!to_nrrd && ext != "bin")
+      throw InputError(out + ": unknown output format" + (ext.empty() ? std::string() : " '." + ext + "'") +
+                       " (supported: .nrrd, .nhdr, .bin)");
+    if (!to_nrrd && encoding->count() > 0) throw InputError("--encoding applies to NRRD output only");
+    if (to_nrrd && !opt->volume.range.empty())
+      throw InputError("--range applies to .bin output only: NRRD keeps the stored values");
+    const LoadOptions load = opt->volume.load_options();
+    const StoredGrid grid = load_stored_grid(opt->volume.volume_file, load);
+    if (to_nrrd) {
+      write_nrrd(out, grid, opt->encoding == "gzip");
+      std::printf("wrote %s: NRRD %s %dx%dx%d, %s\n", out.c_str(), dtype_name(grid.dtype), grid.dims.x, grid.dims.y,
+                  grid.dims.z, opt->encoding.c_str());
+    } else {
+      const Volume v = volume_from_grid(grid, load);
+      write_bin(out, v);
+      std::printf("wrote %s: .bin float32 %dx%dx%d, densities %s\n", out.c_str(), v.dims.x, v.dims.y, v.dims.z,
+                  v.source.mapping.c_str());
+    }
+  });
+}
+
 }  // namespace vr::app

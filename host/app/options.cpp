@@ -23,7 +23,7 @@ void add_device_options(CLI::App& cmd, DeviceOptions& opt) {
 }
 
 void add_volume_options(CLI::App& cmd, VolumeOptions& opt, bool required) {
-  auto* file = cmd.add_option("--volume", opt.volume_file, "volume file (.bin, .nrrd/.nhdr, .mhd/.mha, .vtk, .raw)");
+  auto* file = cmd.add_option("--volume", opt.volume_file, "volume file (.bin, .nrrd/.nhdr, .mhd/.mha, .vtk, or headerless raw with --dims/--dtype; see docs/formats.md)");
   auto* proc = cmd.add_option("--procedural", opt.procedural, "procedural volume NAME[:N]: plume, sphere, marschner-lobb, linear");
   file->excludes(proc);
   if (required) {
@@ -35,6 +35,11 @@ void add_volume_options(CLI::App& cmd, VolumeOptions& opt, bool required) {
   cmd.add_option("--world", opt.world, "world units: normalized (longest side 1) or physical (the file's units)")
       ->check(CLI::IsMember({"normalized", "physical"}))
       ->capture_default_str();
+  add_volume_file_options(cmd, opt);
+  cmd.add_option("--seed", opt.seed, "seed of procedural volumes")->capture_default_str();
+}
+
+void add_volume_file_options(CLI::App& cmd, VolumeOptions& opt) {
   cmd.add_option("--dims", opt.dims, "raw input: X,Y,Z")->delimiter(',')->expected(3);
   cmd.add_option("--dtype", opt.dtype, "raw input: element type")
       ->check(CLI::IsMember({"uint8", "int8", "uint16", "int16", "uint32", "int32", "float32", "float64"}));
@@ -44,7 +49,6 @@ void add_volume_options(CLI::App& cmd, VolumeOptions& opt, bool required) {
   cmd.add_option("--range", opt.range, "map values LO,HI to densities [0,1] (clamped)")->delimiter(',')->expected(2);
   cmd.add_option("--nan-as", opt.nan_as, "replace NaN/Inf values by V instead of rejecting the file");
   cmd.add_option("--max-voxels", opt.max_voxels, "refuse volumes with more voxels than this")->capture_default_str()->check(CLI::PositiveNumber);
-  cmd.add_option("--seed", opt.seed, "seed of procedural volumes")->capture_default_str();
 }
 
 LoadOptions VolumeOptions::load_options() const {

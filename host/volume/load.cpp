@@ -1,12 +1,17 @@
-// Format dispatch and the report's `.bin` loader.
+// Format dispatch (options, extension, content), the report's `.bin` and headerless raw
+// readers, the NaN/Inf policy, and the mapping from stored values to densities.
 #include "volume/load.h"
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 
 #include "util/error.h"
+#include "volume/formats.h"
+#include "volume/header_io.h"
+#include "volume/payload.h"
 
 namespace vr {
 namespace {
@@ -15,9 +20,7 @@ std::string extension(const std::string& path) {
   const auto slash = path.find_last_of('/');
   const auto dot = path.find_last_of('.');
   if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
-  std::string e = path.substr(dot + 1);
-  for (auto& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return e;
+  return io::lower(path.substr(dot + 1));
 }
 
 // Little-endian decode, independent of the host's byte order.
@@ -29,6 +32,63 @@ float le_f32(const unsigned char* p) {
   return f;
 }
 
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+constexpr long long kBinHeader = 24;
+
+// The format of a file without a known extension, from its first bytes.
+std::string sniff_format(const std::string& path, const LoadOptions& options) {
+  long long size = 0;
+  std::ifstream in = io::open_input(path, path, size);
+  std::string head(256, '\0');
+  in.read(&head[0], std::streamsize(head.size()));
+  head.resize(size_t(in.gcount()));
+  if (io::starts_with(head, "NRRD000")) return "nrrd";
+  if (io::starts_with(io::lower(head), "# vtk datafile version")) return "vtk";
+  const std::string first = io::lower(io::trim(head.substr(0, head.find('\n'))));
+  for (const char* key : {"objecttype", "objectsubtype", "ndims", "comment", "dimsize"})
+    if (io::starts_with(first, key) && io::trim(first.substr(std::strlen(key))).rfind('=', 0) == 0) return "metaimage";
+  if (size >= kBinHeader) {
+    const auto* p = reinterpret_cast<const unsigned char*>(head.data());
+    const long long nx = le_i32(p), ny = le_i32(p + 4), nz = le_i32(p + 8);
+    const long long max = options.limits.max_dim;
+    if (nx > 0 && ny > 0 && nz > 0 && nx <= max && ny <= max && nz <= max && kBinHeader + 4 * nx * ny * nz == size) return "bin";
+  }
+  const std::string ext = extension(path);
+  throw InputError(path + ": unknown volume format" + (ext.empty() ? std::string() : " '." + ext + "'") +
+                   " (not NRRD, MetaImage, VTK or .bin by its content; for headerless raw data give --dims and --dtype)");
+}
+
+std::string detect_format(const std::string& path, const LoadOptions& options) {
+  const std::string ext = extension(path);
+  if (ext == "bin") return "bin";
+  if (ext == "nrrd" || ext == "nhdr") return "nrrd";
+  if (ext == "mhd" || ext == "mha") return "metaimage";
+  if (ext == "vtk") return "vtk";
+  if (ext == "raw") throw InputError(path + ": headerless raw data: give --dims X,Y,Z and --dtype TYPE");
+  return sniff_format(path, options);
+}
+
+void check_geometry(const StoredGrid& g) {
+  for (int a = 0; a < 3; ++a)
+    if (!(g.spacing[a] > 0) || !std::isfinite(g.spacing[a]))
+      throw InputError(g.name + ": spacing " + number(g.spacing.x) + " " + number(g.spacing.y) + " " + number(g.spacing.z) +
+                       ": every spacing must be positive and finite");
+  for (int a = 0; a < 3; ++a)
+    if (!std::isfinite(g.origin[a]))
+      throw InputError(g.name + ": origin " + number(g.origin.x) + " " + number(g.origin.y) + " " + number(g.origin.z) +
+                       " is not finite");
+}
+
+void report_non_finite(size_t bad, const std::string& what, const LoadOptions& options) {
+  if (bad && !options.nan_as)
+    throw InputError(what + ": " + std::to_string(bad) + " NaN or Inf values (use --nan-as V to replace them)");
+}
+
 }  // namespace
 
 void check_finite(std::vector<float>& values, const std::string& what, const LoadOptions& options) {
@@ -38,65 +98,149 @@ void check_finite(std::vector<float>& values, const std::string& what, const Loa
       ++bad;
       if (options.nan_as) v = *options.nan_as;
     }
-  if (bad && !options.nan_as)
-    throw InputError(what + ": " + std::to_string(bad) + " NaN or Inf values (use --nan-as V to replace them)");
+  report_non_finite(bad, what, options);
 }
 
-Volume load_bin(const std::string& path, const LoadOptions& options) {
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
-  if (!in) throw InputError(path + ": cannot open file");
-  const long long file_size = static_cast<long long>(in.tellg());
-  in.seekg(0);
-  constexpr long long kHeader = 24;
-  unsigned char header[kHeader];
-  if (file_size < kHeader || !in.read(reinterpret_cast<char*>(header), kHeader))
+void check_finite(StoredGrid& grid, const LoadOptions& options) {
+  size_t bad = 0;
+  visit_dtype(grid.dtype, [&](auto tag) {
+    using T = decltype(tag);
+    if constexpr (std::is_floating_point_v<T>) {
+      const size_t n = grid.voxel_count();
+      for (size_t i = 0; i < n; ++i)
+        if (!std::isfinite(grid.get<T>(i))) {
+          ++bad;
+          if (options.nan_as) grid.set<T>(i, T(*options.nan_as));
+        }
+    }
+  });
+  report_non_finite(bad, grid.name, options);
+}
+
+namespace formats {
+
+StoredGrid read_bin(const std::string& path, const LoadOptions& options) {
+  long long file_size = 0;
+  std::ifstream in = io::open_input(path, path, file_size);
+  unsigned char header[kBinHeader];
+  if (file_size < kBinHeader || !in.read(reinterpret_cast<char*>(header), kBinHeader))
     throw InputError(path + ": truncated .bin header (" + std::to_string(file_size) + " bytes, need 24)");
   const long long nx = le_i32(header), ny = le_i32(header + 4), nz = le_i32(header + 8);
   const double L[3] = {le_f32(header + 12), le_f32(header + 16), le_f32(header + 20)};
-  const size_t count = checked_voxel_count(path, nx, ny, nz, options.limits);
+  checked_voxel_count(path, nx, ny, nz, options.limits);
   for (double l : L)
     if (!(l > 0) || !std::isfinite(l)) throw InputError(path + ": physical size must be positive and finite");
   if (nx < 2) throw InputError(path + ": nx must be at least 2 (spacing is Lx/(nx-1))");
-  const long long expected = kHeader + 4 * static_cast<long long>(count);
-  if (file_size != expected)
-    throw InputError(path + ": payload size mismatch: header says " + std::to_string(nx) + "x" + std::to_string(ny) +
-                     "x" + std::to_string(nz) + " float32 (" + std::to_string(expected) + " bytes), file has " +
-                     std::to_string(file_size) + (file_size < expected ? " (truncated)" : " (oversized)"));
-  std::vector<unsigned char> bytes(count * 4);
-  if (!in.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(bytes.size())))
-    throw InputError(path + ": read error");
+  StoredGrid g;
+  g.name = path;
+  g.format = "bin";
+  g.dtype = DType::float32;
+  g.dims = glm::ivec3(int(nx), int(ny), int(nz));
+  g.spacing = glm::dvec3(L[0] / double(nx - 1));  // one spacing on every axis, as the report's loader does
+  g.values_are_densities = true;
+  io::PayloadSpec payload;
+  payload.what = path;
+  payload.files.push_back({path, kBinHeader});
+  io::read_payload(payload, g);
+  return g;
+}
 
+StoredGrid read_raw(const std::string& path, const LoadOptions& options) {
+  const RawOptions& raw = options.raw;
+  if (!raw.dims || raw.dtype.empty())
+    throw InputError(path + ": headerless raw input needs both --dims X,Y,Z and --dtype TYPE");
+  const auto dtype = parse_dtype(raw.dtype);
+  if (!dtype) throw InputError(path + ": --dtype '" + raw.dtype + "' is not a known type");
+  if (raw.endian != "little" && raw.endian != "big") throw InputError(path + ": --endian '" + raw.endian + "' must be little or big");
+  if (raw.header_bytes < 0) throw InputError(path + ": --header-bytes must not be negative");
+  const auto& d = *raw.dims;
+  checked_voxel_count(path, d[0], d[1], d[2], options.limits);
+  StoredGrid g;
+  g.name = path;
+  g.format = "raw";
+  g.dtype = *dtype;
+  g.dims = glm::ivec3(int(d[0]), int(d[1]), int(d[2]));
+  if (raw.spacing) g.spacing = glm::dvec3((*raw.spacing)[0], (*raw.spacing)[1], (*raw.spacing)[2]);
+  io::PayloadSpec payload;
+  payload.what = path;
+  payload.files.push_back({path, 0});
+  payload.byte_skip = raw.header_bytes;
+  payload.big_endian = raw.endian == "big";
+  io::read_payload(payload, g);
+  return g;
+}
+
+}  // namespace formats
+
+StoredGrid load_stored_grid(const std::string& path, const LoadOptions& options) {
+  const RawOptions& raw = options.raw;
+  const bool raw_input = raw.dims || !raw.dtype.empty();
+  if (!raw_input && (raw.spacing || raw.header_bytes != 0))
+    throw InputError(path + ": --spacing and --header-bytes apply only to headerless raw input (with --dims and --dtype)");
+  if (options.nan_as && !std::isfinite(*options.nan_as)) throw InputError("--nan-as: V must be a finite number");
+  const std::string format = raw_input ? "raw" : detect_format(path, options);
+  StoredGrid g = format == "raw"         ? formats::read_raw(path, options)
+                 : format == "bin"       ? formats::read_bin(path, options)
+                 : format == "nrrd"      ? formats::read_nrrd(path, options)
+                 : format == "metaimage" ? formats::read_metaimage(path, options)
+                                         : formats::read_vtk(path, options);
+  check_geometry(g);
+  check_finite(g, options);
+  return g;
+}
+
+Volume volume_from_grid(const StoredGrid& grid, const LoadOptions& options) {
   Volume v;
-  v.dims = glm::ivec3(int(nx), int(ny), int(nz));
-  v.density.resize(count);
-  for (size_t i = 0; i < count; ++i) v.density[i] = le_f32(bytes.data() + 4 * i);
-  check_finite(v.density, path, options);
-  v.source.name = path;
-  v.source.format = "bin";
-  v.source.file_spacing = glm::dvec3(L[0] / double(nx - 1));
-  const glm::vec2 r = value_range(v.density);
-  v.source.raw_min = r.x;
-  v.source.raw_max = r.y;
-  v.source.mapping = "as stored";
+  v.dims = grid.dims;
+  v.source.name = grid.name;
+  v.source.format = grid.format;
+  v.source.dtype = dtype_name(grid.dtype);
+  v.source.file_spacing = grid.spacing;
+  v.source.file_origin = grid.origin;
+  const auto [raw_min, raw_max] = stored_range(grid);
+  v.source.raw_min = raw_min;
+  v.source.raw_max = raw_max;
+  // density = (value - lo) / span, clamped for a window.
+  double lo = 0, span = 1;
+  bool clamp = false;
+  if (options.range) {
+    lo = (*options.range)[0];
+    const double hi = (*options.range)[1];
+    if (!std::isfinite(lo) || !std::isfinite(hi) || !(hi > lo)) throw InputError("--range LO,HI: HI must be greater than LO");
+    span = hi - lo;
+    clamp = true;
+    v.source.mapping = "window [" + number(lo) + ", " + number(hi) + "] -> [0, 1], clamped";
+  } else if (grid.values_are_densities) {
+    v.source.mapping = "as stored";
+  } else if (raw_max > raw_min) {
+    lo = raw_min;
+    span = raw_max - raw_min;
+    v.source.mapping = "min-max [" + number(raw_min) + ", " + number(raw_max) + "] -> [0, 1]";
+  } else {
+    lo = raw_min;  // a constant volume maps to 0
+    v.source.mapping = "min-max: constant value " + number(raw_min) + " -> 0";
+  }
+  const size_t n = grid.voxel_count();
+  v.density.resize(n);
+  visit_dtype(grid.dtype, [&](auto tag) {
+    using T = decltype(tag);
+    for (size_t i = 0; i < n; ++i) {
+      const double d = (double(grid.get<T>(i)) - lo) / span;
+      v.density[i] = float(clamp ? std::clamp(d, 0.0, 1.0) : d);
+    }
+  });
+  place_in_world(v, options.world);
   return v;
 }
 
+Volume load_bin(const std::string& path, const LoadOptions& options) {
+  StoredGrid g = formats::read_bin(path, options);
+  check_finite(g, options);
+  return volume_from_grid(g, options);
+}
+
 Volume load_volume_file(const std::string& path, const LoadOptions& options) {
-  const std::string ext = extension(path);
-  Volume v;
-  if (ext == "bin") {
-    v = load_bin(path, options);
-  } else {
-    throw InputError(path + ": unknown volume format '." + ext + "' (supported: .bin)");
-  }
-  if (options.range) {
-    const double lo = (*options.range)[0], hi = (*options.range)[1];
-    if (!(hi > lo)) throw InputError("--range: HI must be greater than LO");
-    for (float& d : v.density) d = float(std::clamp((double(d) - lo) / (hi - lo), 0.0, 1.0));
-    v.source.mapping = "window [" + std::to_string(lo) + ", " + std::to_string(hi) + "] -> [0,1], clamped";
-  }
-  place_in_world(v, options.world);
-  return v;
+  return volume_from_grid(load_stored_grid(path, options), options);
 }
 
 }  // namespace vr

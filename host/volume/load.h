@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 
+#include "volume/grid.h"
 #include "volume/volume.h"
 
 namespace vr {
@@ -28,8 +29,19 @@ struct LoadOptions {
   uint32_t seed = 1;  // procedural volumes
 };
 
-// Loads a volume file; throws InputError naming the file and the problem.
+// Loads a volume file; throws InputError naming the file and the problem. The entry point:
+// load_stored_grid() then volume_from_grid().
 Volume load_volume_file(const std::string& path, const LoadOptions& options);
+
+// Reads a file as stored. The format: headerless raw when options.raw has dims or dtype, else by
+// extension (.bin .nrrd .nhdr .mhd .mha .vtk), else by content (magic or a consistent .bin
+// header). Spacing and origin are checked, NaN/Inf rejected or replaced (check_finite).
+StoredGrid load_stored_grid(const std::string& path, const LoadOptions& options);
+
+// Densities from stored values: options.range as a clamped window if given, else the values as
+// stored for the report's .bin (grid.values_are_densities), else min..max -> [0,1]. Fills
+// `source` (mapping included) and places the volume in the world.
+Volume volume_from_grid(const StoredGrid& grid, const LoadOptions& options);
 
 // The report's `.bin` layout: int32 nx,ny,nz; float32 Lx,Ly,Lz; nx*ny*nz float32 densities,
 // x fastest, little endian; spacing Lx/(nx-1) on every axis, as the report's loader does.
@@ -37,5 +49,6 @@ Volume load_bin(const std::string& path, const LoadOptions& options);
 
 // Rejects NaN/Inf (with their count) or replaces them when options.nan_as is set.
 void check_finite(std::vector<float>& values, const std::string& what, const LoadOptions& options);
+void check_finite(StoredGrid& grid, const LoadOptions& options);  // float grids; names grid.name
 
 }  // namespace vr

@@ -1,0 +1,79 @@
+// A volume as its file stores it: element type, dims, spacing, origin and the values themselves,
+// before any mapping to densities. The loaders produce it, `convert` writes it back out, and
+// volume_from_grid() turns it into the float densities the renderer uses.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace vr {
+
+enum class DType { uint8, int8, uint16, int16, uint32, int32, float32, float64 };
+
+const char* dtype_name(DType t);  // "uint8", ... "float64"
+size_t dtype_size(DType t);
+bool dtype_is_float(DType t);
+// Parses the names above; nullopt for anything else.
+std::optional<DType> parse_dtype(const std::string& name);
+
+// Calls f(T{}) with the C++ type that stores elements of type t.
+template <class F>
+decltype(auto) visit_dtype(DType t, F&& f) {
+  switch (t) {
+    case DType::uint8: return f(uint8_t{});
+    case DType::int8: return f(int8_t{});
+    case DType::uint16: return f(uint16_t{});
+    case DType::int16: return f(int16_t{});
+    case DType::uint32: return f(uint32_t{});
+    case DType::int32: return f(int32_t{});
+    case DType::float32: return f(float{});
+    case DType::float64: break;
+  }
+  return f(double{});
+}
+
+struct StoredGrid {
+  std::string name;    // the path the user gave
+  std::string format;  // "bin", "raw", "nrrd", "metaimage", "vtk"
+  DType dtype = DType::float32;
+  glm::ivec3 dims{0};
+  glm::dvec3 spacing{1.0};  // the file's own units
+  glm::dvec3 origin{0.0};
+  // The report's .bin stores densities the report's classifier is defined on: keep them as
+  // they are. Every other format is mapped to [0,1] by its min and max.
+  bool values_are_densities = false;
+  // voxel_count() elements of dtype, x fastest, in the host's byte order.
+  std::vector<unsigned char> bytes;
+
+  size_t voxel_count() const { return size_t(dims.x) * size_t(dims.y) * size_t(dims.z); }
+  // Element i as T (T must be the type of dtype); memcpy keeps it free of aliasing issues.
+  template <class T>
+  T get(size_t i) const {
+    T v;
+    std::memcpy(&v, bytes.data() + i * sizeof(T), sizeof(T));
+    return v;
+  }
+  template <class T>
+  void set(size_t i, T v) {
+    std::memcpy(bytes.data() + i * sizeof(T), &v, sizeof(T));
+  }
+  double value(size_t i) const {
+    return visit_dtype(dtype, [&](auto tag) { return double(get<decltype(tag)>(i)); });
+  }
+};
+
+// True when this machine stores multi-byte numbers little-endian.
+bool host_is_little_endian();
+
+// Reverses the byte order of each element_size-byte element in place.
+void swap_bytes(unsigned char* data, size_t count, size_t element_size);
+
+// Min and max of the stored values ({0,0} for an empty grid).
+std::pair<double, double> stored_range(const StoredGrid& grid);
+
+}  // namespace vr
