@@ -1,9 +1,34 @@
-/* Ray-march kernel of the report's renderer (sections 2.2-2.6): one work-item per pixel marches
- * its ray through the box at a fixed step, interpolates density and gradient, classifies with the
- * report's colormap + Phong transfer function, optionally attenuates the light by a shadow ray,
- * and composites forward (front to back) or backward (back to front).
+/* Ray-march kernel: one work-item per pixel marches its ray through the (clipped) box at a fixed
+ * step, interpolates density and gradient, classifies each sample (the report's colormap + Phong
+ * classifier, or a 1D transfer function with VTK-style shading), optionally attenuates the light
+ * by a shadow ray, and composites forward or backward; or projects the ray (MIP, MinIP,
+ * average) or finds its first isosurface hit.
  * Output per pixel: (premultiplied colour C, accumulated opacity A); the host composites it over
- * the background. */
+ * the background.
+ * Modes are compile-time switches (VR_MODE_*, set by the host), so the sample loop has no mode
+ * branches; the defaults below let the file compile on its own. */
+
+#ifndef VR_MODE_INTERP
+#define VR_MODE_INTERP VR_INTERP_TRILINEAR
+#endif
+#ifndef VR_MODE_COMPOSITE
+#define VR_MODE_COMPOSITE VR_COMPOSITE_FORWARD
+#endif
+#ifndef VR_MODE_SHADOWS
+#define VR_MODE_SHADOWS VR_SHADOWS_NONE
+#endif
+#ifndef VR_MODE_CLASSIFIER
+#define VR_MODE_CLASSIFIER VR_CLASSIFIER_REPORT
+#endif
+#ifndef VR_MODE_BLEND
+#define VR_MODE_BLEND VR_BLEND_COMPOSITE
+#endif
+#ifndef VR_MODE_PROJECTION
+#define VR_MODE_PROJECTION VR_PROJECTION_PERSPECTIVE
+#endif
+#ifndef VR_MODE_JITTER
+#define VR_MODE_JITTER 0
+#endif
 
 /* The report's jet colormap of density (MATLAB-style piecewise-linear jet). */
 inline float3 jet_colormap(float x) {
@@ -12,28 +37,74 @@ inline float3 jet_colormap(float x) {
                0.0f, 1.0f);
 }
 
+/* Transfer-function lookup (rule in host/render/transfer_function.h): clamp, NaN -> 0, linear
+ * interpolation between entries i/(size-1). */
+inline float4 tf_lookup(__global const float4* lut, int size, float density) {
+  float x = density >= 0.0f ? fmin(density, 1.0f) : 0.0f;
+  const float t = x * (float)(size - 1);
+  const int i = min((int)t, size - 2);
+  return mix(lut[i], lut[i + 1], t - (float)i);
+}
+
+/* Per-pixel jitter in [0,1) from an integer hash of (pixel, frame): the same bits on every
+ * device and in the reference. */
+inline float jitter_offset(uint px, uint py, uint frame) {
+  uint h = px * 0x8da6b343u ^ py * 0xd8163841u ^ frame * 0xcb1ab31fu;
+  h ^= h >> 16;
+  h *= 0x7feb352du;
+  h ^= h >> 15;
+  h *= 0x846ca68bu;
+  h ^= h >> 16;
+  return (float)(h >> 8) * (1.0f / 16777216.0f);
+}
+
+inline float sample_density(__global const float* density, __constant RenderParams* P, float3 p) {
+#if VR_MODE_INTERP == VR_INTERP_TRILINEAR
+  return vol_sample_trilinear(density, &P->volume, p);
+#else
+  return density[vol_nearest_index(&P->volume, p)];
+#endif
+}
+
+inline float3 sample_gradient(__global const float4* gradient_density, __constant RenderParams* P, float3 p) {
+#if VR_MODE_INTERP == VR_INTERP_TRILINEAR
+  return vol_sample_trilinear4(gradient_density, &P->volume, p).xyz;
+#else
+  return gradient_density[vol_nearest_index(&P->volume, p)].xyz;
+#endif
+}
+
 /* Beer-Lambert transmittance from p towards the light: shadow samples at p + j*step*L,
- * j = 1, 2, ... while inside the box and before the light; T = prod exp(-kappa*rho_j*step),
+ * j = 1, 2, ... while inside the (clipped) box and before the light; T = prod exp(-kappa*rho_j*step),
  * evaluated as one exp of the summed optical depth. */
-inline float shadow_transmittance(__global const float* density, __constant RenderParams* P, float3 p) {
+inline float shadow_transmittance(__global const float* density, __constant RenderParams* P, float3 p, uint* samples) {
   const float3 to_light = P->light_position.xyz - p;
   const float dist = length(to_light);
   if (dist <= 0.0f) return 1.0f;
   const float3 L = to_light / dist;
   float t_near, t_far;
-  if (!ray_box_intersect(p, L, P->volume.box_min.xyz, P->volume.box_max.xyz, &t_near, &t_far)) return 1.0f;
+  if (!ray_box_intersect(p, L, P->clip_min.xyz, P->clip_max.xyz, &t_near, &t_far)) return 1.0f;
   const float step = P->shadow_dt;
-  const float t_end = fmin(t_far, dist);
-  /* Integer trip count: sample j is inside iff j*step <= t_end. */
-  const int count = (int)floor(t_end / step);
+  /* Integer trip count: sample j is taken iff j*step <= min(t_far, dist). */
+  const int count = (int)floor(fmin(t_far, dist) / step);
   float depth = 0.0f;
   for (int j = 1; j <= count; ++j) depth += vol_sample_trilinear(density, &P->volume, p + ((float)j * step) * L);
+  *samples += (uint)max(count, 0);
   return exp(-P->kappa * step * depth);
 }
 
-/* The report's classifier: colour and opacity of one sample. */
+/* `samples` counts shadow samples for `volrender bench` (counted, not estimated). */
+inline float light_transmittance(__global const float* density, __constant RenderParams* P, float3 p, uint* samples) {
+#if VR_MODE_SHADOWS == VR_SHADOWS_RAYS
+  return shadow_transmittance(density, P, p, samples);
+#else
+  return 1.0f;
+#endif
+}
+
+/* The report's classifier (section 2.3): colour (not premultiplied) and opacity of one sample. */
 inline float4 classify_report(__global const float* density, __constant RenderParams* P, float3 p, float3 view_dir,
-                              float rho, float3 g) {
+                              float rho, float3 g, uint* shadow_samples) {
   const float g_norm = length(g);
   const float g_max = P->volume.max_gradient_norm;
   /* Gradient-norm enhancement; a volume with g_max = 0 gets none (no 0/0). */
@@ -41,14 +112,14 @@ inline float4 classify_report(__global const float* density, __constant RenderPa
   const float3 base = jet_colormap(rho);
   float3 phong = (float3)(P->ambient);
   if (g_norm > VR_MIN_GRADIENT_NORM) {
-    const float3 N = g / g_norm;
+    const float3 N = g / g_norm; /* the report's normal: the gradient itself */
     const float3 L = normalize(P->light_position.xyz - p);
     const float3 V = -view_dir;
     const float n_dot_l = dot(N, L);
     const float3 R = 2.0f * n_dot_l * N - L;
     const float diffuse = fmax(n_dot_l, 0.0f);
     const float specular = pow_int(fmax(dot(R, V), 0.0f), P->shininess);
-    const float T = P->shadows == VR_SHADOWS_RAYS ? shadow_transmittance(density, P, p) : 1.0f;
+    const float T = light_transmittance(density, P, p, shadow_samples);
     phong += T * P->light_color.xyz * (diffuse * base + (float3)(specular));
   }
   const float3 colour = P->gain * phong * (P->dt * rho * boost);
@@ -56,52 +127,170 @@ inline float4 classify_report(__global const float* density, __constant RenderPa
   return (float4)(colour, clamp(1.0f - transparency, 0.0f, 1.0f));
 }
 
+/* VTK-style surface shading of a base colour: normal from the negative gradient, optionally
+ * flipped towards the viewer (two-sided), ambient + diffuse * base + specular, the light's terms
+ * scaled by the transmittance T. */
+inline float3 shade_surface(__constant RenderParams* P, float3 p, float3 view_dir, float3 base, float3 g, float T) {
+  if (!(P->shading_flags & VR_SHADE_LIGHTING)) return base;
+  const float g_norm = length(g);
+  float3 colour = P->ambient * base;
+  if (g_norm > VR_MIN_GRADIENT_NORM) {
+    float3 N = -g / g_norm;
+    const float3 V = -view_dir;
+    if ((P->shading_flags & VR_SHADE_TWO_SIDED) && dot(N, V) < 0.0f) N = -N;
+    const float3 L = normalize(P->light_position.xyz - p);
+    const float n_dot_l = dot(N, L);
+    const float3 R = 2.0f * n_dot_l * N - L;
+    const float diffuse = P->diffuse * fmax(n_dot_l, 0.0f);
+    const float specular = n_dot_l > 0.0f ? P->specular * pow_int(fmax(dot(R, V), 0.0f), P->specular_power) : 0.0f;
+    colour += T * P->light_color.xyz * (diffuse * base + (float3)(specular));
+  }
+  return colour;
+}
+
+/* Maps a projected density (MIP, MinIP, average, isosurface colour) to straight RGBA. */
+inline float4 classify_value(__global const float4* lut, __constant RenderParams* P, float v) {
+#if VR_MODE_CLASSIFIER == VR_CLASSIFIER_TF
+  return tf_lookup(lut, P->tf_size, v);
+#else
+  return (float4)(jet_colormap(v), 1.0f);
+#endif
+}
+
 __kernel void render_image(__global const float* density, __global const float4* gradient_density,
-                           __constant RenderParams* P, __global float4* image) {
+                           __global const float4* lut, __constant RenderParams* P, __global float4* image,
+                           __global uint2* sample_counts) {
   const int px = (int)get_global_id(0), py = (int)get_global_id(1);
   const int W = P->camera.width, H = P->camera.height;
   if (px >= W || py >= H) return;
 
   /* Primary ray through the pixel centre. */
-  const float x = (2.0f * ((float)px + 0.5f) / (float)W - 1.0f) * P->camera.tan_half_fov * P->camera.aspect;
-  const float y = (1.0f - 2.0f * ((float)py + 0.5f) / (float)H) * P->camera.tan_half_fov;
+  const float x = (2.0f * ((float)px + 0.5f) / (float)W - 1.0f) * P->camera.aspect;
+  const float y = 1.0f - 2.0f * ((float)py + 0.5f) / (float)H;
+#if VR_MODE_PROJECTION == VR_PROJECTION_ORTHOGRAPHIC
+  const float3 o = P->camera.position.xyz + P->ortho_half_height * (x * P->camera.right.xyz + y * P->camera.up.xyz);
+  const float3 d = P->camera.forward.xyz;
+#else
   const float3 o = P->camera.position.xyz;
-  const float3 d = normalize(P->camera.forward.xyz + x * P->camera.right.xyz + y * P->camera.up.xyz);
+  const float3 d = normalize(P->camera.forward.xyz +
+                             P->camera.tan_half_fov * (x * P->camera.right.xyz + y * P->camera.up.xyz));
+#endif
 
   float3 C = (float3)(0.0f);
   float A = 0.0f;
+  uint primary_samples = 0, shadow_samples = 0;
   float t_near, t_far;
-  if (ray_box_intersect(o, d, P->volume.box_min.xyz, P->volume.box_max.xyz, &t_near, &t_far)) {
+  if (ray_box_intersect(o, d, P->clip_min.xyz, P->clip_max.xyz, &t_near, &t_far)) {
     const float t_start = fmax(t_near, 0.0f);
-    const int count = (int)floor((t_far - t_start) / P->dt) + 1;
-    const int forward = P->composite == VR_COMPOSITE_FORWARD;
+#if VR_MODE_JITTER
+    const float j = jitter_offset((uint)px, (uint)py, (uint)P->frame_index);
+#else
+    const float j = 0.0f;
+#endif
+    /* Samples at t_start + (j + k) dt while inside: k = 0 .. floor((t_far - t_start)/dt - j). */
+    const float span = (t_far - t_start) / P->dt - j;
+    const int count = span >= 0.0f ? (int)floor(span) + 1 : 0;
+
+#if VR_MODE_BLEND == VR_BLEND_COMPOSITE
     for (int s = 0; s < count; ++s) {
-      const int k = forward ? s : count - 1 - s;
-      const float3 p = o + (t_start + (float)k * P->dt) * d;
-      /* Density first: a sample with no density contributes nothing, so its gradient is never
-       * fetched (the classifier's colour is proportional to density). */
-      float rho;
-      float3 g;
-      if (P->interp == VR_INTERP_TRILINEAR) {
-        rho = vol_sample_trilinear(density, &P->volume, p);
-        if (!(rho > 0.0f)) continue;
-        g = vol_sample_trilinear4(gradient_density, &P->volume, p).xyz;
-      } else {
-        const size_t idx = vol_nearest_index(&P->volume, p);
-        rho = density[idx];
-        if (!(rho > 0.0f)) continue;
-        g = gradient_density[idx].xyz;
+#if VR_MODE_COMPOSITE == VR_COMPOSITE_FORWARD
+      const int k = s;
+#else
+      const int k = count - 1 - s;
+#endif
+      const float3 p = o + (t_start + ((float)k + j) * P->dt) * d;
+      ++primary_samples;
+      /* Classify from density first: a sample that contributes nothing (zero density for the
+       * report's classifier, zero opacity for a TF) never fetches its gradient. */
+      const float rho = sample_density(density, P, p);
+#if VR_MODE_CLASSIFIER == VR_CLASSIFIER_TF
+      const float4 tf = tf_lookup(lut, P->tf_size, rho);
+      if (!(tf.w > 0.0f)) continue;
+      float a = tf.w;
+      float3 rgb = tf.xyz;
+      if (P->shading_flags & (VR_SHADE_LIGHTING | VR_SHADE_GRADIENT_OPACITY)) {
+        const float3 g = sample_gradient(gradient_density, P, p);
+        if (P->shading_flags & VR_SHADE_GRADIENT_OPACITY) {
+          const float g_max = P->volume.max_gradient_norm;
+          a *= g_max > 0.0f ? fmin(length(g) / g_max, 1.0f) : 0.0f;
+        }
+        if (P->shading_flags & VR_SHADE_LIGHTING) rgb = shade_surface(P, p, d, rgb, g, light_transmittance(density, P, p, &shadow_samples));
       }
-      const float4 src = classify_report(density, P, p, d, rho, g);
-      if (forward) {
-        C += (1.0f - A) * src.xyz;
-        A += (1.0f - A) * src.w;
-        if (A >= P->early_termination) break;
-      } else {
-        C = src.xyz + (1.0f - src.w) * C;
-        A = src.w + (1.0f - src.w) * A;
-      }
+      const float4 src = (float4)(rgb * a, a); /* premultiplied */
+#else
+      if (!(rho > 0.0f)) continue;
+      const float4 src = classify_report(density, P, p, d, rho, sample_gradient(gradient_density, P, p), &shadow_samples);
+#endif
+#if VR_MODE_COMPOSITE == VR_COMPOSITE_FORWARD
+      C += (1.0f - A) * src.xyz;
+      A += (1.0f - A) * src.w;
+      if (A >= P->early_termination) break;
+#else
+      C = src.xyz + (1.0f - src.w) * C;
+      A = src.w + (1.0f - src.w) * A;
+#endif
     }
+
+#elif VR_MODE_BLEND == VR_BLEND_ISOSURFACE
+    /* First sample at or above the iso value; refine between it and the previous sample. */
+    float prev_t = t_start, prev_rho = 0.0f;
+    for (int k = 0; k < count; ++k) {
+      const float t = t_start + ((float)k + j) * P->dt;
+      const float rho = sample_density(density, P, o + t * d);
+      ++primary_samples;
+      if (rho >= P->iso_value) {
+        float t_hit = t;
+        if (k > 0) {
+          float lo = prev_t, hi = t, rho_lo = prev_rho, rho_hi = rho;
+          for (int r = 0; r < VR_ISO_REFINE_STEPS; ++r) {
+            const float mid = 0.5f * (lo + hi);
+            const float rho_mid = sample_density(density, P, o + mid * d);
+            if (rho_mid >= P->iso_value) {
+              hi = mid;
+              rho_hi = rho_mid;
+            } else {
+              lo = mid;
+              rho_lo = rho_mid;
+            }
+          }
+          /* Linear interpolation inside the last bracket. */
+          t_hit = rho_hi > rho_lo ? lo + (hi - lo) * (P->iso_value - rho_lo) / (rho_hi - rho_lo) : hi;
+        }
+        const float3 p = o + t_hit * d;
+        const float4 base = classify_value(lut, P, P->iso_value);
+        const float3 g = sample_gradient(gradient_density, P, p);
+        C = shade_surface(P, p, d, base.xyz, g, light_transmittance(density, P, p, &shadow_samples));
+        A = 1.0f;
+        break;
+      }
+      prev_t = t;
+      prev_rho = rho;
+    }
+
+#else
+    /* Projections: one value per ray, then classified. */
+    float v = VR_MODE_BLEND == VR_BLEND_MINIP ? INFINITY : (VR_MODE_BLEND == VR_BLEND_MIP ? -INFINITY : 0.0f);
+    for (int k = 0; k < count; ++k) {
+      const float rho = sample_density(density, P, o + (t_start + ((float)k + j) * P->dt) * d);
+#if VR_MODE_BLEND == VR_BLEND_MIP
+      v = fmax(v, rho);
+#elif VR_MODE_BLEND == VR_BLEND_MINIP
+      v = fmin(v, rho);
+#else
+      v += rho;
+#endif
+    }
+    primary_samples = (uint)count;
+    if (count > 0) {
+#if VR_MODE_BLEND == VR_BLEND_AVERAGE
+      v /= (float)count;
+#endif
+      const float4 c = classify_value(lut, P, v);
+      C = c.xyz * c.w;
+      A = c.w;
+    }
+#endif
   }
   image[(size_t)py * (size_t)W + (size_t)px] = (float4)(C, A);
+  sample_counts[(size_t)py * (size_t)W + (size_t)px] = (uint2)(primary_samples, shadow_samples);
 }

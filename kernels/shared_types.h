@@ -38,6 +38,23 @@ typedef cl_int4 vr_int4;
 #define VR_COMPOSITE_BACKWARD 1
 #define VR_SHADOWS_NONE 0
 #define VR_SHADOWS_RAYS 1
+#define VR_CLASSIFIER_REPORT 0
+#define VR_CLASSIFIER_TF 1
+#define VR_BLEND_COMPOSITE 0
+#define VR_BLEND_MIP 1
+#define VR_BLEND_MINIP 2
+#define VR_BLEND_AVERAGE 3
+#define VR_BLEND_ISOSURFACE 4
+#define VR_PROJECTION_PERSPECTIVE 0
+#define VR_PROJECTION_ORTHOGRAPHIC 1
+
+/* Shading switches of the tf classifier and the isosurface (RenderParams.shading_flags). */
+#define VR_SHADE_LIGHTING 1         /* ambient/diffuse/specular; off: the TF colour alone */
+#define VR_SHADE_TWO_SIDED 2        /* flip normals that face away from the viewer (VTK default) */
+#define VR_SHADE_GRADIENT_OPACITY 4 /* scale opacity by |g| / g_max */
+
+/* Bisection steps that refine an isosurface hit between two samples. */
+#define VR_ISO_REFINE_STEPS 8
 
 /* Below this gradient norm (world units) a sample has no usable normal: it gets ambient light
  * only, no diffuse or specular term. */
@@ -70,24 +87,32 @@ typedef struct CameraDesc {
   vr_int height;
 } CameraDesc;
 
-/* Everything the ray-march kernel needs besides the volume buffers. */
+/* Everything the ray-march kernel needs besides the volume buffers. The modes (interpolation,
+ * compositing, shadows, classifier, blend, projection, jitter) are not here: they are compiled
+ * into the program as VR_MODE_* defines, so the sample loop carries no mode branches. */
 typedef struct RenderParams {
   VolumeDesc volume;
   CameraDesc camera;
   vr_float4 light_position; /* world; w unused */
   vr_float4 light_color;    /* linear RGB; w unused */
+  vr_float4 clip_min;       /* the box after clipping planes: rays are clipped to it */
+  vr_float4 clip_max;
   vr_float dt;              /* primary step, world units */
   vr_float shadow_dt;       /* shadow-ray step, world units */
   vr_float gain;            /* G of the report's classifier */
   vr_float gradient_boost;  /* gamma of the report's classifier */
   vr_float ambient;
-  vr_float kappa; /* shadow extinction coefficient */
-  vr_int shininess;  /* integer Phong exponent, evaluated by repeated squaring (no pow) */
-  vr_int interp;
-  vr_int composite;
-  vr_int shadows;
+  vr_float diffuse;  /* tf classifier and isosurface */
+  vr_float specular; /* tf classifier and isosurface */
+  vr_float kappa;    /* shadow extinction coefficient */
   vr_float early_termination; /* forward compositing stops once A >= this; >= 1 disables */
-  vr_int pad0;
+  vr_float iso_value;         /* isosurface blend: density of the surface */
+  vr_float ortho_half_height; /* orthographic projection: half the view height, world units */
+  vr_int shininess;  /* integer Phong exponent (report classifier), repeated squaring, no pow */
+  vr_int specular_power; /* integer Phong exponent (tf classifier, isosurface) */
+  vr_int shading_flags;  /* VR_SHADE_* */
+  vr_int tf_size;        /* entries of the transfer-function lookup table */
+  vr_int frame_index;    /* seeds the jitter hash */
 } RenderParams;
 
 VR_NAMESPACE_END
@@ -97,10 +122,13 @@ VR_NAMESPACE_END
 static_assert(sizeof(vr::gpu::VolumeDesc) == 112, "VolumeDesc layout");
 static_assert(offsetof(vr::gpu::VolumeDesc, max_gradient_norm) == 96, "VolumeDesc layout");
 static_assert(sizeof(vr::gpu::CameraDesc) == 80, "CameraDesc layout");
-static_assert(sizeof(vr::gpu::RenderParams) == 272, "RenderParams layout");
+static_assert(sizeof(vr::gpu::RenderParams) == 320, "RenderParams layout");
 static_assert(offsetof(vr::gpu::RenderParams, camera) == 112, "RenderParams layout");
 static_assert(offsetof(vr::gpu::RenderParams, light_position) == 192, "RenderParams layout");
-static_assert(offsetof(vr::gpu::RenderParams, dt) == 224, "RenderParams layout");
+static_assert(offsetof(vr::gpu::RenderParams, clip_max) == 240, "RenderParams layout");
+static_assert(offsetof(vr::gpu::RenderParams, dt) == 256, "RenderParams layout");
+static_assert(offsetof(vr::gpu::RenderParams, shininess) == 300, "RenderParams layout");
+static_assert(offsetof(vr::gpu::RenderParams, frame_index) == 316, "RenderParams layout");
 #endif
 
 #endif /* VOLRENDER_SHARED_TYPES_H */

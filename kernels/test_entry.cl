@@ -19,4 +19,6 @@ __kernel void layout_probe(__global int* out) {
   out[11] = VR_PROBE_OFFSET(RenderParams, dt);
   out[12] = VR_PROBE_OFFSET(RenderParams, shininess);
   out[13] = VR_PROBE_OFFSET(RenderParams, early_termination);
+  out[14] = VR_PROBE_OFFSET(RenderParams, clip_max);
+  out[15] = VR_PROBE_OFFSET(RenderParams, frame_index);
 }

@@ -20,15 +20,16 @@ TEST_CASE("shared struct layout matches on host and device", "[device][layout]")
   probe.launch(ctx, 1, &global, nullptr);
   cl_int got[16] = {};
   out.read(ctx, got, sizeof(got));
-  const int want[14] = {
+  const int want[16] = {
       int(sizeof(VolumeDesc)),          int(offsetof(VolumeDesc, origin)),
       int(offsetof(VolumeDesc, box_max)), int(offsetof(VolumeDesc, max_gradient_norm)),
       int(sizeof(CameraDesc)),          int(offsetof(CameraDesc, tan_half_fov)),
       int(offsetof(CameraDesc, height)), int(sizeof(RenderParams)),
       int(offsetof(RenderParams, camera)), int(offsetof(RenderParams, light_position)),
       int(offsetof(RenderParams, light_color)), int(offsetof(RenderParams, dt)),
-      int(offsetof(RenderParams, shininess)), int(offsetof(RenderParams, early_termination))};
-  for (int i = 0; i < 14; ++i) {
+      int(offsetof(RenderParams, shininess)), int(offsetof(RenderParams, early_termination)),
+      int(offsetof(RenderParams, clip_max)), int(offsetof(RenderParams, frame_index))};
+  for (int i = 0; i < 16; ++i) {
     INFO("layout probe entry " << i);
     CHECK(got[i] == want[i]);
   }

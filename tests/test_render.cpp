@@ -224,6 +224,7 @@ TEST_CASE("device renders are deterministic across runs, tiles and work-group sh
   const Camera cam = make_camera(s.camera, v, s.width, s.height);
   const DeviceVolume dv(ctx, v);
   DeviceRenderer r(ctx);
+  r.set_progress_threshold(0);
   const Image a = r.render(dv, s, cam), b = r.render(dv, s, cam);
   CHECK(same_bytes(a, b));
   r.set_tile_size(16);

@@ -5,8 +5,13 @@
 #include "app/commands.h"
 #include "app/options.h"
 #include "app/render_options.h"
+#include "app/scene_file.h"
 #include "image/compare.h"
+#include "reference/gradient.h"
+#include "reference/raymarch.h"
+#include "render/device_volume.h"
 #include "render/frame.h"
+#include "render/renderer.h"
 #include "util/error.h"
 #include "util/interrupt.h"
 
@@ -27,12 +32,70 @@ struct SceneArgs {
   DeviceOptions device;
   RenderOptions render;
   std::string out;
+  SceneFileOptions scene;
+  int frames = 0;
+  float orbit = 360.0f;
 };
 
 void add_scene_args(CLI::App& cmd, SceneArgs& a) {
   add_volume_options(cmd, a.volume);
   add_device_options(cmd, a.device);
   add_render_options(cmd, a.render);
+  add_scene_file_options(cmd, a.scene);
+}
+
+// NAME.png -> NAME_0007.png
+std::string frame_path(const std::string& out, int frame) {
+  const auto dot = out.find_last_of('.');
+  const auto slash = out.find_last_of('/');
+  const bool has_ext = dot != std::string::npos && (slash == std::string::npos || dot > slash);
+  char number[16];
+  std::snprintf(number, sizeof(number), "_%04d", frame);
+  return has_ext ? out.substr(0, dot) + number + out.substr(dot) : out + number;
+}
+
+// Renders one or more frames (a turntable when frames > 0) on the chosen backend, reusing the
+// preprocessed volume and the compiled kernels across frames.
+void render_frames(const SceneArgs& a, const Volume& v, RenderSettings s, const EncodeOptions& enc) {
+  const bool turntable = a.frames > 0;
+  const int count = turntable ? a.frames : 1;
+  const float base_azimuth = s.camera.azimuth.value_or(0.0f);
+  std::unique_ptr<cl::Context> ctx;
+  std::unique_ptr<DeviceVolume> dv;
+  std::unique_ptr<DeviceRenderer> renderer;
+  std::vector<glm::vec4> gradients;
+  float g_max = 0;
+  if (a.device.backend_kind() == Backend::opencl) {
+    ctx = std::make_unique<cl::Context>(a.device.select());
+    dv = std::make_unique<DeviceVolume>(*ctx, v);
+    renderer = std::make_unique<DeviceRenderer>(*ctx);
+  } else {
+    gradients = reference::central_difference_gradient(v);
+    g_max = reference::max_gradient_norm(gradients);
+  }
+  for (int f = 0; f < count; ++f) {
+    throw_if_interrupted();
+    if (turntable) {
+      s.camera.azimuth = base_azimuth + a.orbit * float(f) / float(count);
+      s.frame_index = f;
+    }
+    const Camera cam = make_camera(s.camera, v, s.width, s.height);
+    Image img;
+    if (renderer) {
+      img = renderer->render(*dv, s, cam);
+    } else {
+      const reference::SampledVolume sv{v, gradients, g_max};
+      img = reference::render(sv, s, cam);
+    }
+    throw_if_interrupted();
+    write_image(turntable ? frame_path(a.out, f) : a.out, img, enc);
+    if (turntable) {
+      const int width = 40, done = (f + 1) * width / count;
+      std::fprintf(stderr, "\rframes [%s%s] %d/%d", std::string(size_t(done), '#').c_str(),
+                   std::string(size_t(width - done), '.').c_str(), f + 1, count);
+    }
+  }
+  if (turntable) std::fprintf(stderr, "\n");
 }
 
 }  // namespace
@@ -41,23 +104,18 @@ void add_render_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("render", "Ray-cast a volume into a .png or .pfm image");
   auto a = std::make_shared<SceneArgs>();
   add_scene_args(*cmd, *a);
-  cmd->add_option("--out", a->out, "output image (.png or .pfm)")->required();
-  cmd->callback([a] {
+  cmd->add_option("--out", a->out, "output image (.png or .pfm); with --frames, NAME_0000.png ...")->required();
+  cmd->add_option("--frames", a->frames, "turntable: render N frames orbiting the box centre")->check(CLI::Range(1, 100000));
+  cmd->add_option("--orbit", a->orbit, "turntable: degrees turned over all frames")->capture_default_str();
+  cmd->callback([cmd, a] {
     install_interrupt_handler();
+    apply_scene_file(*cmd, a->scene);
     const Volume v = a->volume.load();
-    const RenderSettings s = a->render.resolve();
+    RenderSettings s = a->render.resolve();
     const EncodeOptions enc = a->render.encode_options();
-    const Camera cam = make_camera(s.camera, v, s.width, s.height);
+    make_camera(s.camera, v, s.width, s.height);  // validates the camera before any work
     validate(s, v);
-    Image img;
-    if (a->device.backend_kind() == Backend::reference) {
-      img = render_frame_reference(v, s, cam);
-    } else {
-      const cl::Context ctx(a->device.select());
-      img = render_frame_device(ctx, v, s, cam);
-    }
-    throw_if_interrupted();
-    write_image(a->out, img, enc);
+    render_frames(*a, v, s, enc);
   });
 }
 
@@ -71,8 +129,9 @@ void add_compare_command(CLI::App& app) {
   cmd->add_option("--tolerance", *tolerance, "MAX_ABS,MAX_FRAC_OVER_1_255 (default per mode, see README)")
       ->delimiter(',')
       ->expected(2);
-  cmd->callback([a, diff, tolerance] {
+  cmd->callback([cmd, a, diff, tolerance] {
     install_interrupt_handler();
+    apply_scene_file(*cmd, a->scene);
     const Volume v = a->volume.load();
     const RenderSettings s = a->render.resolve();
     const EncodeOptions enc = a->render.encode_options();

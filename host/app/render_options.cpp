@@ -1,6 +1,10 @@
 // Definitions of the render flags; names and defaults are the interface (README "render").
 #include "app/render_options.h"
 
+#include <cctype>
+#include <stdexcept>
+
+#include "render/colormaps.h"
 #include "util/error.h"
 
 namespace vr::app {
@@ -11,6 +15,32 @@ void add_vec3(CLI::App& cmd, const char* name, std::vector<float>& target, const
 }
 
 glm::vec3 to_vec3(const std::vector<float>& v) { return {v[0], v[1], v[2]}; }
+
+// "x:0.1:0.6" -> keep x in [0.1, 0.6].
+ClipRange parse_clip(const std::string& text) {
+  ClipRange c;
+  const std::string bad = "--clip '" + text + "': expected AXIS:MIN:MAX with AXIS x, y or z and MIN <= MAX";
+  if (text.size() < 5 || text[1] != ':') throw InputError(bad);
+  const std::string axes = "xyz";
+  const auto axis = axes.find(char(std::tolower(static_cast<unsigned char>(text[0]))));
+  if (axis == std::string::npos) throw InputError(bad);
+  c.axis = int(axis);
+  const std::string rest = text.substr(2);
+  const auto colon = rest.find(':');
+  if (colon == std::string::npos) throw InputError(bad);
+  try {
+    size_t used = 0;
+    c.min = std::stof(rest.substr(0, colon), &used);
+    if (used != colon) throw InputError(bad);
+    const std::string hi = rest.substr(colon + 1);
+    c.max = std::stof(hi, &used);
+    if (used != hi.size()) throw InputError(bad);
+  } catch (const std::logic_error&) {
+    throw InputError(bad);
+  }
+  if (!(c.min <= c.max)) throw InputError(bad);
+  return c;
+}
 
 }  // namespace
 
@@ -45,6 +75,38 @@ void add_render_options(CLI::App& cmd, RenderOptions& o) {
   add_vec3(cmd, "--up", o.up, "up vector (default 0,1,0)");
   cmd.add_option("--fov", s.camera.fov_degrees, "vertical field of view, degrees")->capture_default_str();
   cmd.add_flag("--report-camera", s.camera.report_camera, "the report's camera: box centre - 2.5*(0,0,Lz)");
+  cmd.add_option("--projection", o.projection, "camera projection")
+      ->check(CLI::IsMember({"perspective", "orthographic"}))
+      ->capture_default_str();
+  cmd.add_option("--ortho-height", o.ortho_height, "orthographic view height (default: the perspective view's at the look-at point)");
+  cmd.add_option("--azimuth", o.azimuth, "orbit: degrees about the view-up through the box centre (vtkCamera::Azimuth)");
+  cmd.add_option("--elevation", o.elevation, "orbit: degrees about the camera's right axis (vtkCamera::Elevation)");
+  cmd.add_option("--distance", o.distance, "orbit: camera distance from the box centre (default: fitted)");
+  cmd.add_option("--clip", o.clips, "keep AXIS:MIN:MAX (x|y|z, world units); repeatable");
+
+  cmd.add_option("--classifier", o.classifier, "report (the report's formula) or tf (1D transfer function)")
+      ->check(CLI::IsMember({"report", "tf"}))
+      ->capture_default_str();
+  cmd.add_option("--tf", o.tf_file, "transfer-function JSON (our schema or a ParaView colour-map export); implies --classifier tf");
+  cmd.add_option("--colormap", o.colormap, "preset colours: " + colormap_names_joined("|") + "; implies --classifier tf");
+  cmd.add_option("--opacity-points", o.opacity_points, "TF opacity D:A,D:A,... over mapped density (default 0:0,1:1)");
+  cmd.add_option("--opacity-unit-distance", s.opacity_unit_distance,
+                 "TF opacity is per this distance; per sample 1-(1-a)^(dt/U) (VTK convention)")
+      ->capture_default_str();
+  cmd.add_option("--lut-size", s.lut_size, "entries of the device's TF table")->capture_default_str();
+  cmd.add_option("--diffuse", s.diffuse, "tf/isosurface diffuse coefficient")->capture_default_str();
+  cmd.add_option("--specular", s.specular, "tf/isosurface specular coefficient")->capture_default_str();
+  cmd.add_option("--specular-power", s.specular_power, "tf/isosurface integer specular exponent")->capture_default_str();
+  cmd.add_flag("--headlight", s.headlight, "light at the camera (instead of --light/--light-offset)");
+  cmd.add_flag("--one-sided", o.one_sided, "tf/isosurface: no two-sided lighting");
+  cmd.add_flag("--no-shading", o.no_shading, "tf/isosurface: the TF colour without lighting");
+  cmd.add_flag("--gradient-opacity", s.gradient_opacity, "tf: scale opacity by |gradient| / max |gradient|");
+  cmd.add_option("--blend", o.blend, "composite, mip, minip, average or isosurface")
+      ->check(CLI::IsMember({"composite", "mip", "minip", "average", "isosurface"}))
+      ->capture_default_str();
+  cmd.add_option("--iso", s.iso_value, "isosurface density (mapped units)")->capture_default_str();
+  cmd.add_flag("--jitter", s.jitter, "per-pixel start offset in [0,dt) from a hash of pixel and frame");
+  cmd.add_option("--frame", s.frame_index, "frame index (seeds the jitter)")->capture_default_str();
   cmd.add_option("--gamma", o.gamma, "display gamma of PNG output (1 = linear)")->capture_default_str();
   cmd.add_flag("--alpha", o.alpha, "PNG with alpha: un-premultiplied colour, no background");
 }
@@ -61,6 +123,34 @@ RenderSettings RenderOptions::resolve() const {
   if (!look_at.empty()) s.camera.look_at = to_vec3(look_at);
   if (!up.empty()) s.camera.up = to_vec3(up);
   if (s.camera.report_camera && s.camera.position) throw InputError("--report-camera and --camera-pos exclude each other");
+  s.camera.projection = projection == "orthographic" ? Projection::orthographic : Projection::perspective;
+  s.camera.ortho_height = ortho_height;
+  s.camera.azimuth = azimuth;
+  s.camera.elevation = elevation;
+  s.camera.distance = distance;
+  for (const auto& text : clips) s.clips.push_back(parse_clip(text));
+  s.shading = !no_shading;
+  s.two_sided = !one_sided;
+  const Blend blends[] = {Blend::composite, Blend::mip, Blend::minip, Blend::average, Blend::isosurface};
+  const char* blend_names[] = {"composite", "mip", "minip", "average", "isosurface"};
+  for (int i = 0; i < 5; ++i)
+    if (blend == blend_names[i]) s.blend = blends[i];
+  // A TF source selects the tf classifier; --classifier tf alone uses viridis with the default ramp.
+  if (classifier == "tf" || !tf_file.empty() || !colormap.empty()) {
+    s.classifier = Classifier::tf;
+    if (!tf_file.empty() && !colormap.empty()) throw InputError("--tf and --colormap exclude each other");
+    if (!tf_file.empty()) {
+      auto tf = load_transfer_function(tf_file);
+      if (!opacity_points.empty()) tf.opacity = parse_opacity_points(opacity_points);
+      s.tf = std::make_shared<TransferFunction>(std::move(tf));
+    } else {
+      s.tf = std::make_shared<TransferFunction>(make_preset_transfer_function(
+          colormap.empty() ? "viridis" : colormap,
+          opacity_points.empty() ? std::nullopt : std::optional<std::string_view>(opacity_points)));
+    }
+  } else if (!opacity_points.empty()) {
+    throw InputError("--opacity-points needs --classifier tf (or --tf / --colormap)");
+  }
   return s;
 }
 

@@ -1,5 +1,6 @@
 // Command-line options of `render`, `compare` (and later `bench`): scene, camera, output.
 #pragma once
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -13,7 +14,12 @@ namespace vr::app {
 struct RenderOptions {
   RenderSettings settings;
   std::string interp = "trilinear", composite = "forward", shadows = "none";
+  std::string classifier = "report", blend = "composite", projection = "perspective";
+  std::string tf_file, colormap, opacity_points;
+  std::vector<std::string> clips;
   std::vector<float> light, light_offset, light_color, background, camera_pos, look_at, up;
+  std::optional<float> azimuth, elevation, distance, ortho_height;
+  bool one_sided = false, no_shading = false;
   float gamma = 2.2f;
   bool alpha = false;
   // Resolves the strings and vectors into `settings` (call after parsing).

@@ -45,9 +45,33 @@ T trilinear(const CornerWeights& c, Fetch fetch) {
   return c0 * (1 - z) + c1 * z;
 }
 
-bool inside_box(const Volume& vol, glm::vec3 q) {
-  const glm::vec3 lo = vol.box_min(), hi = vol.box_max();
+bool inside(glm::vec3 lo, glm::vec3 hi, glm::vec3 q) {
   return q.x >= lo.x && q.y >= lo.y && q.z >= lo.z && q.x <= hi.x && q.y <= hi.y && q.z <= hi.z;
+}
+
+void clipped(const SampledVolume& v, const RenderSettings& s, glm::vec3& lo, glm::vec3& hi) {
+  lo = v.volume.box_min();
+  hi = v.volume.box_max();
+  clip_box(s.clips, lo, hi);
+}
+
+float sample_density(const SampledVolume& v, const RenderSettings& s, glm::vec3 p) {
+  return s.interp == Interp::nearest ? sample_nearest(v, p).w : sample_trilinear(v, p);
+}
+
+glm::vec3 sample_gradient(const SampledVolume& v, const RenderSettings& s, glm::vec3 p) {
+  return glm::vec3(s.interp == Interp::nearest ? sample_nearest(v, p) : sample_trilinear_gradient(v, p));
+}
+
+// Exact TF value (no lookup table), with the step's opacity correction when compositing.
+glm::vec4 tf_value(const RenderSettings& s, float density) {
+  glm::vec4 c = s.tf->evaluate(density);
+  if (s.blend == Blend::composite) c.w = 1.0f - std::pow(1.0f - c.w, s.dt / s.opacity_unit_distance);
+  return c;
+}
+
+glm::vec4 classify_value(const RenderSettings& s, float v) {
+  return s.classifier == Classifier::tf ? tf_value(s, v) : glm::vec4(jet_colormap(v), 1.0f);
 }
 
 }  // namespace
@@ -108,13 +132,16 @@ float shadow_transmittance(const SampledVolume& v, const RenderSettings& s, glm:
   const float dist = glm::length(light - p);
   if (!(dist > 0.0f)) return 1.0f;
   const glm::vec3 L = (light - p) / dist;
+  glm::vec3 lo, hi;
+  clipped(v, s, lo, hi);
   float T = 1.0f;
   for (int j = 1;; ++j) {
     const float t = float(j) * s.shadow_dt;
     if (t > dist) break;  // the light is reached
     const glm::vec3 q = p + t * L;
-    if (!inside_box(v.volume, q)) break;
+    if (!inside(lo, hi, q)) break;
     T *= std::exp(-s.kappa * sample_trilinear(v, q) * s.shadow_dt);
+    if (v.counts) ++v.counts->shadow;
   }
   return T;
 }
@@ -139,15 +166,140 @@ glm::vec4 classify_report(const SampledVolume& v, const RenderSettings& s, glm::
   return {colour, opacity};
 }
 
-glm::vec4 march_ray(const SampledVolume& v, const RenderSettings& s, glm::vec3 o, glm::vec3 d, glm::vec3 light) {
+float jitter_offset(uint32_t px, uint32_t py, uint32_t frame) {
+  uint32_t h = (px * 0x8da6b343u) ^ (py * 0xd8163841u) ^ (frame * 0xcb1ab31fu);
+  h ^= h >> 16;
+  h *= 0x7feb352du;
+  h ^= h >> 15;
+  h *= 0x846ca68bu;
+  h ^= h >> 16;
+  return float(h >> 8) / 16777216.0f;
+}
+
+void primary_ray(const Camera& camera, int px, int py, glm::vec3& o, glm::vec3& d) {
+  const CameraBasis b = camera_basis(camera);
+  const float aspect = float(camera.width) / float(camera.height);
+  const float x = (2.0f * (float(px) + 0.5f) / float(camera.width) - 1.0f) * aspect;
+  const float y = 1.0f - 2.0f * (float(py) + 0.5f) / float(camera.height);
+  if (camera.projection == Projection::orthographic) {
+    o = camera.position + camera.ortho_half_height * x * b.right + camera.ortho_half_height * y * b.up;
+    d = b.forward;
+  } else {
+    const float tan_half = std::tan(glm::radians(camera.fov_degrees) * 0.5f);
+    o = camera.position;
+    d = glm::normalize(b.forward + x * tan_half * b.right + y * tan_half * b.up);
+  }
+}
+
+glm::vec3 shade_surface(const RenderSettings& s, glm::vec3 p, glm::vec3 view_dir, glm::vec3 light, glm::vec3 base,
+                        glm::vec3 gradient, float T) {
+  if (!s.shading) return base;
+  glm::vec3 colour = s.ambient * base;
+  const float gn = glm::length(gradient);
+  if (!(gn > VR_MIN_GRADIENT_NORM)) return colour;
+  const glm::vec3 V = -view_dir;
+  glm::vec3 N = -gradient / gn;  // VTK: the normal is the negative gradient
+  if (s.two_sided && glm::dot(N, V) < 0.0f) N = -N;
+  const glm::vec3 L = glm::normalize(light - p);
+  const float ndl = glm::dot(N, L);
+  if (ndl <= 0.0f) return colour;  // facing away from the light: no diffuse, no specular
+  const glm::vec3 R = 2.0f * ndl * N - L;
+  const float spec = s.specular * std::pow(std::max(glm::dot(R, V), 0.0f), float(s.specular_power));
+  return colour + T * s.light_color * (s.diffuse * ndl * base + glm::vec3(spec));
+}
+
+glm::vec4 classify_tf(const SampledVolume& v, const RenderSettings& s, glm::vec3 p, glm::vec3 view_dir, glm::vec3 light,
+                      float density, glm::vec3 gradient) {
+  glm::vec4 c = tf_value(s, density);
+  if (s.gradient_opacity)
+    c.w *= v.max_gradient_norm > 0.0f ? std::min(glm::length(gradient) / v.max_gradient_norm, 1.0f) : 0.0f;
+  if (s.shading) {
+    const float T = s.shadows == Shadows::rays ? shadow_transmittance(v, s, p, light) : 1.0f;
+    c = glm::vec4(shade_surface(s, p, view_dir, light, glm::vec3(c), gradient, T), c.w);
+  }
+  return c;
+}
+
+glm::vec4 march_ray(const SampledVolume& v, const RenderSettings& s, glm::vec3 o, glm::vec3 d, glm::vec3 light,
+                    float jitter) {
+  glm::vec3 lo, hi;
+  clipped(v, s, lo, hi);
   float t_near, t_far;
-  if (!ray_box_intersect(o, d, v.volume.box_min(), v.volume.box_max(), t_near, t_far)) return glm::vec4(0.0f);
+  if (!ray_box_intersect(o, d, lo, hi, t_near, t_far)) return glm::vec4(0.0f);
   const float t_start = std::max(t_near, 0.0f);
-  const int count = int(std::floor((t_far - t_start) / s.dt)) + 1;
+  const float span = (t_far - t_start) / s.dt - jitter;
+  const int count = span >= 0.0f ? int(std::floor(span)) + 1 : 0;
+  auto position = [&](float k) { return o + (t_start + (k + jitter) * s.dt) * d; };
+  auto count_primary = [&](unsigned long long n) {
+    if (v.counts) v.counts->primary += n;
+  };
+
+  switch (s.blend) {
+    case Blend::mip:
+    case Blend::minip:
+    case Blend::average: {
+      if (count == 0) return glm::vec4(0.0f);
+      double acc = s.blend == Blend::mip ? -INFINITY : s.blend == Blend::minip ? INFINITY : 0.0;
+      for (int k = 0; k < count; ++k) {
+        const double rho = sample_density(v, s, position(float(k)));
+        acc = s.blend == Blend::mip ? std::max(acc, rho) : s.blend == Blend::minip ? std::min(acc, rho) : acc + rho;
+      }
+      count_primary((unsigned long long)count);
+      if (s.blend == Blend::average) acc /= count;
+      const glm::vec4 c = classify_value(s, float(acc));
+      return {glm::vec3(c) * c.w, c.w};
+    }
+    case Blend::isosurface: {
+      float prev_t = t_start, prev_rho = 0.0f;
+      for (int k = 0; k < count; ++k) {
+        const float t = t_start + (float(k) + jitter) * s.dt;
+        const float rho = sample_density(v, s, o + t * d);
+        count_primary(1);
+        if (rho < s.iso_value) {
+          prev_t = t;
+          prev_rho = rho;
+          continue;
+        }
+        float t_hit = t;
+        if (k > 0) {
+          // Bisection keeps a bracket [lo, hi] with rho(lo) < iso <= rho(hi), then a secant step.
+          float a = prev_t, b = t, ra = prev_rho, rb = rho;
+          for (int r = 0; r < VR_ISO_REFINE_STEPS; ++r) {
+            const float m = 0.5f * (a + b), rm = sample_density(v, s, o + m * d);
+            if (rm >= s.iso_value) {
+              b = m;
+              rb = rm;
+            } else {
+              a = m;
+              ra = rm;
+            }
+          }
+          t_hit = rb > ra ? a + (b - a) * (s.iso_value - ra) / (rb - ra) : b;
+        }
+        const glm::vec3 p = o + t_hit * d;
+        const float T = s.shadows == Shadows::rays ? shadow_transmittance(v, s, p, light) : 1.0f;
+        const glm::vec4 base = classify_value(s, s.iso_value);
+        return {shade_surface(s, p, d, light, glm::vec3(base), sample_gradient(v, s, p), T), 1.0f};
+      }
+      return glm::vec4(0.0f);
+    }
+    case Blend::composite:
+      break;
+  }
+
+  // One sample: false when it contributes nothing (zero density / zero TF opacity), else its
+  // premultiplied colour and opacity.
   auto sample = [&](int k, glm::vec4& out) {
-    const glm::vec3 p = o + (t_start + float(k) * s.dt) * d;
+    const glm::vec3 p = position(float(k));
+    count_primary(1);
     const glm::vec4 gd = s.interp == Interp::nearest ? sample_nearest(v, p) : sample_trilinear_gradient(v, p);
     const float density = gd.w;
+    if (s.classifier == Classifier::tf) {
+      if (!(s.tf->alpha(density) > 0.0f)) return false;
+      const glm::vec4 c = classify_tf(v, s, p, d, light, density, glm::vec3(gd));
+      out = {glm::vec3(c) * c.w, c.w};
+      return true;
+    }
     if (!(density > 0.0f)) return false;  // no density: no colour, no opacity
     out = classify_report(v, s, p, d, light, density, glm::vec3(gd));
     return true;
@@ -176,16 +328,13 @@ glm::vec4 march_ray(const SampledVolume& v, const RenderSettings& s, glm::vec3 o
 
 Image render(const SampledVolume& v, const RenderSettings& s, const Camera& camera) {
   Image img(camera.width, camera.height);
-  const CameraBasis b = camera_basis(camera);
-  const float tan_half = std::tan(glm::radians(camera.fov_degrees) * 0.5f);
-  const float aspect = float(camera.width) / float(camera.height);
   const glm::vec3 light = light_position(s, camera);
   for (int py = 0; py < camera.height; ++py)
     for (int px = 0; px < camera.width; ++px) {
-      const float x = (2.0f * (float(px) + 0.5f) / float(camera.width) - 1.0f) * tan_half * aspect;
-      const float y = (1.0f - 2.0f * (float(py) + 0.5f) / float(camera.height)) * tan_half;
-      const glm::vec3 d = glm::normalize(b.forward + x * b.right + y * b.up);
-      img.at(px, py) = march_ray(v, s, camera.position, d, light);
+      glm::vec3 o, d;
+      primary_ray(camera, px, py, o, d);
+      const float jitter = s.jitter ? jitter_offset(uint32_t(px), uint32_t(py), uint32_t(s.frame_index)) : 0.0f;
+      img.at(px, py) = march_ray(v, s, o, d, light, jitter);
     }
   return img;
 }

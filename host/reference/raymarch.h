@@ -2,6 +2,7 @@
 // thread. Written independently of kernels/raymarch.cl and kernels/common.cl (same function
 // names, same conventions, different code), so comparing the two catches real bugs.
 #pragma once
+#include <cstdint>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -12,11 +13,18 @@
 
 namespace vr::reference {
 
+// Samples processed, counted like the kernel counts them (primary samples visited, shadow-ray
+// samples taken).
+struct SampleCounts {
+  unsigned long long primary = 0, shadow = 0;
+};
+
 // The preprocessed volume the renderer samples.
 struct SampledVolume {
   const Volume& volume;
   const std::vector<glm::vec4>& gradient_density;  // from central_difference_gradient()
   float max_gradient_norm;
+  SampleCounts* counts = nullptr;  // optional
 };
 
 // Slab intersection of the ray o + t d with the volume's box; false on a miss.
@@ -30,15 +38,30 @@ glm::vec4 sample_nearest(const SampledVolume& v, glm::vec3 p);
 
 glm::vec3 jet_colormap(float x);
 
-// Beer-Lambert transmittance from p to the light (report 2.6).
+// Beer-Lambert transmittance from p to the light (report 2.6), inside the clipped box.
 float shadow_transmittance(const SampledVolume& v, const RenderSettings& s, glm::vec3 p, glm::vec3 light);
+
+// The jitter hash: an offset in [0,1) per pixel and frame.
+float jitter_offset(uint32_t px, uint32_t py, uint32_t frame);
+
+// The primary ray of pixel (px, py).
+void primary_ray(const Camera& camera, int px, int py, glm::vec3& origin, glm::vec3& dir);
+
+// VTK-style shading of a base colour with the negative gradient as normal.
+glm::vec3 shade_surface(const RenderSettings& s, glm::vec3 p, glm::vec3 view_dir, glm::vec3 light, glm::vec3 base,
+                        glm::vec3 gradient, float transmittance);
+
+// The tf classifier: straight colour and opacity (corrected for dt) of one sample.
+glm::vec4 classify_tf(const SampledVolume& v, const RenderSettings& s, glm::vec3 p, glm::vec3 view_dir, glm::vec3 light,
+                      float density, glm::vec3 gradient);
 
 // The report's classifier: rgb colour and opacity of one sample.
 glm::vec4 classify_report(const SampledVolume& v, const RenderSettings& s, glm::vec3 p, glm::vec3 view_dir,
                           glm::vec3 light, float density, glm::vec3 gradient);
 
 // Accumulated (C, A) of one ray.
-glm::vec4 march_ray(const SampledVolume& v, const RenderSettings& s, glm::vec3 origin, glm::vec3 dir, glm::vec3 light);
+glm::vec4 march_ray(const SampledVolume& v, const RenderSettings& s, glm::vec3 origin, glm::vec3 dir, glm::vec3 light,
+                    float jitter);
 
 // The whole image: pixels hold premultiplied colour and opacity, like the device's output.
 Image render(const SampledVolume& v, const RenderSettings& s, const Camera& camera);

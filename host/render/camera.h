@@ -14,10 +14,16 @@
 
 namespace vr {
 
+enum class Projection { perspective, orthographic };
+
 struct Camera {
   glm::vec3 position{0.0f}, look_at{0.0f, 0.0f, 1.0f}, up{0.0f, 1.0f, 0.0f};
   float fov_degrees = 45.0f;
   int width = 512, height = 512;
+  Projection projection = Projection::perspective;
+  // Orthographic: rays leave the plane through `position` perpendicular to the view direction,
+  // pixel (px,py) at position + ortho_half_height * (x r + y u) with x, y as above without tan.
+  float ortho_half_height = 0.5f;
 };
 
 // What the user asked for; unset fields take the defaults below.
@@ -26,12 +32,20 @@ struct CameraSpec {
   float fov_degrees = 45.0f;
   // The report's placement: box_centre - 2.5 * (0, 0, Lz).
   bool report_camera = false;
+  Projection projection = Projection::perspective;
+  // Orthographic view height; default: the perspective view's height at the look-at point.
+  std::optional<float> ortho_height;
+  // Orbit (VTK vtkCamera meaning): giving any of these starts on the +z side of the box centre at
+  // `distance` (default: the fitted distance) looking at it with up +y, then Azimuth (rotate about
+  // the view-up through the centre), then Elevation (about the camera's right axis).
+  std::optional<float> azimuth, elevation, distance;
+  bool orbit() const { return azimuth || elevation || distance; }
 };
 
 // Default view: from the -z side along +z at the box centre, up +y, at the distance where the
 // box's bounding sphere just fits the narrower of the two fields of view. Validates the spec and
 // throws InputError for a degenerate camera (position on the look-at point, up parallel to the
-// view direction, fov outside (0, 180)).
+// view direction, fov outside (0, 180), orbit combined with an explicit position).
 Camera make_camera(const CameraSpec& spec, const Volume& volume, int width, int height);
 
 // Orthonormal basis (forward, right, up) of the convention above.
@@ -39,6 +53,9 @@ struct CameraBasis {
   glm::vec3 forward, right, up;
 };
 CameraBasis camera_basis(const Camera& camera);
+
+// The distance at which the box's bounding sphere fits the view.
+float fitted_distance(const Volume& volume, float fov_degrees, int width, int height);
 
 gpu::CameraDesc make_camera_desc(const Camera& camera);
 

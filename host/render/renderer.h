@@ -1,8 +1,12 @@
-// The OpenCL renderer: builds the ray-march program once, and renders a DeviceVolume in tiles
+// The OpenCL renderer: builds one ray-march program per combination of modes (compiled in as
+// VR_MODE_* defines, cached for the renderer's lifetime), and renders a DeviceVolume in tiles
 // (so one launch never runs for long enough to trip a GPU watchdog, and Ctrl-C stops between
 // tiles), reading back premultiplied colour + opacity per pixel.
 #pragma once
 #include <array>
+#include <map>
+#include <memory>
+#include <string>
 
 #include "cl/runtime.h"
 #include "image/image.h"
@@ -12,9 +16,13 @@
 namespace vr {
 
 struct FrameTimes {
+  double upload_ms = 0;    // device time of the parameter and TF table writes
   double kernel_ms = 0;    // sum of the tile launches' device times
-  double readback_ms = 0;  // device time of the image read
+  double readback_ms = 0;  // device time of the image and sample-count reads
   int tiles = 0;
+  // Samples the kernel processed (counted per pixel on the device): primary ray samples
+  // visited, and shadow-ray samples.
+  unsigned long long primary_samples = 0, shadow_samples = 0;
 };
 
 class DeviceRenderer {
@@ -31,9 +39,14 @@ class DeviceRenderer {
   const FrameTimes& last_times() const { return times_; }
 
  private:
+  struct CompiledModes {
+    cl::Program program;
+    cl::Kernel kernel;
+  };
+  cl::Kernel& kernel_for(const RenderSettings& settings, const Camera& camera);
+
   const cl::Context& ctx_;
-  cl::Program program_;
-  cl::Kernel kernel_;
+  std::map<std::string, std::unique_ptr<CompiledModes>> programs_;
   int tile_ = 256;
   std::array<size_t, 2> local_{8, 8};
   int progress_threshold_ = 16;

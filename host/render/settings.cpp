@@ -1,6 +1,7 @@
 // Validation of render settings and the kernel parameter block.
 #include "render/settings.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -21,17 +22,64 @@ void validate(const RenderSettings& s, const Volume& v) {
   if (s.shininess < 0 || s.shininess > 4096) throw InputError("--shininess must be an integer in [0, 4096]");
   if (!(s.kappa >= 0.0f)) throw InputError("--kappa must be non-negative");
   if (!(s.early_termination > 0.0f)) throw InputError("--early-termination must be in (0, 1]");
-  for (float x : {s.gain, s.gradient_boost, s.ambient})
+  for (float x : {s.gain, s.gradient_boost, s.ambient, s.diffuse, s.specular})
     if (!std::isfinite(x)) throw InputError("classifier constants must be finite");
+  if (s.specular_power < 0 || s.specular_power > 4096) throw InputError("--specular-power must be an integer in [0, 4096]");
+  if (!(s.opacity_unit_distance > 0.0f) || !std::isfinite(s.opacity_unit_distance))
+    throw InputError("--opacity-unit-distance must be positive");
+  if (s.lut_size < kMinLutSize || s.lut_size > kMaxLutSize) throw InputError("--lut-size out of range");
+  if (s.classifier == Classifier::tf && !s.tf) throw InputError("--classifier tf needs a transfer function");
+  if (!std::isfinite(s.iso_value)) throw InputError("--iso must be finite");
+  if (s.frame_index < 0) throw InputError("frame index must be non-negative");
+  for (const auto& c : s.clips)
+    if (c.axis < 0 || c.axis > 2 || !(c.min <= c.max)) throw InputError("--clip needs AXIS:MIN:MAX with MIN <= MAX");
+}
+
+void clip_box(const std::vector<ClipRange>& clips, glm::vec3& lo, glm::vec3& hi) {
+  for (const auto& c : clips) {
+    lo[c.axis] = std::max(lo[c.axis], c.min);
+    hi[c.axis] = std::min(hi[c.axis], c.max);
+  }
+}
+
+float corrected_opacity(float alpha, float dt, float unit_distance) {
+  return 1.0f - std::pow(1.0f - std::min(std::max(alpha, 0.0f), 1.0f), dt / unit_distance);
+}
+
+std::vector<glm::vec4> make_device_lut(const RenderSettings& s) {
+  if (s.classifier != Classifier::tf || !s.tf) return std::vector<glm::vec4>(2, glm::vec4(0.0f));
+  std::vector<glm::vec4> lut = bake_lut(*s.tf, s.lut_size);
+  if (s.blend == Blend::composite)
+    for (auto& e : lut) e.w = corrected_opacity(e.w, s.dt, s.opacity_unit_distance);
+  return lut;
+}
+
+std::vector<std::pair<std::string, std::string>> mode_defines(const RenderSettings& s, const Camera& c) {
+  auto num = [](int v) { return std::to_string(v); };
+  return {{"VR_MODE_INTERP", num(s.interp == Interp::trilinear ? VR_INTERP_TRILINEAR : VR_INTERP_NEAREST)},
+          {"VR_MODE_COMPOSITE", num(s.composite == Composite::forward ? VR_COMPOSITE_FORWARD : VR_COMPOSITE_BACKWARD)},
+          {"VR_MODE_SHADOWS", num(s.shadows == Shadows::rays ? VR_SHADOWS_RAYS : VR_SHADOWS_NONE)},
+          {"VR_MODE_CLASSIFIER", num(s.classifier == Classifier::tf ? VR_CLASSIFIER_TF : VR_CLASSIFIER_REPORT)},
+          {"VR_MODE_BLEND", num(int(s.blend))},
+          {"VR_MODE_PROJECTION",
+           num(c.projection == Projection::orthographic ? VR_PROJECTION_ORTHOGRAPHIC : VR_PROJECTION_PERSPECTIVE)},
+          {"VR_MODE_JITTER", num(s.jitter ? 1 : 0)}};
 }
 
 glm::vec3 light_position(const RenderSettings& s, const Camera& c) {
+  if (s.headlight) return c.position;
   return s.light_position ? *s.light_position : c.position + s.light_offset;
 }
 
 gpu::RenderParams make_render_params(const RenderSettings& s, const Camera& c, const gpu::VolumeDesc& volume) {
   gpu::RenderParams p{};
   p.volume = volume;
+  // Clipping: the descriptor's box, cut by the planes.
+  glm::vec3 lo(volume.box_min.s[0], volume.box_min.s[1], volume.box_min.s[2]);
+  glm::vec3 hi(volume.box_max.s[0], volume.box_max.s[1], volume.box_max.s[2]);
+  clip_box(s.clips, lo, hi);
+  p.clip_min = {{lo.x, lo.y, lo.z, 0.0f}};
+  p.clip_max = {{hi.x, hi.y, hi.z, 0.0f}};
   p.camera = make_camera_desc(c);
   const glm::vec3 l = light_position(s, c);
   p.light_position = {{l.x, l.y, l.z, 0.0f}};
@@ -41,12 +89,18 @@ gpu::RenderParams make_render_params(const RenderSettings& s, const Camera& c, c
   p.gain = s.gain;
   p.gradient_boost = s.gradient_boost;
   p.ambient = s.ambient;
+  p.diffuse = s.diffuse;
+  p.specular = s.specular;
   p.kappa = s.kappa;
-  p.shininess = s.shininess;
-  p.interp = s.interp == Interp::trilinear ? VR_INTERP_TRILINEAR : VR_INTERP_NEAREST;
-  p.composite = s.composite == Composite::forward ? VR_COMPOSITE_FORWARD : VR_COMPOSITE_BACKWARD;
-  p.shadows = s.shadows == Shadows::rays ? VR_SHADOWS_RAYS : VR_SHADOWS_NONE;
   p.early_termination = s.early_termination;
+  p.iso_value = s.iso_value;
+  p.ortho_half_height = c.ortho_half_height;
+  p.shininess = s.shininess;
+  p.specular_power = s.specular_power;
+  p.shading_flags = (s.shading ? VR_SHADE_LIGHTING : 0) | (s.two_sided ? VR_SHADE_TWO_SIDED : 0) |
+                    (s.gradient_opacity ? VR_SHADE_GRADIENT_OPACITY : 0);
+  p.tf_size = s.classifier == Classifier::tf && s.tf ? s.lut_size : 2;
+  p.frame_index = s.frame_index;
   return p;
 }
 

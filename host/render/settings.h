@@ -1,17 +1,28 @@
 // Render settings: everything besides the volume and the camera that decides an image, in world
 // units. One struct for both backends, so device and reference render the same scene.
 #pragma once
+#include <memory>
 #include <optional>
+#include <vector>
 
 #include <glm/glm.hpp>
 
 #include "render/camera.h"
+#include "render/transfer_function.h"
 
 namespace vr {
 
 enum class Interp { nearest, trilinear };
 enum class Composite { forward, backward };
 enum class Shadows { none, rays };
+enum class Classifier { report, tf };
+enum class Blend { composite, mip, minip, average, isosurface };
+
+// A clipping plane pair: keep world coordinates in [min, max] along one axis.
+struct ClipRange {
+  int axis = 0;  // 0 = x, 1 = y, 2 = z
+  float min = 0, max = 0;
+};
 
 struct RenderSettings {
   int width = 512, height = 512;
@@ -28,11 +39,30 @@ struct RenderSettings {
   float kappa = 5.0f;
   // Forward compositing stops once the accumulated opacity reaches this; >= 1 disables.
   float early_termination = 1.0f;
-  // Point light: absolute position, or camera position + offset (follows the camera).
+  // Point light: absolute position, or camera position + offset (follows the camera); the
+  // headlight sits at the camera.
   std::optional<glm::vec3> light_position;
   glm::vec3 light_offset{0.0f, 5.0f, 0.0f};
+  bool headlight = false;
   glm::vec3 light_color{1.0f};
   CameraSpec camera;
+
+  // The tf classifier: a 1D transfer function over mapped density, opacity-corrected per step:
+  // a = 1 - (1 - a_tf)^(dt / opacity_unit_distance) (VTK's unit distance convention).
+  Classifier classifier = Classifier::report;
+  std::shared_ptr<const TransferFunction> tf;
+  float opacity_unit_distance = 0.005f;
+  int lut_size = 4096;
+  // Shading of the tf classifier and the isosurface (VTK's volume property terms).
+  float diffuse = 0.7f, specular = 0.2f;
+  int specular_power = 10;
+  bool shading = true, two_sided = true, gradient_opacity = false;
+
+  Blend blend = Blend::composite;
+  float iso_value = 0.5f;  // mapped density units, like TF densities
+  bool jitter = false;
+  int frame_index = 0;
+  std::vector<ClipRange> clips;
 };
 
 // Largest accepted image side and samples per ray; larger requests are refused (InputError)
@@ -45,6 +75,19 @@ void validate(const RenderSettings& settings, const Volume& volume);
 
 // World position of the light for a camera.
 glm::vec3 light_position(const RenderSettings& settings, const Camera& camera);
+
+// Cuts a box by the clipping planes (the result may be empty: min > max on some axis).
+void clip_box(const std::vector<ClipRange>& clips, glm::vec3& box_min, glm::vec3& box_max);
+
+// The opacity of a TF value after correction for the step: 1 - (1 - a)^(dt / unit distance).
+float corrected_opacity(float alpha, float dt, float unit_distance);
+
+// The device lookup table for the tf classifier: the TF baked at lut_size entries, its opacity
+// corrected for dt when blending by compositing (projections use the TF's own opacity).
+std::vector<glm::vec4> make_device_lut(const RenderSettings& settings);
+
+// The VR_MODE_* program defines of a scene (the compile-time modes of raymarch.cl).
+std::vector<std::pair<std::string, std::string>> mode_defines(const RenderSettings& settings, const Camera& camera);
 
 // The kernel parameter block for a scene.
 gpu::RenderParams make_render_params(const RenderSettings& settings, const Camera& camera, const gpu::VolumeDesc& volume);

@@ -1,0 +1,24 @@
+// Scene files: every option of a subcommand as one JSON object ({"dt": 0.005, "light-offset":
+// [5, 0, 0], "shadows": "rays", ...}, keys = long flag names), read with `--scene FILE` (flags on
+// the command line override it) and written with `--dump-scene FILE` (the effective values,
+// defaults included), so a render can be replayed exactly.
+#pragma once
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+namespace vr::app {
+
+struct SceneFileOptions {
+  std::string scene_path;  // --scene
+  std::string dump_path;   // --dump-scene
+};
+
+// Adds --scene and --dump-scene to a subcommand.
+void add_scene_file_options(CLI::App& cmd, SceneFileOptions& options);
+
+// Call first in the subcommand's callback: fills every option not given on the command line
+// from the scene file (validated like a flag), then writes --dump-scene if asked.
+void apply_scene_file(CLI::App& cmd, const SceneFileOptions& options);
+
+}  // namespace vr::app
