@@ -98,3 +98,53 @@ TEST_CASE("diff and montage", "[cli]") {
   CHECK(r.exit_code == 2);
   for (const auto& f : {a, b, pa, sheet, heat}) std::remove(f.c_str());
 }
+
+TEST_CASE("a dumped scene replays to identical bytes, and flags override it", "[device][cli]") {
+  const std::string scene = tmp("scene.json"), a = tmp("scene_a.png"), b = tmp("scene_b.png"), c = tmp("scene_c.png");
+  auto r = run_volrender("render --procedural marschner-lobb:24 --width 40 --height 30 --colormap magma --opacity-points "
+                         "0:0,0.5:0.1,1:0.7 --headlight --azimuth 30 --elevation 20 --jitter --frame 2 --clip x:0.1:0.9 "
+                         "--clip y:0:0.8 --opacity-unit-distance 0.01 --out " + a + " --dump-scene " + scene);
+  REQUIRE(r.exit_code == 0);
+  const std::string json = vr::test::read_text(scene);
+  CHECK(json.find("\"colormap\": \"magma\"") != std::string::npos);
+  CHECK(json.find("\"headlight\": true") != std::string::npos);
+  CHECK(json.find("\"x:0.1:0.9\"") != std::string::npos);
+  r = run_volrender("render --scene " + scene + " --out " + b);
+  REQUIRE(r.exit_code == 0);
+  CHECK(vr::test::read_text(a) == vr::test::read_text(b));
+  r = run_volrender("render --scene " + scene + " --width 20 --out " + c);
+  REQUIRE(r.exit_code == 0);
+  CHECK(vr::test::read_text(a) != vr::test::read_text(c));
+  for (const auto& f : {scene, a, b, c}) std::remove(f.c_str());
+}
+
+TEST_CASE("bad scene files exit 2 with one line", "[cli]") {
+  const std::string scene = tmp("bad_scene.json");
+  for (const char* text : {"{\"widht\": 3}", "{\"width\": -3}", "{\"width\": ", "[1, 2]", "{\"interp\": \"cubic\"}",
+                           "{\"light-offset\": [1, 2]}", "{\"width\": {\"a\": 1}}"}) {
+    INFO(text);
+    std::FILE* f = std::fopen(scene.c_str(), "wb");
+    std::fputs(text, f);
+    std::fclose(f);
+    const auto r = run_volrender("render --backend reference --procedural sphere:8 --scene " + scene + " --out " + tmp("never.png"));
+    CHECK(r.exit_code == 2);
+    CHECK(line_count(r.err) == 1);
+    CHECK_FALSE(exists(tmp("never.png")));
+  }
+  const auto r = run_volrender("render --backend reference --scene /nonexistent.json --out " + tmp("never.png"));
+  CHECK(r.exit_code == 2);
+  std::remove(scene.c_str());
+}
+
+TEST_CASE("a turntable writes one numbered image per frame", "[cli]") {
+  const std::string base = tmp("turn.png");
+  const auto r = run_volrender("render --backend reference --procedural sphere:10 --width 12 --height 12 --frames 3 --orbit 90 --out " + base);
+  CHECK(r.exit_code == 0);
+  CHECK(r.err.find("3/3") != std::string::npos);  // the progress bar
+  for (int f = 0; f < 3; ++f) {
+    const std::string path = tmp("turn_000" + std::to_string(f) + ".png");
+    CHECK(exists(path));
+    std::remove(path.c_str());
+  }
+  CHECK_FALSE(exists(base));
+}
