@@ -1,0 +1,84 @@
+#!/usr/bin/env bash
+# Runs every kernel of volrender (gradient pass; ray marcher in each interpolation, compositing and
+# shadow mode) on small scenes under Oclgrind with its API, memory, data-race and uninitialised-value
+# checks, and fails on any report (Oclgrind 21.10 itself exits 0 after reporting: its log is read).
+#   scripts/oclgrind.sh BUILD_DIR      (BUILD_DIR holds the volrender executable; logs go to BUILD_DIR/oclgrind/)
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=$(cd "${1:?usage: scripts/oclgrind.sh BUILD_DIR}" && pwd)
+exe=$build/volrender
+[[ -x "$exe" ]] || { echo "oclgrind.sh: no volrender in $build (build it first)" >&2; exit 2; }
+command -v oclgrind >/dev/null || { echo "oclgrind.sh: oclgrind not found (scripts/setup.sh --test installs it)" >&2; exit 2; }
+
+logs=$build/oclgrind
+out=$(mktemp -d "${TMPDIR:-/tmp}/vr_oclgrind.XXXXXX")
+trap 'rm -rf "$out"' EXIT
+rm -rf "$logs"
+mkdir -p "$logs"
+# Under Oclgrind the only platform is the simulator: a selection meant for real devices would fail.
+unset VOLRENDER_PLATFORM VOLRENDER_DEVICE
+# Kernels are built unoptimised (-cl-opt-disable): Oclgrind 21.10's uninitialised-value plugin
+# crashes (SIGSEGV in Uninitialized::instructionExecuted) on the optimised ray marcher, and reports
+# the undefined 4th lane that optimisation gives float3 values as uninitialised (Oclgrind issue 126).
+checks=(--check-api --data-races --uninitialized --build-options -cl-opt-disable)
+
+bucky=$root/data/derived/bucky_32x32x32.a5.bin
+commands=(
+  "info --procedural sphere:9"
+  "info --procedural plume:10"
+  "info --procedural marschner-lobb:7"
+  "slice --procedural plume:10 --out $out/plume.png"
+  "info --volume $bucky"
+  "slice --volume $bucky --out $out/bucky.png"
+)
+if "$exe" render --help >/dev/null 2>&1; then
+  for interp in nearest trilinear; do
+    for composite in forward backward; do
+      for shadows in none rays; do
+        commands+=("render --procedural sphere:12 --width 16 --height 12 --interp $interp --composite $composite --shadows $shadows --out $out/r.pfm")
+      done
+    done
+  done
+else
+  echo "oclgrind: no 'volrender render' in this build: gradient kernels only"
+fi
+
+fail=0
+n=0
+start=$SECONDS
+# 1. A canary: an out-of-bounds write planted in a copy of the kernels must be reported, or the
+#    checks below prove nothing (wrong preload, log not written, flags ignored).
+canary=$out/kernels
+cp -r "$root/kernels" "$canary"
+perl -0pi -e 's/(__kernel void compute_gradients\([^{]*\{)/$1\n  if (get_global_id(0) == 0) ((__global float*)gradient_density)[4 * get_global_size(0) * get_global_size(1) * get_global_size(2)] = 1.0f;/' "$canary/gradient.cl"
+VOLRENDER_KERNEL_DIR=$canary oclgrind "${checks[@]}" --log "$logs/canary.log" "$exe" info --procedural sphere:9 >/dev/null 2>&1 || true
+if ! grep -q "Invalid write" "$logs/canary.log" 2>/dev/null; then
+  echo "oclgrind: FAIL: the planted out-of-bounds write in compute_gradients was not reported" >&2
+  echo "  (the canary in scripts/oclgrind.sh may no longer match kernels/gradient.cl; see $logs/canary.log)" >&2
+  exit 1
+fi
+# 2. The real kernels: each command must exit 0 and leave an empty log.
+for cmd in "${commands[@]}"; do
+  n=$((n + 1))
+  log=$logs/$n.log
+  t0=$SECONDS
+  rc=0
+  # shellcheck disable=SC2086  # the command is a list of words by design
+  oclgrind "${checks[@]}" --log "$log" "$exe" $cmd >"$logs/$n.out" 2>&1 || rc=$?
+  if ((rc != 0)); then
+    echo "oclgrind: FAIL (exit $rc): volrender $cmd" >&2
+    tail -n 5 "$logs/$n.out" >&2
+    fail=1
+  elif [[ -s "$log" ]] && grep -q '[^[:space:]]' "$log"; then
+    echo "oclgrind: FAIL (Oclgrind reported): volrender $cmd" >&2
+    head -n 30 "$log" >&2
+    fail=1
+  elif [[ "$cmd" == info* ]] && ! grep -q '^device: Oclgrind' "$logs/$n.out"; then
+    echo "oclgrind: FAIL: volrender $cmd did not run on the Oclgrind simulator" >&2
+    fail=1
+  else
+    printf 'oclgrind: ok %3ds  volrender %s\n' $((SECONDS - t0)) "${cmd//$out\//}"
+  fi
+done
+echo "oclgrind: $n commands in $((SECONDS - start))s, logs in $logs"
+exit $fail

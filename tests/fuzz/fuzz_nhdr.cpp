@@ -1,0 +1,7 @@
+// libFuzzer target: .nhdr files (detached NRRD headers) through vr::load_volume_file; see fuzz_volume.h.
+#include "tests/fuzz/fuzz_volume.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  static vr::fuzz::Scratch scratch;
+  return vr::fuzz::fuzz_volume(scratch, "nhdr", data, size);
+}
