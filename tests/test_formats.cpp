@@ -198,6 +198,12 @@ TEST_CASE("MetaImage: .mhd with a data file, .mha, byte order, compression, Head
   g = load_stored_grid(dir.write("c.mhd", "NDims = 3\nDimSize = 2 2 2\nElementType = MET_CHAR\nHeaderSize = -1\nElementDataFile = tail.raw\n"), {});
   CHECK(g.dtype == DType::int8);
   CHECK(g.value(7) == 7.0);
+  // BinaryData = False: ASCII values.
+  g = load_stored_grid(dir.write("e.mhd", "NDims = 3\nDimSize = 2 2 2\nElementType = MET_INT\nBinaryData = False\n"
+                                          "ElementDataFile = LOCAL\n-70000 1 2 3\n4 5 6 70000\n"),
+                       {});
+  CHECK(g.value(0) == -70000.0);
+  CHECK(g.value(7) == 70000.0);
   // Slices named by a pattern.
   dir.write("s1.raw", ramp(4));
   dir.write("s2.raw", ramp(8).substr(4));

@@ -1,9 +1,12 @@
 // Bad input, one test per class: every case in tests/malformed/cases.tsv (written by
 // make_corpus.py) makes `info` and `convert` exit 2 with one stderr line that names the file and
 // the problem, and leaves no output file. Bad option values are checked against data/ files.
+#include <array>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -45,7 +48,28 @@ std::vector<Case> corpus_cases() {
 const std::set<std::string> kClasses = {"payload", "mismatch", "datafile", "dims",     "voxels", "type",
                                         "encoding", "gzip",    "spacing",  "nonfinite", "header"};
 
-// Runs both commands on every case of the class.
+// The few options cases.tsv uses, for loading in-process (where the sanitizers see it).
+vr::LoadOptions options_from_args(const std::string& args) {
+  vr::LoadOptions o;
+  std::istringstream in(args);
+  std::string flag, value;
+  while (in >> flag >> value) {
+    if (flag == "--dims") {
+      std::array<long long, 3> d{};
+      REQUIRE(std::sscanf(value.c_str(), "%lld,%lld,%lld", &d[0], &d[1], &d[2]) == 3);
+      o.raw.dims = d;
+    } else if (flag == "--dtype") {
+      o.raw.dtype = value;
+    } else if (flag == "--max-voxels") {
+      o.limits.max_voxels = std::stoull(value);
+    } else {
+      FAIL("cases.tsv uses " << flag << ": teach options_from_args about it");
+    }
+  }
+  return o;
+}
+
+// Loads every case of the class in-process, then runs both commands on it.
 void check_class(const std::string& cls) {
   const std::string out_dir = "/tmp/vr_malformed_" + std::to_string(::getpid()) + "_" + cls;
   std::filesystem::remove_all(out_dir);
@@ -55,6 +79,9 @@ void check_class(const std::string& cls) {
     if (c.cls != cls) continue;
     ++count;
     const std::string path = CORPUS + c.file;
+    INFO(path);
+    CHECK_THROWS_WITH(vr::load_stored_grid(path, options_from_args(c.args)),
+                      Catch::StartsWith(path) && Catch::Contains(c.expect));
     for (const std::string& command : {"info --backend reference --volume '" + path + "' " + c.args,
                                        "convert '" + path + "' " + out_dir + "/out.nrrd " + c.args}) {
       INFO(command);

@@ -72,6 +72,31 @@ TEST_CASE("procedural volumes are deterministic and sized as asked", "[volume]")
   CHECK_THROWS_AS(make_procedural("sphere:x", 1), InputError);
 }
 
+TEST_CASE("the plume rises from a small emitter, widening and thinning", "[volume]") {
+  const Volume v = make_procedural("plume:64", 1);
+  REQUIRE(v.dims == glm::ivec3(32, 64, 32));
+  // Per height: the area the smoke covers and its mean density there.
+  auto row = [&](int j) {
+    int covered = 0;
+    double sum = 0;
+    for (int k = 0; k < v.dims.z; ++k)
+      for (int i = 0; i < v.dims.x; ++i)
+        if (const float d = v.at(i, j, k); d > 0.01f) {
+          ++covered;
+          sum += d;
+        }
+    return std::pair<int, double>(covered, covered ? sum / covered : 0.0);
+  };
+  const auto low = row(4), mid = row(28), high = row(46);
+  CHECK(low.first > 0);
+  CHECK(low.first < 48);  // a small emitter: under 5% of the 32x32 row
+  CHECK(mid.first > 2 * low.first);
+  CHECK(high.first > mid.first);
+  CHECK(low.second > mid.second);
+  CHECK(mid.second > high.second);
+  CHECK(row(63).first == 0);  // faded out before the top
+}
+
 TEST_CASE("analytic gradients match finite differences of the fields", "[volume]") {
   const LinearField lin;
   const SphereField sph;

@@ -41,13 +41,30 @@ std::vector<std::string> split_ws(const std::string& s) {
 
 bool starts_with(const std::string& s, const std::string& prefix) { return s.compare(0, prefix.size(), prefix) == 0; }
 
+std::string excerpt(const std::string& s, size_t max_chars) {
+  static const char* hex = "0123456789abcdef";
+  std::string out;
+  for (const char ch : s) {
+    if (out.size() >= max_chars) return out + "...";
+    const auto c = static_cast<unsigned char>(ch);
+    if (c >= 0x20 && c < 0x7F) {
+      out.push_back(ch);
+    } else {
+      out += "\\x";
+      out.push_back(hex[c >> 4]);
+      out.push_back(hex[c & 15]);
+    }
+  }
+  return out;
+}
+
 long long parse_int(const std::string& what, const std::string& field, const std::string& text) {
   const std::string t = trim(text);
   errno = 0;
   char* end = nullptr;
   const long long v = std::strtoll(t.c_str(), &end, 10);
-  if (t.empty() || *end != '\0') throw InputError(what + ": " + field + ": '" + t + "' is not an integer");
-  if (errno == ERANGE) throw InputError(what + ": " + field + ": " + t + " is out of range");
+  if (t.empty() || *end != '\0') throw InputError(what + ": " + field + ": '" + excerpt(t) + "' is not an integer");
+  if (errno == ERANGE) throw InputError(what + ": " + field + ": " + excerpt(t) + " is out of range");
   return v;
 }
 
@@ -55,24 +72,24 @@ double parse_real(const std::string& what, const std::string& field, const std::
   const std::string t = trim(text);
   char* end = nullptr;
   const double v = std::strtod(t.c_str(), &end);
-  if (t.empty() || *end != '\0') throw InputError(what + ": " + field + ": '" + t + "' is not a number");
+  if (t.empty() || *end != '\0') throw InputError(what + ": " + field + ": '" + excerpt(t) + "' is not a number");
   return v;  // out-of-range values become +-inf and fail the caller's finiteness checks
 }
 
 std::array<long long, 3> parse_ints3(const std::string& what, const std::string& field, const std::string& text) {
   const auto t = split_ws(text);
-  if (t.size() != 3) throw InputError(what + ": " + field + ": expected 3 integers, got '" + trim(text) + "'");
+  if (t.size() != 3) throw InputError(what + ": " + field + ": expected 3 integers, got '" + excerpt(trim(text)) + "'");
   return {parse_int(what, field, t[0]), parse_int(what, field, t[1]), parse_int(what, field, t[2])};
 }
 
 std::array<double, 3> parse_reals3(const std::string& what, const std::string& field, const std::string& text) {
   const auto t = split_ws(text);
-  if (t.size() != 3) throw InputError(what + ": " + field + ": expected 3 numbers, got '" + trim(text) + "'");
+  if (t.size() != 3) throw InputError(what + ": " + field + ": expected 3 numbers, got '" + excerpt(trim(text)) + "'");
   return {parse_real(what, field, t[0]), parse_real(what, field, t[1]), parse_real(what, field, t[2])};
 }
 
 std::string describe_file(const std::string& what, const std::string& path) {
-  return path == what ? what : what + ": data file '" + path + "'";
+  return path == what ? what : what + ": data file '" + excerpt(path, 1000) + "'";
 }
 
 std::ifstream open_input(const std::string& what, const std::string& path, long long& size) {

@@ -13,6 +13,9 @@ std::string trim(const std::string& s);
 std::string lower(std::string s);
 std::vector<std::string> split_ws(const std::string& s);
 bool starts_with(const std::string& s, const std::string& prefix);
+// File content fit for a one-line message: control and non-ASCII bytes as \xNN, cut to
+// `max_chars` with "...".
+std::string excerpt(const std::string& s, size_t max_chars = 60);
 
 // Strict parsers: the whole text must be one number. `what` names the file, `field` the header
 // field, both for the message.

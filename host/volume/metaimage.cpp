@@ -25,7 +25,7 @@ bool parse_bool(const std::string& what, const std::string& key, const std::stri
   const std::string t = io::lower(text);
   if (t == "true" || t == "1") return true;
   if (t == "false" || t == "0") return false;
-  throw InputError(what + ": " + key + " = '" + text + "' must be True or False");
+  throw InputError(what + ": " + key + " = '" + io::excerpt(text) + "' must be True or False");
 }
 
 }  // namespace
@@ -47,11 +47,11 @@ StoredGrid read_metaimage(const std::string& path, const LoadOptions& options) {
     const size_t eq = line.find('=');
     if (eq == std::string::npos) {
       if (fields.empty()) throw InputError(path + ": not a MetaImage header (expected 'Key = Value' lines)");
-      throw InputError(path + ": header line " + std::to_string(hdr.line_number()) + ": expected 'Key = Value', got '" + line + "'");
+      throw InputError(path + ": header line " + std::to_string(hdr.line_number()) + ": expected 'Key = Value', got '" + io::excerpt(line) + "'");
     }
     const std::string key = io::lower(io::trim(line.substr(0, eq)));
     const std::string value = io::trim(line.substr(eq + 1));
-    if (fields.count(key)) throw InputError(path + ": key '" + io::trim(line.substr(0, eq)) + "' appears twice");
+    if (fields.count(key)) throw InputError(path + ": key '" + io::excerpt(io::trim(line.substr(0, eq))) + "' appears twice");
     fields[key] = value;
     if (key == "elementdatafile") {
       // ElementDataFile ends the header; with LOCAL the data follows right after this line.
@@ -69,7 +69,7 @@ StoredGrid read_metaimage(const std::string& path, const LoadOptions& options) {
   };
 
   if (const std::string* type = field("objecttype"); type && io::lower(*type) != "image")
-    throw InputError(path + ": ObjectType '" + *type + "' is not an Image");
+    throw InputError(path + ": ObjectType '" + io::excerpt(*type) + "' is not an Image");
   const long long ndims = io::parse_int(path, "NDims", required("ndims", "NDims"));
   if (ndims != 3) throw InputError(path + ": NDims " + std::to_string(ndims) + ": only 3D volumes are supported");
   if (const std::string* channels = field("elementnumberofchannels")) {
@@ -82,7 +82,7 @@ StoredGrid read_metaimage(const std::string& path, const LoadOptions& options) {
   const std::string& type_text = required("elementtype", "ElementType");
   const auto type = met_type(type_text);
   if (!type)
-    throw InputError(path + ": unsupported ElementType '" + type_text +
+    throw InputError(path + ": unsupported ElementType '" + io::excerpt(type_text) +
                      "' (supported: MET_CHAR, MET_UCHAR, MET_SHORT, MET_USHORT, MET_INT, MET_UINT, MET_FLOAT, MET_DOUBLE)");
   g.dtype = *type;
   const auto dims = io::parse_ints3(path, "DimSize", required("dimsize", "DimSize"));

@@ -40,7 +40,7 @@ std::array<glm::dvec3, 3> parse_vectors(const std::string& what, const std::stri
       throw InputError(what + ": " + field + ": axis " + std::to_string(a) + " is 'none' (not a spatial axis)");
     const size_t close = open == std::string::npos ? open : text.find(')', open);
     if (open == std::string::npos || text[open] != '(' || close == std::string::npos)
-      throw InputError(what + ": " + field + ": expected " + std::to_string(count) + " vectors like (x,y,z), got '" + text + "'");
+      throw InputError(what + ": " + field + ": expected " + std::to_string(count) + " vectors like (x,y,z), got '" + io::excerpt(text) + "'");
     std::string inner = text.substr(open + 1, close - open - 1);
     for (char& c : inner)
       if (c == ',') c = ' ';
@@ -49,7 +49,7 @@ std::array<glm::dvec3, 3> parse_vectors(const std::string& what, const std::stri
     pos = close + 1;
   }
   if (text.find_first_not_of(" \t", pos) != std::string::npos)
-    throw InputError(what + ": " + field + ": more than " + std::to_string(count) + " vectors in '" + text + "'");
+    throw InputError(what + ": " + field + ": more than " + std::to_string(count) + " vectors in '" + io::excerpt(text) + "'");
   return out;
 }
 
@@ -78,7 +78,7 @@ StoredGrid read_nrrd(const std::string& path, const LoadOptions& options) {
     const size_t kv = line.find(":="), colon = line.find(": ");
     if (kv != std::string::npos && (colon == std::string::npos || kv < colon)) continue;  // key/value pair
     if (colon == std::string::npos)
-      throw InputError(path + ": header line " + std::to_string(hdr.line_number()) + ": expected 'field: value', got '" + line + "'");
+      throw InputError(path + ": header line " + std::to_string(hdr.line_number()) + ": expected 'field: value', got '" + io::excerpt(line) + "'");
     std::string key = io::lower(io::trim(line.substr(0, colon)));
     // Teem accepts both spellings.
     if (key == "datafile") key = "data file";
@@ -86,7 +86,7 @@ StoredGrid read_nrrd(const std::string& path, const LoadOptions& options) {
     if (key == "lineskip") key = "line skip";
     if (key == "axismins") key = "axis mins";
     const std::string value = io::trim(line.substr(colon + 2));
-    if (fields.count(key)) throw InputError(path + ": field '" + key + "' appears twice");
+    if (fields.count(key)) throw InputError(path + ": field '" + io::excerpt(key) + "' appears twice");
     fields[key] = value;
     if (key == "data file" && io::parse_data_file_spec(path, value).kind == io::DataFileSpec::Kind::list) in_list = true;
   }
@@ -105,7 +105,7 @@ StoredGrid read_nrrd(const std::string& path, const LoadOptions& options) {
   const std::string& type_text = required("type");
   const auto type = nrrd_type(type_text);
   if (!type)
-    throw InputError(path + ": unsupported type '" + type_text +
+    throw InputError(path + ": unsupported type '" + io::excerpt(type_text) +
                      "' (supported: int8, uint8, int16, uint16, int32, uint32, float, double)");
   g.dtype = *type;
   const long long dimension = io::parse_int(path, "dimension", required("dimension"));
@@ -120,10 +120,10 @@ StoredGrid read_nrrd(const std::string& path, const LoadOptions& options) {
   if (encoding == "raw") payload.encoding = io::Encoding::raw;
   else if (encoding == "gzip" || encoding == "gz") payload.encoding = io::Encoding::gzip;
   else if (encoding == "ascii" || encoding == "text" || encoding == "txt") payload.encoding = io::Encoding::ascii;
-  else throw InputError(path + ": unsupported encoding '" + encoding + "' (supported: raw, gzip, ascii)");
+  else throw InputError(path + ": unsupported encoding '" + io::excerpt(encoding) + "' (supported: raw, gzip, ascii)");
   if (const std::string* endian = field("endian")) {
     const std::string e = io::lower(*endian);
-    if (e != "little" && e != "big") throw InputError(path + ": endian '" + *endian + "' must be little or big");
+    if (e != "little" && e != "big") throw InputError(path + ": endian '" + io::excerpt(*endian) + "' must be little or big");
     payload.big_endian = e == "big";
   } else if (dtype_size(g.dtype) > 1 && payload.encoding != io::Encoding::ascii) {
     throw InputError(path + ": missing field 'endian' (needed for " + dtype_name(g.dtype) + " data)");

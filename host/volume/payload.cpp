@@ -98,11 +98,11 @@ template <class T>
 void store_text_value(const std::string& at, const std::string& token, size_t index, DType t, unsigned char* dst) {
   char* end = nullptr;
   const double v = std::strtod(token.c_str(), &end);
-  if (*end != '\0') throw InputError(at + ": value #" + std::to_string(index + 1) + " '" + token + "' is not a number");
+  if (*end != '\0') throw InputError(at + ": value #" + std::to_string(index + 1) + " '" + excerpt(token) + "' is not a number");
   T out;
   if constexpr (std::is_integral_v<T>) {
     if (!(v == std::floor(v) && v >= double(std::numeric_limits<T>::lowest()) && v <= double(std::numeric_limits<T>::max())))
-      throw InputError(at + ": value #" + std::to_string(index + 1) + " '" + token + "' is not a " + dtype_name(t) + " value");
+      throw InputError(at + ": value #" + std::to_string(index + 1) + " '" + excerpt(token) + "' is not a " + dtype_name(t) + " value");
     out = T(v);
   } else {
     // Finite values beyond the type's range become infinities (and then fail the NaN/Inf check).
@@ -246,7 +246,7 @@ std::string format_file_name(const std::string& what, const std::string& pattern
     while (j < pattern.size() && std::isdigit(static_cast<unsigned char>(pattern[j])) && width < 100)
       width = width * 10 + (pattern[j++] - '0');
     if (j >= pattern.size() || (pattern[j] != 'd' && pattern[j] != 'i') || width >= 100)
-      throw InputError(what + ": data file pattern '" + pattern + "' must hold one %d conversion");
+      throw InputError(what + ": data file pattern '" + excerpt(pattern) + "' must hold one %d conversion");
     std::string digits = std::to_string(number < 0 ? -number : number);
     const size_t sign = number < 0 ? 1 : 0;
     if (digits.size() + sign < size_t(width)) digits.insert(0, size_t(width) - digits.size() - sign, zero ? '0' : ' ');
@@ -255,7 +255,7 @@ std::string format_file_name(const std::string& what, const std::string& pattern
     ++conversions;
     i = j;
   }
-  if (conversions != 1) throw InputError(what + ": data file pattern '" + pattern + "' must hold exactly one %d conversion");
+  if (conversions != 1) throw InputError(what + ": data file pattern '" + excerpt(pattern) + "' must hold exactly one %d conversion");
   return out;
 }
 
@@ -288,7 +288,7 @@ std::vector<PayloadFile> resolve_data_files(const std::string& what, const DataF
   const long long span = (spec.max - spec.min) / spec.step;
   const long long count = span < 0 ? 0 : span + 1;
   if (count != needed)
-    throw InputError(what + ": data file pattern " + spec.name + " " + std::to_string(spec.min) + " " + std::to_string(spec.max) +
+    throw InputError(what + ": data file pattern " + excerpt(spec.name) + " " + std::to_string(spec.min) + " " + std::to_string(spec.max) +
                      " " + std::to_string(spec.step) + " gives " + std::to_string(count) + " files, the sizes need " +
                      std::to_string(needed));
   for (long long k = 0; k < count; ++k)

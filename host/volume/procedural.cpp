@@ -62,30 +62,51 @@ double smoothstep(double e0, double e1, double x) {
   return t * t * (3 - 2 * t);
 }
 
-// Plume density at normalized world position p (x,z in [0,w], y in [0,1]).
-float plume_density(glm::dvec3 p, double width, uint32_t seed) {
-  const double h = p.y;
+// What the plume's density depends on at one height h: the column's axis, radius and thinning,
+// the turbulence strength and the fade near the top and bottom. Computed once per row.
+struct PlumeRow {
+  double h = 0;
+  glm::dvec2 axis{0.0};
+  double warp = 0, radius = 0, thinning = 0, fade = 0;
+  double reach = 0;  // beyond this distance from the axis the density is exactly 0
+};
+
+PlumeRow plume_row(double h, double width, uint32_t seed) {
+  PlumeRow r;
+  r.h = h;
   // The column meanders: its axis drifts with height, more the higher it rises.
   const double drift = 0.35 * width * h;
-  glm::dvec2 axis(0.5 * width + drift * fbm(glm::dvec3(0.0, h * 2.2, 0.5), seed + 7u, 3),
-                  0.5 * width + drift * fbm(glm::dvec3(3.7, h * 2.2, 1.5), seed + 11u, 3));
+  r.axis = glm::dvec2(0.5 * width + drift * fbm(glm::dvec3(0.0, h * 2.2, 0.5), seed + 7u, 3),
+                      0.5 * width + drift * fbm(glm::dvec3(3.7, h * 2.2, 1.5), seed + 11u, 3));
   // Turbulent domain warp, growing with height (laminar near the emitter).
-  const double warp = 0.05 + 0.5 * h;
+  r.warp = 0.05 + 0.5 * h;
+  // Radius grows with height; the same mass spread wider gets thinner.
+  r.radius = 0.025 + 0.2 * std::pow(h, 0.85) * width * 2.0 * 0.5;
+  r.thinning = std::pow(0.025 / r.radius, 0.9);
+  // Emitter at the bottom and fade-out before the top.
+  r.fade = smoothstep(0.0, 0.03, h) * (1.0 - smoothstep(0.8, 0.99, h));
+  // rho <= 3.2 core - 0.02 (turbulence <= 2, thinning, fade, wall <= 1) is <= 0 once
+  // core = exp(-1.6 d^2) <= 0.00625, i.e. d >= 1.79 radii; the warp moves points by less than
+  // warp * 0.18 * 0.5 * sqrt(2) (|fbm| < 0.5). Skipping those points changes no value.
+  r.reach = r.fade > 0 ? 1.8 * r.radius + r.warp * 0.18 * 0.75 : -1.0;
+  return r;
+}
+
+// Plume density at normalized world position p (x,z in [0,w], y = row.h in [0,1]).
+float plume_density(glm::dvec3 p, const PlumeRow& row, double width, uint32_t seed) {
+  if (glm::length(glm::dvec2(p.x, p.z) - row.axis) >= row.reach) return 0.0f;
+  const double h = row.h;
   const glm::dvec3 q = p * 6.0 + glm::dvec3(0.0, -1.5 * h, 0.0);
   const glm::dvec2 offset(fbm(q, seed + 101u, 4), fbm(q + glm::dvec3(5.2, 1.3, 2.8), seed + 202u, 4));
-  const glm::dvec2 xz = glm::dvec2(p.x, p.z) + warp * 0.18 * offset;
-  // Radius grows with height; the same mass spread wider gets thinner.
-  const double radius = 0.025 + 0.2 * std::pow(h, 0.85) * width * 2.0 * 0.5;
-  const double d = glm::length(xz - axis) / radius;
+  const glm::dvec2 xz = glm::dvec2(p.x, p.z) + row.warp * 0.18 * offset;
+  const double d = glm::length(xz - row.axis) / row.radius;
   const double core = std::exp(-1.6 * d * d);
-  const double thinning = std::pow(0.025 / radius, 0.9);
   // Wisps: small-scale density modulation, stronger higher up.
   const double detail = fbm(p * 14.0 + glm::dvec3(0.0, -3.0 * h, 0.0), seed + 303u, 4);
   const double turbulence = std::clamp(1.0 + (0.4 + 1.6 * h) * 2.0 * detail, 0.0, 2.0);
-  // Emitter at the bottom and fade-out before the top and the side walls.
-  const double fade = smoothstep(0.0, 0.03, h) * (1.0 - smoothstep(0.8, 0.99, h));
+  // Fade-out before the side walls.
   const double wall = smoothstep(0.0, 0.06, std::min({p.x, width - p.x, p.z, width - p.z}));
-  const double rho = 1.6 * core * thinning * turbulence * fade * wall - 0.02;
+  const double rho = 1.6 * core * row.thinning * turbulence * row.fade * wall - 0.02;
   return float(std::clamp(rho, 0.0, 1.0));
 }
 
@@ -174,13 +195,15 @@ Volume make_plume(int n, uint32_t seed) {
   const double width = (n / 2 - 1) * h;
   // Slices are independent: split them over threads (the result does not depend on the split).
   const unsigned threads = std::max(1u, std::min(8u, std::thread::hardware_concurrency()));
+  std::vector<PlumeRow> rows(size_t(v.dims.y));
+  for (int j = 0; j < v.dims.y; ++j) rows[size_t(j)] = plume_row(j * h, width, seed);
   std::vector<std::thread> pool;
   for (unsigned t = 0; t < threads; ++t)
     pool.emplace_back([&, t] {
       for (int k = int(t); k < v.dims.z; k += int(threads))
         for (int j = 0; j < v.dims.y; ++j)
           for (int i = 0; i < v.dims.x; ++i)
-            v.density[v.index(i, j, k)] = plume_density(glm::dvec3(i, j, k) * h, width, seed);
+            v.density[v.index(i, j, k)] = plume_density(glm::dvec3(i, j, k) * h, rows[size_t(j)], width, seed);
     });
   for (auto& th : pool) th.join();
   v.source.name = "plume:" + std::to_string(n);

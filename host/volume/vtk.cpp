@@ -49,7 +49,7 @@ class VtkParser {
     // VTK's own reader skips blank lines here (ironProt.vtk has one).
     if (!next_tokens()) fail("the file ends before ASCII or BINARY");
     const std::string mode = upper(io::trim(line_));
-    if (mode != "ASCII" && mode != "BINARY") fail("'" + io::trim(line_) + "' after the title must be ASCII or BINARY");
+    if (mode != "ASCII" && mode != "BINARY") fail("'" + io::excerpt(io::trim(line_)) + "' after the title must be ASCII or BINARY");
     binary_ = mode == "BINARY";
 
     StoredGrid g;
@@ -62,7 +62,7 @@ class VtkParser {
       if (kw == "DATASET") {
         need(2);
         if (upper(tok_[1]) != "STRUCTURED_POINTS")
-          fail("dataset '" + tok_[1] + "' is not supported (only STRUCTURED_POINTS)");
+          fail("dataset '" + io::excerpt(tok_[1]) + "' is not supported (only STRUCTURED_POINTS)");
         dataset_ = true;
       } else if (kw == "DIMENSIONS") {
         const auto d = io::parse_ints3(path_, "DIMENSIONS", rest());
@@ -89,15 +89,15 @@ class VtkParser {
         need(3);
         in_section(section_count, kw);
         const long long components = tok_.size() > 3 ? io::parse_int(path_, "SCALARS components", tok_[3]) : 1;
-        if (components < 1 || components > 4) fail("SCALARS '" + tok_[1] + "' has " + tok_[3] + " components (1 to 4 allowed)");
+        if (components < 1 || components > 4) fail("SCALARS '" + io::excerpt(tok_[1]) + "' has " + tok_[3] + " components (1 to 4 allowed)");
         const VtkType type = known_type(tok_[2]);
         if (hdr_.peek(12) == "LOOKUP_TABLE") hdr_.next_line(line);
         if (!point_section) {
           skip_values(section_count * components, type.size);
           continue;
         }
-        if (components != 1) fail("SCALARS '" + tok_[1] + "' has " + tok_[3] + " components: only 1 is supported");
-        if (!type.dtype) fail("SCALARS type '" + tok_[2] + "' is not supported (64-bit integers)");
+        if (components != 1) fail("SCALARS '" + io::excerpt(tok_[1]) + "' has " + tok_[3] + " components: only 1 is supported");
+        if (!type.dtype) fail("SCALARS type '" + io::excerpt(tok_[2]) + "' is not supported (64-bit integers)");
         g.dtype = *type.dtype;
         io::PayloadSpec payload;
         payload.what = path_;
@@ -133,18 +133,18 @@ class VtkParser {
         in_section(section_count, kw);
         const long long arrays = count_field("FIELD arrays", tok_[2]);
         for (long long a = 0; a < arrays; ++a) {
-          if (!next_tokens()) fail("the file ends inside FIELD '" + tok_[1] + "'");
+          if (!next_tokens()) fail("the file ends inside FIELD '" + io::excerpt(tok_[1]) + "'");
           need(4);
           const long long components = count_field("FIELD components", tok_[1]);
           const long long tuples = count_field("FIELD tuples", tok_[2]);
-          if (components > (1 << 20)) fail("FIELD array '" + tok_[0] + "' has " + tok_[1] + " components");
+          if (components > (1 << 20)) fail("FIELD array '" + io::excerpt(tok_[0]) + "' has " + tok_[1] + " components");
           skip_values(components * tuples, known_type(tok_[3]).size);
         }
       } else if (kw == "METADATA") {
         while (hdr_.next_line(line) && !io::trim(line).empty()) {
         }
       } else {
-        fail("unexpected keyword '" + tok_[0] + "' on line " + std::to_string(hdr_.line_number()));
+        fail("unexpected keyword '" + io::excerpt(tok_[0]) + "' on line " + std::to_string(hdr_.line_number()));
       }
     }
     fail(have_dims ? "no POINT_DATA SCALARS array" : "no DIMENSIONS");
@@ -167,7 +167,7 @@ class VtkParser {
     return false;
   }
   void need(size_t n) const {
-    if (tok_.size() < n) fail("line " + std::to_string(hdr_.line_number()) + " '" + line_ + "' is incomplete");
+    if (tok_.size() < n) fail("line " + std::to_string(hdr_.line_number()) + " '" + io::excerpt(line_) + "' is incomplete");
   }
   std::string rest() const {
     std::string s;
@@ -185,7 +185,7 @@ class VtkParser {
   }
   VtkType known_type(const std::string& text) const {
     const VtkType t = vtk_type(text);
-    if (t.size == 0) fail("unknown data type '" + text + "'");
+    if (t.size == 0) fail("unknown data type '" + io::excerpt(text) + "'");
     return t;
   }
   // Skips `count` values: binary_size bytes each in BINARY files, one token each in ASCII files.
