@@ -95,3 +95,23 @@ inline float pow_int(float x, int n) {
   }
   return result;
 }
+
+/* Beer-Lambert transmittance from p towards the light: shadow samples at p + j*step*L,
+ * j = 1, 2, ... while inside the (clipped) box and before the light; T = prod exp(-kappa*rho_j*step),
+ * evaluated as one exp of the summed optical depth. */
+inline float shadow_transmittance(__global const float* density, __constant RenderParams* P, float3 p, uint* samples) {
+  const float3 to_light = P->light_position.xyz - p;
+  const float dist = length(to_light);
+  if (dist <= 0.0f) return 1.0f;
+  const float3 L = to_light / dist;
+  float t_near, t_far;
+  if (!ray_box_intersect(p, L, P->clip_min.xyz, P->clip_max.xyz, &t_near, &t_far)) return 1.0f;
+  const float step = P->shadow_dt;
+  /* Integer trip count: sample j is taken iff j*step <= min(t_far, dist). */
+  const int count = (int)floor(fmin(t_far, dist) / step);
+  float depth = 0.0f;
+  for (int j = 1; j <= count; ++j) depth += vol_sample_trilinear(density, &P->volume, p + ((float)j * step) * L);
+  *samples += (uint)max(count, 0);
+  return exp(-P->kappa * step * depth);
+}
+

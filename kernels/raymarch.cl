@@ -74,37 +74,46 @@ inline float3 sample_gradient(__global const float4* gradient_density, __constan
 #endif
 }
 
-/* Beer-Lambert transmittance from p towards the light: shadow samples at p + j*step*L,
- * j = 1, 2, ... while inside the (clipped) box and before the light; T = prod exp(-kappa*rho_j*step),
- * evaluated as one exp of the summed optical depth. */
-inline float shadow_transmittance(__global const float* density, __constant RenderParams* P, float3 p, uint* samples) {
-  const float3 to_light = P->light_position.xyz - p;
-  const float dist = length(to_light);
-  if (dist <= 0.0f) return 1.0f;
-  const float3 L = to_light / dist;
-  float t_near, t_far;
-  if (!ray_box_intersect(p, L, P->clip_min.xyz, P->clip_max.xyz, &t_near, &t_far)) return 1.0f;
-  const float step = P->shadow_dt;
-  /* Integer trip count: sample j is taken iff j*step <= min(t_far, dist). */
-  const int count = (int)floor(fmin(t_far, dist) / step);
-  float depth = 0.0f;
-  for (int j = 1; j <= count; ++j) depth += vol_sample_trilinear(density, &P->volume, p + ((float)j * step) * L);
-  *samples += (uint)max(count, 0);
-  return exp(-P->kappa * step * depth);
-}
-
-/* `samples` counts shadow samples for `volrender bench` (counted, not estimated). */
-inline float light_transmittance(__global const float* density, __constant RenderParams* P, float3 p, uint* samples) {
+/* The light reaching p: a shadow ray, a lookup in the precomputed light volume, or 1.
+ * `samples` counts shadow samples for `volrender bench` (counted, not estimated). */
+inline float light_transmittance(__global const float* density, __global const float* light_volume,
+                                 __constant RenderParams* P, float3 p, uint* samples) {
 #if VR_MODE_SHADOWS == VR_SHADOWS_RAYS
   return shadow_transmittance(density, P, p, samples);
+#elif VR_MODE_SHADOWS == VR_SHADOWS_VOLUME
+  ++*samples;
+  return vol_sample_trilinear(light_volume, &P->light_grid, p);
 #else
   return 1.0f;
 #endif
 }
 
+/* Empty-space skipping: is the macrocell holding p empty for the current classifier? */
+inline int macrocell_empty(__global const uchar* occupancy, __constant RenderParams* P, float3 p, int3* cell) {
+  const int B = P->macro_dims.w;
+  const float3 u = (p - P->volume.origin.xyz) * P->volume.inv_spacing.xyz / (float)B;
+  *cell = clamp(convert_int3(floor(u)), (int3)(0), P->macro_dims.xyz - 1);
+  return !occupancy[(size_t)cell->x + (size_t)P->macro_dims.x * ((size_t)cell->y + (size_t)P->macro_dims.y * (size_t)cell->z)];
+}
+
+/* Ray parameters where the ray (o, d) enters and leaves macrocell `cell`; both t_here when
+ * rounding puts the ray outside the cell (then nothing is skipped). */
+inline void macrocell_span(__constant RenderParams* P, int3 cell, float3 o, float3 d, float t_here, float* t_in,
+                           float* t_out) {
+  const int B = P->macro_dims.w;
+  const int3 n1 = P->volume.dims.xyz - 1;
+  const float3 lo = P->volume.origin.xyz + convert_float3(cell * B) * P->volume.spacing.xyz;
+  const float3 hi = P->volume.origin.xyz + convert_float3(min((cell + 1) * B, n1)) * P->volume.spacing.xyz;
+  float t0 = t_here, t1 = t_here;
+  if (!ray_box_intersect(o, d, lo, hi, &t0, &t1)) t0 = t1 = t_here;
+  *t_in = t0;
+  *t_out = t1;
+}
+
 /* The report's classifier (section 2.3): colour (not premultiplied) and opacity of one sample. */
-inline float4 classify_report(__global const float* density, __constant RenderParams* P, float3 p, float3 view_dir,
-                              float rho, float3 g, uint* shadow_samples) {
+inline float4 classify_report(__global const float* density, __global const float* light_volume,
+                              __constant RenderParams* P, float3 p, float3 view_dir, float rho, float3 g,
+                              uint* shadow_samples) {
   const float g_norm = length(g);
   const float g_max = P->volume.max_gradient_norm;
   /* Gradient-norm enhancement; a volume with g_max = 0 gets none (no 0/0). */
@@ -119,7 +128,7 @@ inline float4 classify_report(__global const float* density, __constant RenderPa
     const float3 R = 2.0f * n_dot_l * N - L;
     const float diffuse = fmax(n_dot_l, 0.0f);
     const float specular = pow_int(fmax(dot(R, V), 0.0f), P->shininess);
-    const float T = light_transmittance(density, P, p, shadow_samples);
+    const float T = light_transmittance(density, light_volume, P, p, shadow_samples);
     phong += T * P->light_color.xyz * (diffuse * base + (float3)(specular));
   }
   const float3 colour = P->gain * phong * (P->dt * rho * boost);
@@ -158,7 +167,8 @@ inline float4 classify_value(__global const float4* lut, __constant RenderParams
 }
 
 __kernel void render_image(__global const float* density, __global const float4* gradient_density,
-                           __global const float4* lut, __constant RenderParams* P, __global float4* image,
+                           __global const float4* lut, __global const uchar* occupancy,
+                           __global const float* light_volume, __constant RenderParams* P, __global float4* image,
                            __global uint2* sample_counts) {
   const int px = (int)get_global_id(0), py = (int)get_global_id(1);
   const int W = P->camera.width, H = P->camera.height;
@@ -192,13 +202,28 @@ __kernel void render_image(__global const float* density, __global const float4*
     const int count = span >= 0.0f ? (int)floor(span) + 1 : 0;
 
 #if VR_MODE_BLEND == VR_BLEND_COMPOSITE
-    for (int s = 0; s < count; ++s) {
+    const int skipping = P->macro_dims.w > 0;
 #if VR_MODE_COMPOSITE == VR_COMPOSITE_FORWARD
-      const int k = s;
+    for (int k = 0; k < count; ++k) {
 #else
-      const int k = count - 1 - s;
+    for (int k = count - 1; k >= 0; --k) {
 #endif
-      const float3 p = o + (t_start + ((float)k + j) * P->dt) * d;
+      const float t = t_start + ((float)k + j) * P->dt;
+      const float3 p = o + t * d;
+      /* Jump over an empty macrocell. Skipped samples lie at least one step inside the cell
+       * (the next sample evaluated is the last one before its exit, at worst still inside and
+       * then skipped again), so the image cannot change. */
+      int3 cell;
+      if (skipping && macrocell_empty(occupancy, P, p, &cell)) {
+        float t_in, t_out;
+        macrocell_span(P, cell, o, d, t, &t_in, &t_out);
+#if VR_MODE_COMPOSITE == VR_COMPOSITE_FORWARD
+        k = max(k, (int)floor((t_out - t_start) / P->dt - j) - 1);
+#else
+        k = min(k, (int)ceil((t_in - t_start) / P->dt - j) + 1);
+#endif
+        continue;
+      }
       ++primary_samples;
       /* Classify from density first: a sample that contributes nothing (zero density for the
        * report's classifier, zero opacity for a TF) never fetches its gradient. */
@@ -214,12 +239,13 @@ __kernel void render_image(__global const float* density, __global const float4*
           const float g_max = P->volume.max_gradient_norm;
           a *= g_max > 0.0f ? fmin(length(g) / g_max, 1.0f) : 0.0f;
         }
-        if (P->shading_flags & VR_SHADE_LIGHTING) rgb = shade_surface(P, p, d, rgb, g, light_transmittance(density, P, p, &shadow_samples));
+        if (P->shading_flags & VR_SHADE_LIGHTING) rgb = shade_surface(P, p, d, rgb, g, light_transmittance(density, light_volume, P, p, &shadow_samples));
       }
       const float4 src = (float4)(rgb * a, a); /* premultiplied */
 #else
       if (!(rho > 0.0f)) continue;
-      const float4 src = classify_report(density, P, p, d, rho, sample_gradient(gradient_density, P, p), &shadow_samples);
+      const float4 src =
+          classify_report(density, light_volume, P, p, d, rho, sample_gradient(gradient_density, P, p), &shadow_samples);
 #endif
 #if VR_MODE_COMPOSITE == VR_COMPOSITE_FORWARD
       C += (1.0f - A) * src.xyz;
@@ -259,7 +285,7 @@ __kernel void render_image(__global const float* density, __global const float4*
         const float3 p = o + t_hit * d;
         const float4 base = classify_value(lut, P, P->iso_value);
         const float3 g = sample_gradient(gradient_density, P, p);
-        C = shade_surface(P, p, d, base.xyz, g, light_transmittance(density, P, p, &shadow_samples));
+        C = shade_surface(P, p, d, base.xyz, g, light_transmittance(density, light_volume, P, p, &shadow_samples));
         A = 1.0f;
         break;
       }

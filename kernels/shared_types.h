@@ -38,6 +38,7 @@ typedef cl_int4 vr_int4;
 #define VR_COMPOSITE_BACKWARD 1
 #define VR_SHADOWS_NONE 0
 #define VR_SHADOWS_RAYS 1
+#define VR_SHADOWS_VOLUME 2 /* a precomputed light transmittance grid, sampled trilinearly */
 #define VR_CLASSIFIER_REPORT 0
 #define VR_CLASSIFIER_TF 1
 #define VR_BLEND_COMPOSITE 0
@@ -113,6 +114,10 @@ typedef struct RenderParams {
   vr_int shading_flags;  /* VR_SHADE_* */
   vr_int tf_size;        /* entries of the transfer-function lookup table */
   vr_int frame_index;    /* seeds the jitter hash */
+  /* Empty-space skipping: macrocell grid dims; w = cell edge in voxel steps (0 = no skipping).
+   * Cell c covers voxels [c*w, min((c+1)*w, n-1)] on each axis, both ends included. */
+  vr_int4 macro_dims;
+  VolumeDesc light_grid; /* the light transmittance grid of VR_SHADOWS_VOLUME */
 } RenderParams;
 
 VR_NAMESPACE_END
@@ -122,7 +127,8 @@ VR_NAMESPACE_END
 static_assert(sizeof(vr::gpu::VolumeDesc) == 112, "VolumeDesc layout");
 static_assert(offsetof(vr::gpu::VolumeDesc, max_gradient_norm) == 96, "VolumeDesc layout");
 static_assert(sizeof(vr::gpu::CameraDesc) == 80, "CameraDesc layout");
-static_assert(sizeof(vr::gpu::RenderParams) == 320, "RenderParams layout");
+static_assert(sizeof(vr::gpu::RenderParams) == 448, "RenderParams layout");
+static_assert(offsetof(vr::gpu::RenderParams, light_grid) == 336, "RenderParams layout");
 static_assert(offsetof(vr::gpu::RenderParams, camera) == 112, "RenderParams layout");
 static_assert(offsetof(vr::gpu::RenderParams, light_position) == 192, "RenderParams layout");
 static_assert(offsetof(vr::gpu::RenderParams, clip_max) == 240, "RenderParams layout");

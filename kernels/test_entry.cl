@@ -21,4 +21,6 @@ __kernel void layout_probe(__global int* out) {
   out[13] = VR_PROBE_OFFSET(RenderParams, early_termination);
   out[14] = VR_PROBE_OFFSET(RenderParams, clip_max);
   out[15] = VR_PROBE_OFFSET(RenderParams, frame_index);
+  out[16] = VR_PROBE_OFFSET(RenderParams, macro_dims);
+  out[17] = VR_PROBE_OFFSET(RenderParams, light_grid);
 }

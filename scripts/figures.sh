@@ -19,8 +19,9 @@ render() {  # name, flags...
   "$vr" render "$@" "${extra[@]}" --out "$out/$name.pfm"
 }
 extra=("$@")
-render fig1_forward_trilinear --composite forward --interp trilinear
-render fig2_forward_nearest --composite forward --interp nearest
+# Early termination off, so forward and backward visit the same samples and must agree.
+render fig1_forward_trilinear --composite forward --interp trilinear --early-termination 1
+render fig2_forward_nearest --composite forward --interp nearest --early-termination 1
 render fig3_backward_trilinear --composite backward --interp trilinear
 render fig4_backward_nearest --composite backward --interp nearest
 render fig5_no_shadow --light-offset 5,0,0

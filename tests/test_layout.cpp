@@ -14,13 +14,13 @@ TEST_CASE("shared struct layout matches on host and device", "[device][layout]")
   const auto& ctx = vr::test::device_context();
   const vr::cl::Program program(ctx, {"shared_types.h", "test_entry.cl"});
   vr::cl::Kernel probe(program, "layout_probe");
-  vr::cl::Buffer out(ctx, 16 * sizeof(cl_int));
+  vr::cl::Buffer out(ctx, 32 * sizeof(cl_int));
   probe.set_arg(0, out);
   const size_t global = 1;
   probe.launch(ctx, 1, &global, nullptr);
-  cl_int got[16] = {};
+  cl_int got[32] = {};
   out.read(ctx, got, sizeof(got));
-  const int want[16] = {
+  const int want[18] = {
       int(sizeof(VolumeDesc)),          int(offsetof(VolumeDesc, origin)),
       int(offsetof(VolumeDesc, box_max)), int(offsetof(VolumeDesc, max_gradient_norm)),
       int(sizeof(CameraDesc)),          int(offsetof(CameraDesc, tan_half_fov)),
@@ -28,8 +28,9 @@ TEST_CASE("shared struct layout matches on host and device", "[device][layout]")
       int(offsetof(RenderParams, camera)), int(offsetof(RenderParams, light_position)),
       int(offsetof(RenderParams, light_color)), int(offsetof(RenderParams, dt)),
       int(offsetof(RenderParams, shininess)), int(offsetof(RenderParams, early_termination)),
-      int(offsetof(RenderParams, clip_max)), int(offsetof(RenderParams, frame_index))};
-  for (int i = 0; i < 16; ++i) {
+      int(offsetof(RenderParams, clip_max)), int(offsetof(RenderParams, frame_index)),
+      int(offsetof(RenderParams, macro_dims)), int(offsetof(RenderParams, light_grid))};
+  for (int i = 0; i < 18; ++i) {
     INFO("layout probe entry " << i);
     CHECK(got[i] == want[i]);
   }

@@ -63,7 +63,7 @@ TEST_CASE("device matches reference for every interpolator, compositor and shado
   for (const Volume& v : volumes)
     for (Interp interp : {Interp::trilinear, Interp::nearest})
       for (Composite comp : {Composite::forward, Composite::backward})
-        for (Shadows sh : {Shadows::none, Shadows::rays}) {
+        for (Shadows sh : {Shadows::none, Shadows::rays, Shadows::volume}) {
           RenderSettings s = small(48, 40);
           s.interp = interp;
           s.composite = comp;
@@ -72,7 +72,8 @@ TEST_CASE("device matches reference for every interpolator, compositor and shado
           const ImageDiff d = compare_images(render_ref(v, s), render_dev(v, s), glm::vec3(0.0f));
           INFO(v.source.name << (interp == Interp::nearest ? " nearest" : " trilinear")
                              << (comp == Composite::forward ? " forward" : " backward")
-                             << (sh == Shadows::rays ? " shadows" : "") << ": max " << d.max_abs_error << " mean "
+                             << (sh == Shadows::rays ? " shadow rays" : sh == Shadows::volume ? " light volume" : "")
+                             << ": max " << d.max_abs_error << " mean "
                              << d.mean_abs_error << " frac>1/255 " << d.frac_over_1_255);
           if (interp == Interp::trilinear) {
             // Same samples, float rounding only (exp, division, summation order): 1e-4 per channel.
@@ -88,6 +89,7 @@ TEST_CASE("forward and backward compositing agree", "[device][render]") {
   const Volume v = make_procedural("plume:32", 3);
   RenderSettings s = small(40, 40);
   s.shadows = Shadows::rays;
+  s.early_termination = 1.0f;  // forward would otherwise stop early; backward never does
   const Image f_ref = render_ref(v, s), f_dev = render_dev(v, s);
   s.composite = Composite::backward;
   const Image b_ref = render_ref(v, s), b_dev = render_dev(v, s);
@@ -233,4 +235,66 @@ TEST_CASE("device renders are deterministic across runs, tiles and work-group sh
   CHECK(same_bytes(a, r.render(dv, s, cam)));
   r.set_local_size(1, 1);
   CHECK(same_bytes(a, r.render(dv, s, cam)));
+}
+
+TEST_CASE("empty-space skipping leaves the image unchanged to the bit", "[device][render]") {
+  const auto& ctx = test::device_context();
+  Volume v = make_procedural("plume:48", 1);
+  for (bool tf : {false, true}) {
+    RenderSettings s = small(64, 48);
+    s.shadows = Shadows::rays;
+    if (tf) {
+      s.classifier = Classifier::tf;
+      s.tf = std::make_shared<TransferFunction>(make_preset_transfer_function("magma", std::string_view("0:0,0.2:0,0.6:0.2,1:0.5")));
+    }
+    for (Composite comp : {Composite::forward, Composite::backward}) {
+      s.composite = comp;
+      const Camera cam = make_camera(s.camera, v, s.width, s.height);
+      const DeviceVolume dv(ctx, v);
+      DeviceRenderer r(ctx);
+      s.empty_space_skipping = true;
+      const Image skipped = r.render(dv, s, cam);
+      const auto skipped_samples = r.last_times().primary_samples;
+      const Image skipped_ref = render_frame_reference(v, s, cam);
+      s.empty_space_skipping = false;
+      const Image full = r.render(dv, s, cam);
+      const auto all_samples = r.last_times().primary_samples;
+      INFO((tf ? "tf" : "report") << (comp == Composite::forward ? " forward" : " backward") << ": samples "
+                                  << skipped_samples << " of " << all_samples);
+      CHECK(same_bytes(skipped, full));
+      CHECK(same_bytes(skipped_ref, render_frame_reference(v, s, cam)));
+      // The plume is mostly empty space; the TF's zero-opacity band below 0.2 empties more cells.
+      CHECK(skipped_samples < (tf ? all_samples / 2 : all_samples * 9 / 10));
+    }
+  }
+}
+
+TEST_CASE("early ray termination changes a premultiplied image by at most 1 - threshold", "[device][render]") {
+  const Volume v = make_procedural("sphere:32", 1);
+  RenderSettings s = small(48, 48);
+  s.classifier = Classifier::tf;
+  s.tf = std::make_shared<TransferFunction>(make_preset_transfer_function("gray", std::string_view("0:0.3,1:0.9")));
+  s.early_termination = 1.0f;
+  const Image full = render_dev(v, s);
+  s.early_termination = 0.99f;
+  const Image early = render_dev(v, s), early_ref = render_ref(v, s);
+  const ImageDiff d = compare_images(full, early, glm::vec3(0.0f));
+  INFO("max " << d.max_abs_error);
+  CHECK(d.max_abs_error <= 0.01 + 1e-5);
+  CHECK(d.max_abs_error > 0.0);  // it did stop early somewhere
+  CHECK(compare_images(early_ref, early, glm::vec3(0.0f)).max_abs_error <= 1e-4);
+}
+
+TEST_CASE("the light volume approximates shadow rays", "[device][render]") {
+  const Volume v = make_procedural("plume:48", 1);
+  RenderSettings s = small(64, 64);
+  s.light_offset = {5.0f, 0.0f, 0.0f};
+  s.shadows = Shadows::rays;
+  const Image rays = render_dev(v, s);
+  s.shadows = Shadows::volume;
+  const Image grid = render_dev(v, s);
+  const ImageDiff d = compare_images(rays, grid, glm::vec3(0.0f));
+  INFO("light volume vs shadow rays: max " << d.max_abs_error << " mean " << d.mean_abs_error);
+  CHECK(d.mean_abs_error <= 0.5 / 255.0);
+  CHECK(d.max_abs_error <= 8.0 / 255.0);
 }

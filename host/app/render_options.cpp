@@ -52,7 +52,12 @@ void add_render_options(CLI::App& cmd, RenderOptions& o) {
   cmd.add_option("--composite", o.composite, "compositing order")
       ->check(CLI::IsMember({"forward", "backward"}))
       ->capture_default_str();
-  cmd.add_option("--shadows", o.shadows, "volumetric shadows")->check(CLI::IsMember({"none", "rays"}))->capture_default_str();
+  cmd.add_option("--shadows", o.shadows, "volumetric shadows: none, rays (a shadow ray per shaded sample) or volume (a precomputed light volume)")
+      ->check(CLI::IsMember({"none", "rays", "volume"}))
+      ->capture_default_str();
+  cmd.add_option("--light-volume-size", s.light_volume_max_dim, "--shadows volume: light grid dims, capped at this per axis")
+      ->capture_default_str();
+  cmd.add_flag("--no-empty-space-skipping", o.no_skipping, "march every sample (for timing; the image is the same)");
   cmd.add_option("--dt", s.dt, "ray step, world units")->capture_default_str();
   cmd.add_option("--shadow-dt", s.shadow_dt, "shadow-ray step, world units")->capture_default_str();
   cmd.add_option("--gain", s.gain, "classifier gain G")->capture_default_str();
@@ -61,7 +66,7 @@ void add_render_options(CLI::App& cmd, RenderOptions& o) {
   cmd.add_option("--shininess", s.shininess, "integer Phong exponent")->capture_default_str();
   cmd.add_option("--kappa", s.kappa, "shadow extinction coefficient")->capture_default_str();
   cmd.add_option("--early-termination", s.early_termination,
-                 "forward compositing stops at this accumulated opacity (1 = off)")
+                 "forward compositing stops at this accumulated opacity (1 = off; backward never stops)")
       ->capture_default_str();
   auto* light = cmd.add_option("--light", o.light, "absolute light position X,Y,Z")->delimiter(',')->expected(3);
   auto* offset = cmd.add_option("--light-offset", o.light_offset, "light position relative to the camera (default 0,5,0)")
@@ -115,7 +120,8 @@ RenderSettings RenderOptions::resolve() const {
   RenderSettings s = settings;
   s.interp = interp == "nearest" ? Interp::nearest : Interp::trilinear;
   s.composite = composite == "backward" ? Composite::backward : Composite::forward;
-  s.shadows = shadows == "rays" ? Shadows::rays : Shadows::none;
+  s.shadows = shadows == "rays" ? Shadows::rays : shadows == "volume" ? Shadows::volume : Shadows::none;
+  s.empty_space_skipping = !no_skipping;
   if (!light.empty()) s.light_position = to_vec3(light);
   if (!light_offset.empty()) s.light_offset = to_vec3(light_offset);
   if (!light_color.empty()) s.light_color = to_vec3(light_color);

@@ -19,7 +19,7 @@ struct RenderOptions {
   std::vector<std::string> clips;
   std::vector<float> light, light_offset, light_color, background, camera_pos, look_at, up;
   std::optional<float> azimuth, elevation, distance, ortho_height;
-  bool one_sided = false, no_shading = false;
+  bool one_sided = false, no_shading = false, no_skipping = false;
   float gamma = 2.2f;
   bool alpha = false;
   // Resolves the strings and vectors into `settings` (call after parsing).

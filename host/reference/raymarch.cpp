@@ -55,6 +55,21 @@ void clipped(const SampledVolume& v, const RenderSettings& s, glm::vec3& lo, glm
   clip_box(s.clips, lo, hi);
 }
 
+// The macrocell holding p (edge kMacrocellSize voxel steps), clamped into the grid.
+size_t macrocell_index(const Volume& vol, glm::vec3 p) {
+  const glm::ivec3 cells = macrocell_dims(vol.dims);
+  glm::ivec3 c;
+  for (int a = 0; a < 3; ++a) {
+    const float u = vol.dims[a] > 1 ? (p[a] - vol.origin[a]) / vol.spacing[a] : 0.0f;
+    c[a] = std::min(std::max(int(std::floor(u / float(kMacrocellSize))), 0), cells[a] - 1);
+  }
+  return size_t(c.x) + size_t(cells.x) * (size_t(c.y) + size_t(cells.y) * size_t(c.z));
+}
+
+float trilinear_scalar(const Volume& grid, glm::vec3 p) {
+  return trilinear<float>(corners(grid, p), [&](int i, int j, int k) { return grid.at(i, j, k); });
+}
+
 float sample_density(const SampledVolume& v, const RenderSettings& s, glm::vec3 p) {
   return s.interp == Interp::nearest ? sample_nearest(v, p).w : sample_trilinear(v, p);
 }
@@ -93,8 +108,41 @@ bool ray_box_intersect(glm::vec3 o, glm::vec3 d, glm::vec3 box_min, glm::vec3 bo
   return t_far >= std::max(t_near, 0.0f);
 }
 
-float sample_trilinear(const SampledVolume& v, glm::vec3 p) {
-  return trilinear<float>(corners(v.volume, p), [&](int i, int j, int k) { return v.volume.at(i, j, k); });
+float sample_trilinear(const SampledVolume& v, glm::vec3 p) { return trilinear_scalar(v.volume, p); }
+
+std::vector<bool> empty_macrocells(const Volume& vol, const RenderSettings& s) {
+  const glm::ivec3 cells = macrocell_dims(vol.dims);
+  std::vector<bool> empty(size_t(cells.x) * size_t(cells.y) * size_t(cells.z));
+  const int B = kMacrocellSize;
+  for (int cz = 0; cz < cells.z; ++cz)
+    for (int cy = 0; cy < cells.y; ++cy)
+      for (int cx = 0; cx < cells.x; ++cx) {
+        float lo = INFINITY, hi = -INFINITY;
+        for (int k = cz * B; k <= std::min((cz + 1) * B, vol.dims.z - 1); ++k)
+          for (int j = cy * B; j <= std::min((cy + 1) * B, vol.dims.y - 1); ++j)
+            for (int i = cx * B; i <= std::min((cx + 1) * B, vol.dims.x - 1); ++i) {
+              lo = std::min(lo, vol.at(i, j, k));
+              hi = std::max(hi, vol.at(i, j, k));
+            }
+        const bool contributes = s.classifier == Classifier::tf ? max_alpha(*s.tf, lo, hi) > 0.0f : hi > 0.0f;
+        empty[size_t(cx) + size_t(cells.x) * (size_t(cy) + size_t(cells.y) * size_t(cz))] = !contributes;
+      }
+  return empty;
+}
+
+Volume light_volume(const SampledVolume& sampled, const RenderSettings& s, glm::vec3 light) {
+  SampledVolume v = sampled;
+  v.counts = nullptr;  // building the grid is not part of the frame's samples
+  Volume grid;
+  grid.dims = light_grid_dims(s, v.volume.dims);
+  grid.origin = v.volume.box_min();
+  for (int a = 0; a < 3; ++a) grid.spacing[a] = grid.dims[a] > 1 ? v.volume.box_size()[a] / float(grid.dims[a] - 1) : 0.0f;
+  grid.density.resize(grid.voxel_count());
+  for (int k = 0; k < grid.dims.z; ++k)
+    for (int j = 0; j < grid.dims.y; ++j)
+      for (int i = 0; i < grid.dims.x; ++i)
+        grid.density[grid.index(i, j, k)] = shadow_transmittance(v, s, grid.position(i, j, k), light);
+  return grid;
 }
 
 glm::vec4 sample_trilinear_gradient(const SampledVolume& v, glm::vec3 p) {
@@ -146,6 +194,15 @@ float shadow_transmittance(const SampledVolume& v, const RenderSettings& s, glm:
   return T;
 }
 
+float light_transmittance(const SampledVolume& v, const RenderSettings& s, glm::vec3 p, glm::vec3 light) {
+  if (s.shadows == Shadows::rays) return shadow_transmittance(v, s, p, light);
+  if (s.shadows == Shadows::volume) {
+    if (v.counts) ++v.counts->shadow;
+    return trilinear_scalar(*v.light_volume, p);
+  }
+  return 1.0f;
+}
+
 glm::vec4 classify_report(const SampledVolume& v, const RenderSettings& s, glm::vec3 p, glm::vec3 view_dir,
                           glm::vec3 light, float density, glm::vec3 gradient) {
   const float gn = glm::length(gradient);
@@ -155,7 +212,7 @@ glm::vec4 classify_report(const SampledVolume& v, const RenderSettings& s, glm::
     const glm::vec3 N = gradient / gn, L = glm::normalize(light - p), V = -view_dir;
     const float ndl = glm::dot(N, L);
     const glm::vec3 R = 2.0f * ndl * N - L;
-    const float T = s.shadows == Shadows::rays ? shadow_transmittance(v, s, p, light) : 1.0f;
+    const float T = light_transmittance(v, s, p, light);
     const glm::vec3 diffuse = std::max(ndl, 0.0f) * jet_colormap(density);
     const glm::vec3 specular(std::pow(std::max(glm::dot(R, V), 0.0f), float(s.shininess)));
     phong += T * s.light_color * (diffuse + specular);
@@ -214,7 +271,7 @@ glm::vec4 classify_tf(const SampledVolume& v, const RenderSettings& s, glm::vec3
   if (s.gradient_opacity)
     c.w *= v.max_gradient_norm > 0.0f ? std::min(glm::length(gradient) / v.max_gradient_norm, 1.0f) : 0.0f;
   if (s.shading) {
-    const float T = s.shadows == Shadows::rays ? shadow_transmittance(v, s, p, light) : 1.0f;
+    const float T = light_transmittance(v, s, p, light);
     c = glm::vec4(shade_surface(s, p, view_dir, light, glm::vec3(c), gradient, T), c.w);
   }
   return c;
@@ -277,7 +334,7 @@ glm::vec4 march_ray(const SampledVolume& v, const RenderSettings& s, glm::vec3 o
           t_hit = rb > ra ? a + (b - a) * (s.iso_value - ra) / (rb - ra) : b;
         }
         const glm::vec3 p = o + t_hit * d;
-        const float T = s.shadows == Shadows::rays ? shadow_transmittance(v, s, p, light) : 1.0f;
+        const float T = light_transmittance(v, s, p, light);
         const glm::vec4 base = classify_value(s, s.iso_value);
         return {shade_surface(s, p, d, light, glm::vec3(base), sample_gradient(v, s, p), T), 1.0f};
       }
@@ -291,6 +348,7 @@ glm::vec4 march_ray(const SampledVolume& v, const RenderSettings& s, glm::vec3 o
   // premultiplied colour and opacity.
   auto sample = [&](int k, glm::vec4& out) {
     const glm::vec3 p = position(float(k));
+    if (v.empty_cells && (*v.empty_cells)[macrocell_index(v.volume, p)]) return false;  // empty-space skipping
     count_primary(1);
     const glm::vec4 gd = s.interp == Interp::nearest ? sample_nearest(v, p) : sample_trilinear_gradient(v, p);
     const float density = gd.w;
@@ -326,9 +384,20 @@ glm::vec4 march_ray(const SampledVolume& v, const RenderSettings& s, glm::vec3 o
   return {C, A};
 }
 
-Image render(const SampledVolume& v, const RenderSettings& s, const Camera& camera) {
+Image render(const SampledVolume& sampled, const RenderSettings& s, const Camera& camera) {
   Image img(camera.width, camera.height);
   const glm::vec3 light = light_position(s, camera);
+  SampledVolume v = sampled;
+  std::vector<bool> empty;
+  if (s.empty_space_skipping && s.blend == Blend::composite) {
+    empty = empty_macrocells(v.volume, s);
+    v.empty_cells = &empty;
+  }
+  Volume light_grid;
+  if (s.shadows == Shadows::volume) {
+    light_grid = light_volume(v, s, light);
+    v.light_volume = &light_grid;
+  }
   for (int py = 0; py < camera.height; ++py)
     for (int px = 0; px < camera.width; ++px) {
       glm::vec3 o, d;

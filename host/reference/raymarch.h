@@ -25,7 +25,17 @@ struct SampledVolume {
   const std::vector<glm::vec4>& gradient_density;  // from central_difference_gradient()
   float max_gradient_norm;
   SampleCounts* counts = nullptr;  // optional
+  // Filled by render() for one frame: macrocells that cannot contribute (empty-space
+  // skipping) and the light transmittance grid of --shadows volume.
+  const std::vector<bool>* empty_cells = nullptr;
+  const Volume* light_volume = nullptr;
 };
+
+// Per macrocell: true when no sample inside can contribute to a composite render.
+std::vector<bool> empty_macrocells(const Volume& volume, const RenderSettings& s);
+
+// The light transmittance grid of --shadows volume: T at light-grid points by shadow rays.
+Volume light_volume(const SampledVolume& v, const RenderSettings& s, glm::vec3 light);
 
 // Slab intersection of the ray o + t d with the volume's box; false on a miss.
 bool ray_box_intersect(glm::vec3 o, glm::vec3 d, glm::vec3 box_min, glm::vec3 box_max, float& t_near, float& t_far);
@@ -40,6 +50,9 @@ glm::vec3 jet_colormap(float x);
 
 // Beer-Lambert transmittance from p to the light (report 2.6), inside the clipped box.
 float shadow_transmittance(const SampledVolume& v, const RenderSettings& s, glm::vec3 p, glm::vec3 light);
+
+// The light reaching p: a shadow ray, a light-volume lookup, or 1 without shadows.
+float light_transmittance(const SampledVolume& v, const RenderSettings& s, glm::vec3 p, glm::vec3 light);
 
 // The jitter hash: an offset in [0,1) per pixel and frame.
 float jitter_offset(uint32_t px, uint32_t py, uint32_t frame);

@@ -3,6 +3,8 @@
 
 #include <algorithm>
 
+#include "render/settings.h"
+
 namespace vr {
 namespace {
 constexpr size_t kNormGroup = 64;   // must match NORM_GROUP_SIZE passed to gradient.cl
@@ -62,6 +64,25 @@ DeviceVolume::DeviceVolume(const cl::Context& ctx, const Volume& volume) : ctx_(
   partial.read(ctx, parts.data(), parts.size() * sizeof(float));
   desc_.max_gradient_norm = *std::max_element(parts.begin(), parts.end());
   desc_buffer_.write(ctx, &desc_, sizeof(desc_));
+
+  // Macrocell min/max for empty-space skipping; small, so it is read back and classified on the
+  // host per render (the rule depends on the classifier).
+  macro_dims_ = macrocell_dims(volume.dims);
+  const size_t cells = size_t(macro_dims_.x) * size_t(macro_dims_.y) * size_t(macro_dims_.z);
+  cl::Buffer min_max(ctx, cells * sizeof(cl_float2), CL_MEM_WRITE_ONLY, "macrocells");
+  const cl::Program macro_program(ctx, {"shared_types.h", "common.cl", "macrocell.cl"});
+  cl::Kernel build(macro_program, "build_macrocells");
+  build.set_arg(0, density_);
+  build.set_arg(1, desc_buffer_);
+  const cl_int4 grid = {{macro_dims_.x, macro_dims_.y, macro_dims_.z, kMacrocellSize}};
+  build.set_arg(2, grid);
+  build.set_arg(3, min_max);
+  const size_t cglobal[3] = {size_t(macro_dims_.x), size_t(macro_dims_.y), size_t(macro_dims_.z)};
+  build.launch(ctx, 3, cglobal, nullptr, &ev);
+  times_.macrocell_ms = cl::event_milliseconds(ev);
+  clReleaseEvent(ev);
+  macro_min_max_.resize(cells);
+  min_max.read(ctx, macro_min_max_.data(), cells * sizeof(cl_float2));
 }
 
 std::vector<float> DeviceVolume::download_gradient_density() const {

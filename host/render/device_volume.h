@@ -15,7 +15,7 @@ gpu::VolumeDesc make_volume_desc(const Volume& volume);
 
 // Per-kernel device times of the last upload, in milliseconds.
 struct PreprocessTimes {
-  double upload_ms = 0, gradient_ms = 0, norm_ms = 0;
+  double upload_ms = 0, gradient_ms = 0, norm_ms = 0, macrocell_ms = 0;
 };
 
 class DeviceVolume {
@@ -27,6 +27,9 @@ class DeviceVolume {
   const cl::Buffer& density() const { return density_; }
   const cl::Buffer& gradient_density() const { return gradient_density_; }
   const PreprocessTimes& times() const { return times_; }
+  // Min and max density per macrocell (built on the device), x-fastest over macrocell_dims().
+  const std::vector<glm::vec2>& macrocell_min_max() const { return macro_min_max_; }
+  glm::ivec3 macrocell_grid() const { return macro_dims_; }
   // Reads the packed (gx, gy, gz, density) buffer back (tests).
   std::vector<float> download_gradient_density() const;
 
@@ -35,6 +38,8 @@ class DeviceVolume {
   gpu::VolumeDesc desc_{};
   cl::Buffer density_, gradient_density_, desc_buffer_;
   PreprocessTimes times_;
+  glm::ivec3 macro_dims_{1};
+  std::vector<glm::vec2> macro_min_max_;
 };
 
 }  // namespace vr

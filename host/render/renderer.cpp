@@ -23,22 +23,94 @@ cl::Kernel& DeviceRenderer::kernel_for(const RenderSettings& settings, const Cam
   return slot->kernel;
 }
 
+namespace {
+
+// Occupancy flag per macrocell for the current classifier: 0 = no sample inside can contribute.
+std::vector<cl_uchar> macrocell_occupancy(const DeviceVolume& volume, const RenderSettings& s,
+                                          const std::vector<glm::vec4>& lut) {
+  const auto& mm = volume.macrocell_min_max();
+  std::vector<cl_uchar> occ(mm.size());
+  for (size_t i = 0; i < mm.size(); ++i) {
+    // Every sample in a cell (trilinear or nearest) takes a value within the cell's [min, max].
+    const bool contributes = s.classifier == Classifier::tf ? lut_max_alpha(lut, mm[i].x, mm[i].y) > 0.0f
+                                                            : mm[i].y > 0.0f;  // report: density > 0
+    occ[i] = contributes ? 1 : 0;
+  }
+  return occ;
+}
+
+double consume(cl_event ev) {
+  const cl::EventHandle event(ev);
+  return cl::event_milliseconds(event.get());
+}
+
+}  // namespace
+
+const cl::Buffer& DeviceRenderer::light_volume(const DeviceVolume& volume, const gpu::RenderParams& p) {
+  const auto& g = p.light_grid;
+  char key[512];
+  std::snprintf(key, sizeof(key), "%p %d %d %d %a %a %a %a %a %a %a %a %a %a %a", static_cast<const void*>(&volume),
+                g.dims.s[0], g.dims.s[1], g.dims.s[2], double(p.light_position.s[0]), double(p.light_position.s[1]),
+                double(p.light_position.s[2]), double(p.shadow_dt), double(p.kappa), double(p.clip_min.s[0]),
+                double(p.clip_min.s[1]), double(p.clip_min.s[2]), double(p.clip_max.s[0]), double(p.clip_max.s[1]),
+                double(p.clip_max.s[2]));
+  if (light_volume_key_ == key) return light_volume_;
+  if (!light_builder_) {
+    cl::Program program(ctx_, {"shared_types.h", "common.cl", "macrocell.cl"});
+    cl::Kernel kernel(program, "build_light_volume");
+    light_builder_.reset(new CompiledModes{std::move(program), std::move(kernel)});
+  }
+  const size_t cells = size_t(g.dims.s[0]) * size_t(g.dims.s[1]) * size_t(g.dims.s[2]);
+  light_volume_ = cl::Buffer(ctx_, cells * sizeof(float), CL_MEM_READ_WRITE, "light volume");
+  cl::Buffer params(ctx_, sizeof(p), CL_MEM_READ_ONLY, "render parameters");
+  params.write(ctx_, &p, sizeof(p));
+  cl::Kernel& k = light_builder_->kernel;
+  k.set_arg(0, volume.density());
+  k.set_arg(1, params);
+  k.set_arg(2, light_volume_);
+  const size_t global[3] = {size_t(g.dims.s[0]), size_t(g.dims.s[1]), size_t(g.dims.s[2])};
+  cl_event ev = nullptr;
+  k.launch(ctx_, 3, global, nullptr, &ev);
+  times_.light_volume_ms = consume(ev);
+  light_volume_key_ = key;
+  return light_volume_;
+}
+
 Image DeviceRenderer::render(const DeviceVolume& volume, const RenderSettings& settings, const Camera& camera) {
-  const gpu::RenderParams params = make_render_params(settings, camera, volume.desc());
+  gpu::RenderParams params = make_render_params(settings, camera, volume.desc());
   const int W = camera.width, H = camera.height;
   const size_t pixels = size_t(W) * size_t(H);
   times_ = FrameTimes{};
-  auto timed = [](cl_event ev) {
-    const cl::EventHandle event(ev);
-    return cl::event_milliseconds(event.get());
-  };
+  auto timed = consume;
   cl_event ev = nullptr;
+  const std::vector<glm::vec4> lut = make_device_lut(settings);
+
+  // Empty-space skipping applies to compositing only (projections need every sample).
+  const bool skipping = settings.empty_space_skipping && settings.blend == Blend::composite;
+  const glm::ivec3 cells = volume.macrocell_grid();
+  params.macro_dims = {{cells.x, cells.y, cells.z, skipping ? kMacrocellSize : 0}};
+  const std::vector<cl_uchar> occupancy =
+      skipping ? macrocell_occupancy(volume, settings, lut) : std::vector<cl_uchar>(1, 1);
+  cl::Buffer occupancy_buffer(ctx_, occupancy.size(), CL_MEM_READ_ONLY, "macrocell occupancy");
+  occupancy_buffer.write(ctx_, occupancy.data(), occupancy.size(), &ev);
+  times_.upload_ms += timed(ev);
+
+  const float dummy_light = 1.0f;
+  cl::Buffer dummy_light_buffer;
+  const cl::Buffer* light = nullptr;
+  if (settings.shadows == Shadows::volume) {
+    light = &light_volume(volume, params);
+  } else {
+    dummy_light_buffer = cl::Buffer(ctx_, sizeof(float), CL_MEM_READ_ONLY, "light volume");
+    dummy_light_buffer.write(ctx_, &dummy_light, sizeof(float));
+    light = &dummy_light_buffer;
+  }
+
   cl::Buffer params_buffer(ctx_, sizeof(params), CL_MEM_READ_ONLY, "render parameters");
   params_buffer.write(ctx_, &params, sizeof(params), &ev);
   times_.upload_ms += timed(ev);
   cl::Buffer image_buffer(ctx_, pixels * sizeof(cl_float4), CL_MEM_WRITE_ONLY, "image");
   cl::Buffer count_buffer(ctx_, pixels * sizeof(cl_uint2), CL_MEM_WRITE_ONLY, "sample counts");
-  const std::vector<glm::vec4> lut = make_device_lut(settings);
   cl::Buffer lut_buffer(ctx_, lut.size() * sizeof(cl_float4), CL_MEM_READ_ONLY, "transfer-function table");
   lut_buffer.write(ctx_, lut.data(), lut.size() * sizeof(cl_float4), &ev);
   times_.upload_ms += timed(ev);
@@ -47,9 +119,11 @@ Image DeviceRenderer::render(const DeviceVolume& volume, const RenderSettings& s
   kernel.set_arg(0, volume.density());
   kernel.set_arg(1, volume.gradient_density());
   kernel.set_arg(2, lut_buffer);
-  kernel.set_arg(3, params_buffer);
-  kernel.set_arg(4, image_buffer);
-  kernel.set_arg(5, count_buffer);
+  kernel.set_arg(3, occupancy_buffer);
+  kernel.set_arg(4, *light);
+  kernel.set_arg(5, params_buffer);
+  kernel.set_arg(6, image_buffer);
+  kernel.set_arg(7, count_buffer);
 
   const int tiles_x = (W + tile_ - 1) / tile_, tiles_y = (H + tile_ - 1) / tile_;
   const int total = tiles_x * tiles_y;

@@ -16,7 +16,8 @@
 namespace vr {
 
 struct FrameTimes {
-  double upload_ms = 0;    // device time of the parameter and TF table writes
+  double upload_ms = 0;    // device time of the parameter, TF table and occupancy writes
+  double light_volume_ms = 0;  // building the light volume (0 when it was reused)
   double kernel_ms = 0;    // sum of the tile launches' device times
   double readback_ms = 0;  // device time of the image and sample-count reads
   int tiles = 0;
@@ -44,9 +45,14 @@ class DeviceRenderer {
     cl::Kernel kernel;
   };
   cl::Kernel& kernel_for(const RenderSettings& settings, const Camera& camera);
+  // The light transmittance grid for --shadows volume, rebuilt only when its inputs change.
+  const cl::Buffer& light_volume(const DeviceVolume& volume, const gpu::RenderParams& params);
 
   const cl::Context& ctx_;
   std::map<std::string, std::unique_ptr<CompiledModes>> programs_;
+  std::unique_ptr<CompiledModes> light_builder_;
+  cl::Buffer light_volume_;
+  std::string light_volume_key_;
   int tile_ = 256;
   std::array<size_t, 2> local_{8, 8};
   int progress_threshold_ = 16;

@@ -31,6 +31,7 @@ void validate(const RenderSettings& s, const Volume& v) {
   if (s.classifier == Classifier::tf && !s.tf) throw InputError("--classifier tf needs a transfer function");
   if (!std::isfinite(s.iso_value)) throw InputError("--iso must be finite");
   if (s.frame_index < 0) throw InputError("frame index must be non-negative");
+  if (s.light_volume_max_dim < 2 || s.light_volume_max_dim > 1024) throw InputError("--light-volume-size must be in [2, 1024]");
   for (const auto& c : s.clips)
     if (c.axis < 0 || c.axis > 2 || !(c.min <= c.max)) throw InputError("--clip needs AXIS:MIN:MAX with MIN <= MAX");
 }
@@ -54,11 +55,17 @@ std::vector<glm::vec4> make_device_lut(const RenderSettings& s) {
   return lut;
 }
 
+glm::ivec3 macrocell_dims(glm::ivec3 n) { return glm::max((n - 1 + kMacrocellSize - 1) / kMacrocellSize, glm::ivec3(1)); }
+
+glm::ivec3 light_grid_dims(const RenderSettings& s, glm::ivec3 n) { return glm::min(n, glm::ivec3(s.light_volume_max_dim)); }
+
 std::vector<std::pair<std::string, std::string>> mode_defines(const RenderSettings& s, const Camera& c) {
   auto num = [](int v) { return std::to_string(v); };
   return {{"VR_MODE_INTERP", num(s.interp == Interp::trilinear ? VR_INTERP_TRILINEAR : VR_INTERP_NEAREST)},
           {"VR_MODE_COMPOSITE", num(s.composite == Composite::forward ? VR_COMPOSITE_FORWARD : VR_COMPOSITE_BACKWARD)},
-          {"VR_MODE_SHADOWS", num(s.shadows == Shadows::rays ? VR_SHADOWS_RAYS : VR_SHADOWS_NONE)},
+          {"VR_MODE_SHADOWS", num(s.shadows == Shadows::rays     ? VR_SHADOWS_RAYS
+                                  : s.shadows == Shadows::volume ? VR_SHADOWS_VOLUME
+                                                                 : VR_SHADOWS_NONE)},
           {"VR_MODE_CLASSIFIER", num(s.classifier == Classifier::tf ? VR_CLASSIFIER_TF : VR_CLASSIFIER_REPORT)},
           {"VR_MODE_BLEND", num(int(s.blend))},
           {"VR_MODE_PROJECTION",
@@ -80,6 +87,20 @@ gpu::RenderParams make_render_params(const RenderSettings& s, const Camera& c, c
   clip_box(s.clips, lo, hi);
   p.clip_min = {{lo.x, lo.y, lo.z, 0.0f}};
   p.clip_max = {{hi.x, hi.y, hi.z, 0.0f}};
+  // The light grid spans the volume's box with light_grid_dims samples per axis.
+  const glm::ivec3 n(volume.dims.s[0], volume.dims.s[1], volume.dims.s[2]);
+  const glm::ivec3 ln = light_grid_dims(s, n);
+  const glm::vec3 bmin(volume.box_min.s[0], volume.box_min.s[1], volume.box_min.s[2]);
+  const glm::vec3 bmax(volume.box_max.s[0], volume.box_max.s[1], volume.box_max.s[2]);
+  gpu::VolumeDesc& g = p.light_grid;
+  g.dims = {{ln.x, ln.y, ln.z, 0}};
+  g.origin = volume.box_min;
+  g.box_min = volume.box_min;
+  g.box_max = volume.box_max;
+  for (int a = 0; a < 3; ++a) {
+    g.spacing.s[a] = ln[a] > 1 ? (bmax[a] - bmin[a]) / float(ln[a] - 1) : 0.0f;
+    g.inv_spacing.s[a] = ln[a] > 1 && g.spacing.s[a] > 0.0f ? 1.0f / g.spacing.s[a] : 0.0f;
+  }
   p.camera = make_camera_desc(c);
   const glm::vec3 l = light_position(s, c);
   p.light_position = {{l.x, l.y, l.z, 0.0f}};

@@ -14,7 +14,7 @@ namespace vr {
 
 enum class Interp { nearest, trilinear };
 enum class Composite { forward, backward };
-enum class Shadows { none, rays };
+enum class Shadows { none, rays, volume };
 enum class Classifier { report, tf };
 enum class Blend { composite, mip, minip, average, isosurface };
 
@@ -38,7 +38,12 @@ struct RenderSettings {
   int shininess = 32;
   float kappa = 5.0f;
   // Forward compositing stops once the accumulated opacity reaches this; >= 1 disables.
-  float early_termination = 1.0f;
+  float early_termination = 0.99f;
+  // Composite blending jumps over macrocells whose samples cannot contribute (conservative:
+  // the image does not change).
+  bool empty_space_skipping = true;
+  // --shadows volume: the light grid has the volume's dims, each capped at this.
+  int light_volume_max_dim = 256;
   // Point light: absolute position, or camera position + offset (follows the camera); the
   // headlight sits at the camera.
   std::optional<glm::vec3> light_position;
@@ -52,7 +57,7 @@ struct RenderSettings {
   Classifier classifier = Classifier::report;
   std::shared_ptr<const TransferFunction> tf;
   float opacity_unit_distance = 0.005f;
-  int lut_size = 4096;
+  int lut_size = kDefaultLutSize;
   // Shading of the tf classifier and the isosurface (VTK's volume property terms).
   float diffuse = 0.7f, specular = 0.2f;
   int specular_power = 10;
@@ -85,6 +90,15 @@ float corrected_opacity(float alpha, float dt, float unit_distance);
 // The device lookup table for the tf classifier: the TF baked at lut_size entries, its opacity
 // corrected for dt when blending by compositing (projections use the TF's own opacity).
 std::vector<glm::vec4> make_device_lut(const RenderSettings& settings);
+
+// Macrocell edge in voxel steps for empty-space skipping.
+constexpr int kMacrocellSize = 8;
+
+// Macrocell grid dims for a volume (at least 1 per axis).
+glm::ivec3 macrocell_dims(glm::ivec3 volume_dims);
+
+// Dims of the light transmittance grid for a volume.
+glm::ivec3 light_grid_dims(const RenderSettings& settings, glm::ivec3 volume_dims);
 
 // The VR_MODE_* program defines of a scene (the compile-time modes of raymarch.cl).
 std::vector<std::pair<std::string, std::string>> mode_defines(const RenderSettings& settings, const Camera& camera);
