@@ -28,17 +28,10 @@ bool skip_lines(std::istream& in, long long lines) {
   return true;
 }
 
-void read_raw(const std::string& at, std::istream& in, long long pos, long long file_size, unsigned char* dst,
-              size_t count, DType t, bool trailing_allowed) {
-  const long long need = static_cast<long long>(count * dtype_size(t));
-  const long long have = file_size - pos;
-  if (have < need || (have > need && !trailing_allowed))
-    throw InputError(at + ": data size mismatch: the header needs " + std::to_string(need) + " bytes (" +
-                     values_text(count, t) + ") from offset " + std::to_string(pos) + ", the file holds " +
-                     std::to_string(have) + (have < need ? " (truncated)" : " (oversized)"));
+void read_raw(const std::string& at, std::istream& in, long long pos, unsigned char* dst, size_t count, DType t) {
   in.clear();
   in.seekg(pos);
-  if (!in.read(reinterpret_cast<char*>(dst), std::streamsize(need))) throw InputError(at + ": read error");
+  if (!in.read(reinterpret_cast<char*>(dst), std::streamsize(count * dtype_size(t)))) throw InputError(at + ": read error");
 }
 
 // Inflates a gzip or zlib stream into exactly count values: a shorter or longer stream is an error.
@@ -148,6 +141,47 @@ void read_ascii(const std::string& at, std::istream& in, long long pos, unsigned
 
 }  // namespace
 
+namespace {
+
+// Where a file's values begin, after its line and byte skips, once checked that the rest of the
+// file can hold `count` values: exactly (raw), or plausibly (gzip: zlib expands at most ~1032:1;
+// ASCII: a digit and a separator per value). Runs for every file before anything is allocated.
+long long locate_data(const PayloadSpec& spec, const PayloadFile& file, size_t count, DType t) {
+  const std::string at = describe_file(spec.what, file.path);
+  long long size = 0;
+  std::ifstream in = open_input(spec.what, file.path, size);
+  if (file.start > size) throw InputError(at + ": truncated: the data section starts past the end of the file");
+  in.seekg(file.start);
+  if (!skip_lines(in, spec.line_skip))
+    throw InputError(at + ": truncated: the file ends within the " + std::to_string(spec.line_skip) + " lines to skip");
+  in.clear();
+  long long pos = spec.line_skip > 0 ? static_cast<long long>(in.tellg()) : file.start;
+  const long long need = static_cast<long long>(count * dtype_size(t));
+  if (spec.byte_skip == -1) {
+    if (size - pos < need)
+      throw InputError(at + ": data size mismatch: the header needs " + std::to_string(need) + " bytes (" + values_text(count, t) +
+                       ") at the end of the file, it holds " + std::to_string(size - pos) + " (truncated)");
+    return size - need;
+  }
+  if (spec.byte_skip > size - pos)
+    throw InputError(at + ": truncated: byte skip " + std::to_string(spec.byte_skip) + " passes the end of the file");
+  pos += spec.byte_skip;
+  const long long have = size - pos;
+  if (spec.encoding == Encoding::raw && (have < need || (have > need && !spec.trailing_allowed)))
+    throw InputError(at + ": data size mismatch: the header needs " + std::to_string(need) + " bytes (" + values_text(count, t) +
+                     ") from offset " + std::to_string(pos) + ", the file holds " + std::to_string(have) +
+                     (have < need ? " (truncated)" : " (oversized)"));
+  if (spec.encoding == Encoding::gzip && have * 1100 < need)
+    throw InputError(at + ": truncated compressed data: " + std::to_string(have) + " bytes cannot hold the " +
+                     std::to_string(need) + " the header needs");
+  if (spec.encoding == Encoding::ascii && have < 2 * static_cast<long long>(count) - 1)
+    throw InputError(at + ": data size mismatch: " + std::to_string(have) + " bytes of text cannot hold the " +
+                     values_text(count, t) + " the header gives (truncated)");
+  return pos;
+}
+
+}  // namespace
+
 void read_payload(const PayloadSpec& spec, StoredGrid& grid) {
   const size_t count = grid.voxel_count(), esize = dtype_size(grid.dtype);
   if (spec.files.empty() || count % spec.files.size() != 0)
@@ -156,34 +190,18 @@ void read_payload(const PayloadSpec& spec, StoredGrid& grid) {
     throw InputError(spec.what + ": byte skip -1 (data at the end of the file) needs raw encoding");
   if (spec.byte_skip < -1 || spec.line_skip < 0) throw InputError(spec.what + ": negative byte or line skip");
   const size_t per_file = count / spec.files.size();
+  std::vector<long long> starts;
+  for (const PayloadFile& file : spec.files) starts.push_back(locate_data(spec, file, per_file, grid.dtype));
   grid.bytes.assign(count * esize, 0);
   for (size_t f = 0; f < spec.files.size(); ++f) {
-    const PayloadFile& file = spec.files[f];
-    const std::string at = describe_file(spec.what, file.path);
+    const std::string at = describe_file(spec.what, spec.files[f].path);
     long long size = 0;
-    std::ifstream in = open_input(spec.what, file.path, size);
-    if (file.start > size) throw InputError(at + ": truncated: the data section starts past the end of the file");
-    in.seekg(file.start);
-    if (!skip_lines(in, spec.line_skip))
-      throw InputError(at + ": truncated: the file ends within the " + std::to_string(spec.line_skip) + " lines to skip");
-    in.clear();
-    long long pos = spec.line_skip > 0 ? static_cast<long long>(in.tellg()) : file.start;
-    const long long need = static_cast<long long>(per_file * esize);
-    if (spec.byte_skip == -1) {
-      if (size - pos < need)
-        throw InputError(at + ": data size mismatch: the header needs " + std::to_string(need) + " bytes at the end of the file, it holds " +
-                         std::to_string(std::max(0LL, size - pos)) + " (truncated)");
-      pos = size - need;
-    } else {
-      if (spec.byte_skip > size - pos)
-        throw InputError(at + ": truncated: byte skip " + std::to_string(spec.byte_skip) + " passes the end of the file");
-      pos += spec.byte_skip;
-    }
+    std::ifstream in = open_input(spec.what, spec.files[f].path, size);
     unsigned char* dst = grid.bytes.data() + f * per_file * esize;
     switch (spec.encoding) {
-      case Encoding::raw: read_raw(at, in, pos, size, dst, per_file, grid.dtype, spec.trailing_allowed); break;
-      case Encoding::gzip: read_gzip(at, in, pos, dst, per_file, grid.dtype); break;
-      case Encoding::ascii: read_ascii(at, in, pos, dst, per_file, grid.dtype, spec.trailing_allowed); break;
+      case Encoding::raw: read_raw(at, in, starts[f], dst, per_file, grid.dtype); break;
+      case Encoding::gzip: read_gzip(at, in, starts[f], dst, per_file, grid.dtype); break;
+      case Encoding::ascii: read_ascii(at, in, starts[f], dst, per_file, grid.dtype, spec.trailing_allowed); break;
     }
   }
   if (spec.encoding != Encoding::ascii && spec.big_endian == host_is_little_endian())

@@ -74,6 +74,11 @@ case(P, "trunc.vtk", vtk("POINT_DATA 8\nSCALARS s unsigned_char\nLOOKUP_TABLE de
      "(truncated)")
 case(P, "trunc_ascii.vtk", vtk("POINT_DATA 8\nSCALARS s float\nLOOKUP_TABLE default\n1 2 3 4 5\n"), "(truncated)")
 case(P, "trunc_array.vtk", vtk("POINT_DATA 8\nVECTORS v float\n1 2 3\n"), "truncated")
+# Headers that claim 10^9 voxels over a few bytes: refused before the 1 GB is allocated.
+case(P, "claims_1e9.nrrd", u8_nrrd(sizes="1000 1000 1000"), "(truncated)")
+case(P, "claims_1e9_gzip.nrrd", u8_nrrd(sizes="1000 1000 1000", encoding="gzip", data=gzip.compress(bytes(64), mtime=0)),
+     "truncated compressed data")
+case(P, "claims_1e9_ascii.nrrd", u8_nrrd(sizes="1000 1000 1000", encoding="ascii", data=b"1 2 3\n"), "(truncated)")
 write("short16.raw", bytes(10))
 case(P, "short16.raw", None, "(truncated)", "--dims 2,2,2 --dtype uint16")
 case(P, "short16.raw", None, "(oversized)", "--dims 2,2,1 --dtype uint16")
