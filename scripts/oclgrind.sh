@@ -31,14 +31,31 @@ commands=(
   "info --volume $bucky"
   "slice --volume $bucky --out $out/bucky.png"
 )
-if "$exe" render --help >/dev/null 2>&1; then
+# The ray marcher compiles one kernel per mode combination: run each mode the build has (a mode
+# whose flag is not in `render --help` yet is left out, so this works while the renderer grows).
+# A coarse step (--dt 0.02) keeps Oclgrind fast without changing which code runs.
+if render_help=$("$exe" render --help 2>/dev/null); then
+  has() { [[ "$render_help" == *"$1"* ]]; }
+  scene="render --procedural sphere:12 --width 16 --height 12"
+  has "--dt " && scene+=" --dt 0.02"
   for interp in nearest trilinear; do
     for composite in forward backward; do
       for shadows in none rays; do
-        commands+=("render --procedural sphere:12 --width 16 --height 12 --interp $interp --composite $composite --shadows $shadows --out $out/r.pfm")
+        commands+=("$scene --interp $interp --composite $composite --shadows $shadows --out $out/r.pfm")
       done
     done
   done
+  has "--light-volume-size" && commands+=("$scene --shadows volume --light-volume-size 8 --out $out/r.pfm"
+                                          "$scene --shadows volume --interp nearest --composite backward --out $out/r.pfm")
+  has "--no-empty-space-skipping" && commands+=("$scene --no-empty-space-skipping --out $out/r.pfm")
+  has "--colormap" && commands+=("$scene --colormap viridis --out $out/r.png"
+                                 "$scene --colormap gray --composite backward --shadows rays --out $out/r.pfm")
+  has "--gradient-opacity" && commands+=("$scene --colormap magma --gradient-opacity --no-shading --out $out/r.pfm")
+  if has "--blend"; then
+    for blend in mip minip average isosurface; do commands+=("$scene --blend $blend --out $out/r.pfm"); done
+  fi
+  has "--projection" && commands+=("$scene --projection orthographic --out $out/r.pfm")
+  has "--jitter" && has "--clip" && commands+=("$scene --jitter --frame 3 --clip x:0.2:0.8 --out $out/r.png")
 else
   echo "oclgrind: no 'volrender render' in this build: gradient kernels only"
 fi
