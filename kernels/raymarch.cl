@@ -96,24 +96,43 @@ inline int macrocell_empty(__global const uchar* occupancy, __constant RenderPar
   return !occupancy[(size_t)cell->x + (size_t)P->macro_dims.x * ((size_t)cell->y + (size_t)P->macro_dims.y * (size_t)cell->z)];
 }
 
-/* Ray parameters where the ray (o, d) enters and leaves macrocell `cell`; both t_here when
- * rounding puts the ray outside the cell (then nothing is skipped). */
-inline void macrocell_span(__constant RenderParams* P, int3 cell, float3 o, float3 d, float t_here, float* t_in,
-                           float* t_out) {
+/* Ray parameter where the ray (o, d) leaves macrocell `cell` (forward marching) or enters it
+ * (backward): the nearest far slab, or the farthest near slab, per axis. inv_d is 1/d with 0 on
+ * axes the ray is parallel to (they bound nothing). */
+inline float macrocell_boundary(__constant RenderParams* P, int3 cell, float3 o, float3 d, float3 inv_d, int leaving) {
   const int B = P->macro_dims.w;
-  const int3 n1 = P->volume.dims.xyz - 1;
   const float3 lo = P->volume.origin.xyz + convert_float3(cell * B) * P->volume.spacing.xyz;
-  const float3 hi = P->volume.origin.xyz + convert_float3(min((cell + 1) * B, n1)) * P->volume.spacing.xyz;
-  float t0 = t_here, t1 = t_here;
-  if (!ray_box_intersect(o, d, lo, hi, &t0, &t1)) t0 = t1 = t_here;
-  *t_in = t0;
-  *t_out = t1;
+  const float3 hi = P->volume.origin.xyz + convert_float3(min((cell + 1) * B, P->volume.dims.xyz - 1)) * P->volume.spacing.xyz;
+  const float3 t_lo = (lo - o) * inv_d, t_hi = (hi - o) * inv_d;
+  const float3 t_far = fmax(t_lo, t_hi), t_near = fmin(t_lo, t_hi);
+  if (leaving) {
+    float t = INFINITY;
+    if (d.x != 0.0f) t = fmin(t, t_far.x);
+    if (d.y != 0.0f) t = fmin(t, t_far.y);
+    if (d.z != 0.0f) t = fmin(t, t_far.z);
+    return t;
+  }
+  float t = -INFINITY;
+  if (d.x != 0.0f) t = fmax(t, t_near.x);
+  if (d.y != 0.0f) t = fmax(t, t_near.y);
+  if (d.z != 0.0f) t = fmax(t, t_near.z);
+  return t;
+}
+
+/* exp(-rho dt) of the report's classifier: from the per-dt table in lut[].x over rho in [0,1]
+ * (linear interpolation, error below 1e-10 at dt = 0.005), exp() beyond it. No libm call in the
+ * sample loop for densities in [0,1]. */
+inline float report_extinction(__global const float4* lut, __constant RenderParams* P, float rho) {
+  if (rho > 1.0f) return exp(-rho * P->dt);
+  const float t = rho * (float)(P->tf_size - 1);
+  const int i = min((int)t, P->tf_size - 2);
+  return mix(lut[i].x, lut[i + 1].x, t - (float)i);
 }
 
 /* The report's classifier (section 2.3): colour (not premultiplied) and opacity of one sample. */
 inline float4 classify_report(__global const float* density, __global const float* light_volume,
-                              __constant RenderParams* P, float3 p, float3 view_dir, float rho, float3 g,
-                              uint* shadow_samples) {
+                              __global const float4* lut, __constant RenderParams* P, float3 p, float3 view_dir,
+                              float rho, float3 g, uint* shadow_samples) {
   const float g_norm = length(g);
   const float g_max = P->volume.max_gradient_norm;
   /* Gradient-norm enhancement; a volume with g_max = 0 gets none (no 0/0). */
@@ -132,7 +151,7 @@ inline float4 classify_report(__global const float* density, __global const floa
     phong += T * P->light_color.xyz * (diffuse * base + (float3)(specular));
   }
   const float3 colour = P->gain * phong * (P->dt * rho * boost);
-  const float transparency = exp(-rho * P->dt) * boost;
+  const float transparency = report_extinction(lut, P, rho) * boost;
   return (float4)(colour, clamp(1.0f - transparency, 0.0f, 1.0f));
 }
 
@@ -203,26 +222,44 @@ __kernel void render_image(__global const float* density, __global const float4*
 
 #if VR_MODE_BLEND == VR_BLEND_COMPOSITE
     const int skipping = P->macro_dims.w > 0;
+    const float3 inv_d = (float3)(d.x != 0.0f ? 1.0f / d.x : 0.0f, d.y != 0.0f ? 1.0f / d.y : 0.0f,
+                                  d.z != 0.0f ? 1.0f / d.z : 0.0f);
+    /* The macrocell is looked up once per cell crossed, not per sample: after a lookup, the
+     * samples strictly inside the same cell need none. */
 #if VR_MODE_COMPOSITE == VR_COMPOSITE_FORWARD
+    int next_lookup = 0;
     for (int k = 0; k < count; ++k) {
 #else
+    int next_lookup = count - 1;
     for (int k = count - 1; k >= 0; --k) {
 #endif
       const float t = t_start + ((float)k + j) * P->dt;
       const float3 p = o + t * d;
-      /* Jump over an empty macrocell. Skipped samples lie at least one step inside the cell
-       * (the next sample evaluated is the last one before its exit, at worst still inside and
-       * then skipped again), so the image cannot change. */
-      int3 cell;
-      if (skipping && macrocell_empty(occupancy, P, p, &cell)) {
-        float t_in, t_out;
-        macrocell_span(P, cell, o, d, t, &t_in, &t_out);
 #if VR_MODE_COMPOSITE == VR_COMPOSITE_FORWARD
-        k = max(k, (int)floor((t_out - t_start) / P->dt - j) - 1);
+      if (skipping && k >= next_lookup) {
 #else
-        k = min(k, (int)ceil((t_in - t_start) / P->dt - j) + 1);
+      if (skipping && k <= next_lookup) {
 #endif
-        continue;
+        /* Jump over an empty macrocell. Skipped samples lie at least one step inside the cell
+         * (the next sample looked at is the last one before its exit, at worst still inside and
+         * then skipped again), so the image cannot change. */
+        int3 cell;
+        const int empty = macrocell_empty(occupancy, P, p, &cell);
+#if VR_MODE_COMPOSITE == VR_COMPOSITE_FORWARD
+        const float t_out = fmin(macrocell_boundary(P, cell, o, d, inv_d, 1), t_far);
+        next_lookup = max(k + 1, (int)floor((t_out - t_start) / P->dt - j));
+        if (empty) {
+          k = next_lookup - 1;
+          continue;
+        }
+#else
+        const float t_in = fmax(macrocell_boundary(P, cell, o, d, inv_d, 0), t_start);
+        next_lookup = min(k - 1, (int)ceil((t_in - t_start) / P->dt - j));
+        if (empty) {
+          k = next_lookup + 1;
+          continue;
+        }
+#endif
       }
       ++primary_samples;
       /* Classify from density first: a sample that contributes nothing (zero density for the
@@ -245,7 +282,8 @@ __kernel void render_image(__global const float* density, __global const float4*
 #else
       if (!(rho > 0.0f)) continue;
       const float4 src =
-          classify_report(density, light_volume, P, p, d, rho, sample_gradient(gradient_density, P, p), &shadow_samples);
+          classify_report(density, light_volume, lut, P, p, d, rho, sample_gradient(gradient_density, P, p),
+                          &shadow_samples);
 #endif
 #if VR_MODE_COMPOSITE == VR_COMPOSITE_FORWARD
       C += (1.0f - A) * src.xyz;

@@ -48,7 +48,13 @@ float corrected_opacity(float alpha, float dt, float unit_distance) {
 }
 
 std::vector<glm::vec4> make_device_lut(const RenderSettings& s) {
-  if (s.classifier != Classifier::tf || !s.tf) return std::vector<glm::vec4>(2, glm::vec4(0.0f));
+  if (s.classifier == Classifier::report) {
+    // The report's exp(-rho dt) over rho in [0,1], so the kernel calls no exp per sample.
+    std::vector<glm::vec4> table(size_t(s.lut_size), glm::vec4(0.0f));
+    for (int i = 0; i < s.lut_size; ++i)
+      table[size_t(i)].x = float(std::exp(-double(i) / double(s.lut_size - 1) * double(s.dt)));
+    return table;
+  }
   std::vector<glm::vec4> lut = bake_lut(*s.tf, s.lut_size);
   if (s.blend == Blend::composite)
     for (auto& e : lut) e.w = corrected_opacity(e.w, s.dt, s.opacity_unit_distance);
@@ -120,7 +126,7 @@ gpu::RenderParams make_render_params(const RenderSettings& s, const Camera& c, c
   p.specular_power = s.specular_power;
   p.shading_flags = (s.shading ? VR_SHADE_LIGHTING : 0) | (s.two_sided ? VR_SHADE_TWO_SIDED : 0) |
                     (s.gradient_opacity ? VR_SHADE_GRADIENT_OPACITY : 0);
-  p.tf_size = s.classifier == Classifier::tf && s.tf ? s.lut_size : 2;
+  p.tf_size = s.lut_size;
   p.frame_index = s.frame_index;
   return p;
 }

@@ -87,8 +87,9 @@ void clip_box(const std::vector<ClipRange>& clips, glm::vec3& box_min, glm::vec3
 // The opacity of a TF value after correction for the step: 1 - (1 - a)^(dt / unit distance).
 float corrected_opacity(float alpha, float dt, float unit_distance);
 
-// The device lookup table for the tf classifier: the TF baked at lut_size entries, its opacity
-// corrected for dt when blending by compositing (projections use the TF's own opacity).
+// The device lookup table, lut_size entries over density [0,1]: for the tf classifier the TF,
+// its opacity corrected for dt when compositing (projections use the TF's own opacity); for the
+// report's classifier exp(-density dt) in .x.
 std::vector<glm::vec4> make_device_lut(const RenderSettings& settings);
 
 // Macrocell edge in voxel steps for empty-space skipping.
