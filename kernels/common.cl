@@ -58,8 +58,9 @@ inline size_t vol_cell_base(__constant VolumeDesc* v, VolCell c) {
   return (size_t)c.i0 + (size_t)v->dims.x * ((size_t)c.j0 + (size_t)v->dims.y * (size_t)c.k0);
 }
 
-inline float vol_sample_trilinear(__global const float* density, __constant VolumeDesc* v, float3 p) {
-  const VolCell c = vol_cell(v, p);
+/* Trilinear interpolation in a cell found by vol_cell (the ray marcher finds it once per sample
+ * for both the density and the gradient). */
+inline float vol_interpolate(__global const float* density, __constant VolumeDesc* v, VolCell c) {
   const size_t b = vol_cell_base(v, c);
   const float x00 = mix(density[b], density[b + c.di], c.f.x);
   const float x10 = mix(density[b + c.dj], density[b + c.dj + c.di], c.f.x);
@@ -68,8 +69,7 @@ inline float vol_sample_trilinear(__global const float* density, __constant Volu
   return mix(mix(x00, x10, c.f.y), mix(x01, x11, c.f.y), c.f.z);
 }
 
-inline float4 vol_sample_trilinear4(__global const float4* values, __constant VolumeDesc* v, float3 p) {
-  const VolCell c = vol_cell(v, p);
+inline float4 vol_interpolate4(__global const float4* values, __constant VolumeDesc* v, VolCell c) {
   const size_t b = vol_cell_base(v, c);
   const float4 x00 = mix(values[b], values[b + c.di], c.f.x);
   const float4 x10 = mix(values[b + c.dj], values[b + c.dj + c.di], c.f.x);
@@ -78,12 +78,21 @@ inline float4 vol_sample_trilinear4(__global const float4* values, __constant Vo
   return mix(mix(x00, x10, c.f.y), mix(x01, x11, c.f.y), c.f.z);
 }
 
+inline float vol_sample_trilinear(__global const float* density, __constant VolumeDesc* v, float3 p) {
+  return vol_interpolate(density, v, vol_cell(v, p));
+}
+
+inline float4 vol_sample_trilinear4(__global const float4* values, __constant VolumeDesc* v, float3 p) {
+  return vol_interpolate4(values, v, vol_cell(v, p));
+}
+
 /* Index of the nearest of the cell's 8 corners. */
-inline size_t vol_nearest_index(__constant VolumeDesc* v, float3 p) {
-  const VolCell c = vol_cell(v, p);
+inline size_t vol_cell_nearest(__constant VolumeDesc* v, VolCell c) {
   return vol_cell_base(v, c) + (c.f.x >= 0.5f ? (size_t)c.di : 0) + (c.f.y >= 0.5f ? (size_t)c.dj : 0) +
          (c.f.z >= 0.5f ? (size_t)c.dk : 0);
 }
+
+inline size_t vol_nearest_index(__constant VolumeDesc* v, float3 p) { return vol_cell_nearest(v, vol_cell(v, p)); }
 
 /* x^n for a non-negative integer n by repeated squaring: no pow/pown in the sample loop. */
 inline float pow_int(float x, int n) {

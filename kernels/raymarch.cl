@@ -66,6 +66,23 @@ inline float sample_density(__global const float* density, __constant RenderPara
 #endif
 }
 
+/* Density and gradient of one sample from one cell lookup. */
+inline float cell_density(__global const float* density, __constant RenderParams* P, VolCell c) {
+#if VR_MODE_INTERP == VR_INTERP_TRILINEAR
+  return vol_interpolate(density, &P->volume, c);
+#else
+  return density[vol_cell_nearest(&P->volume, c)];
+#endif
+}
+
+inline float3 cell_gradient(__global const float4* gradient_density, __constant RenderParams* P, VolCell c) {
+#if VR_MODE_INTERP == VR_INTERP_TRILINEAR
+  return vol_interpolate4(gradient_density, &P->volume, c).xyz;
+#else
+  return gradient_density[vol_cell_nearest(&P->volume, c)].xyz;
+#endif
+}
+
 inline float3 sample_gradient(__global const float4* gradient_density, __constant RenderParams* P, float3 p) {
 #if VR_MODE_INTERP == VR_INTERP_TRILINEAR
   return vol_sample_trilinear4(gradient_density, &P->volume, p).xyz;
@@ -243,17 +260,17 @@ __kernel void render_image(__global const float* density, __global const float4*
         /* Jump over an empty macrocell. Skipped samples lie at least one step inside the cell
          * (the next sample looked at is the last one before its exit, at worst still inside and
          * then skipped again), so the image cannot change. */
-        int3 cell;
-        const int empty = macrocell_empty(occupancy, P, p, &cell);
+        int3 macro;
+        const int empty = macrocell_empty(occupancy, P, p, &macro);
 #if VR_MODE_COMPOSITE == VR_COMPOSITE_FORWARD
-        const float t_out = fmin(macrocell_boundary(P, cell, o, d, inv_d, 1), t_far);
+        const float t_out = fmin(macrocell_boundary(P, macro, o, d, inv_d, 1), t_far);
         next_lookup = max(k + 1, (int)floor((t_out - t_start) / P->dt - j));
         if (empty) {
           k = next_lookup - 1;
           continue;
         }
 #else
-        const float t_in = fmax(macrocell_boundary(P, cell, o, d, inv_d, 0), t_start);
+        const float t_in = fmax(macrocell_boundary(P, macro, o, d, inv_d, 0), t_start);
         next_lookup = min(k - 1, (int)ceil((t_in - t_start) / P->dt - j));
         if (empty) {
           k = next_lookup + 1;
@@ -264,14 +281,15 @@ __kernel void render_image(__global const float* density, __global const float4*
       ++primary_samples;
       /* Classify from density first: a sample that contributes nothing (zero density for the
        * report's classifier, zero opacity for a TF) never fetches its gradient. */
-      const float rho = sample_density(density, P, p);
+      const VolCell cell = vol_cell(&P->volume, p);
+      const float rho = cell_density(density, P, cell);
 #if VR_MODE_CLASSIFIER == VR_CLASSIFIER_TF
       const float4 tf = tf_lookup(lut, P->tf_size, rho);
       if (!(tf.w > 0.0f)) continue;
       float a = tf.w;
       float3 rgb = tf.xyz;
       if (P->shading_flags & (VR_SHADE_LIGHTING | VR_SHADE_GRADIENT_OPACITY)) {
-        const float3 g = sample_gradient(gradient_density, P, p);
+        const float3 g = cell_gradient(gradient_density, P, cell);
         if (P->shading_flags & VR_SHADE_GRADIENT_OPACITY) {
           const float g_max = P->volume.max_gradient_norm;
           a *= g_max > 0.0f ? fmin(length(g) / g_max, 1.0f) : 0.0f;
@@ -282,7 +300,7 @@ __kernel void render_image(__global const float* density, __global const float4*
 #else
       if (!(rho > 0.0f)) continue;
       const float4 src =
-          classify_report(density, light_volume, lut, P, p, d, rho, sample_gradient(gradient_density, P, p),
+          classify_report(density, light_volume, lut, P, p, d, rho, cell_gradient(gradient_density, P, cell),
                           &shadow_samples);
 #endif
 #if VR_MODE_COMPOSITE == VR_COMPOSITE_FORWARD
