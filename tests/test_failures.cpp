@@ -186,7 +186,11 @@ TEST_CASE("fuzzer regression inputs load or fail cleanly", "[failure][fuzz]") {
         INFO(f.path().string());
         std::ifstream in(f.path(), std::ios::binary);
         const std::vector<char> bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-        CHECK(vr::fuzz::fuzz_volume(scratch, ext, reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size()) == 0);
+        try {
+          vr::fuzz::fuzz_volume(scratch, ext, reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size());
+        } catch (const std::exception& e) {
+          FAIL_CHECK(e.what());  // the bug the input once found is back (or was never fixed)
+        }
         ++replayed;
       }
     }

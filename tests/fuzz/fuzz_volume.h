@@ -2,7 +2,7 @@
 // replay of tests/fuzz/regressions/ (tests/test_failures.cpp): the input becomes a file with the
 // target's extension in a private scratch folder and goes through vr::load_volume_file() with a
 // small voxel limit. vr::Error is the expected outcome of a bad file; anything else (another
-// exception, a sanitizer report, a broken invariant of the loaded volume) is a bug.
+// exception, a sanitizer report, a broken invariant of the loaded volume) is a bug and crashes.
 //
 // Input layout, the same for every target:
 //   HEADER [ "\n#-fuzz-data-#\n" PAYLOAD ]
@@ -17,6 +17,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -98,11 +99,16 @@ inline LoadOptions raw_options(const uint8_t* d, size_t file_size) {
   return o;
 }
 
+// A loaded volume that breaks an invariant: not a vr::Error, so it escapes the harness and
+// crashes the fuzzer (std::terminate), and fails the Catch2 replay with its message.
+struct InvariantViolation : std::logic_error {
+  using std::logic_error::logic_error;
+};
+
 // What every successfully loaded volume must satisfy, whatever the file said.
 inline void check_invariants(const Volume& v, const std::string& what) {
   auto fail = [&](const char* why) {
-    std::fprintf(stderr, "vr::fuzz: %s: loaded volume breaks an invariant: %s\n", what.c_str(), why);
-    std::abort();
+    throw InvariantViolation(what + ": loaded volume breaks an invariant: " + why);
   };
   if (v.dims.x < 1 || v.dims.y < 1 || v.dims.z < 1) fail("a dimension below 1");
   if (v.voxel_count() > kMaxVoxels) fail("more voxels than LoadOptions::limits.max_voxels");
@@ -116,7 +122,7 @@ inline void check_invariants(const Volume& v, const std::string& what) {
 }
 
 // Runs one input through the loader for extension `ext` ("bin", "nrrd", ...; "raw" decodes the
-// options prefix). Returns 0 (libFuzzer's "keep going") or aborts.
+// options prefix). Returns 0 (libFuzzer's "keep going"); a bug throws past it or aborts.
 inline int fuzz_volume(Scratch& scratch, const std::string& ext, const uint8_t* data, size_t size) {
   LoadOptions options;
   options.limits.max_voxels = kMaxVoxels;
@@ -139,13 +145,22 @@ inline int fuzz_volume(Scratch& scratch, const std::string& ext, const uint8_t* 
   const std::string path = scratch.path("input." + ext);
   // VR_FUZZ_VERBOSE=1 prints each outcome: handy when replaying one file by hand.
   static const bool verbose = std::getenv("VR_FUZZ_VERBOSE") != nullptr;
-  try {
-    const Volume v = load_volume_file(path, options);
-    check_invariants(v, path);
-    if (verbose) std::fprintf(stderr, "vr::fuzz: loaded %dx%dx%d %s\n", v.dims.x, v.dims.y, v.dims.z, v.source.format.c_str());
-  } catch (const vr::Error& e) {
-    // A clean rejection: what malformed input should get.
-    if (verbose) std::fprintf(stderr, "vr::fuzz: rejected (exit %d): %s\n", e.exit_code(), e.what());
+  // Twice: as the CLI loads by default, then in the file's own units (spacing and origin as
+  // stored) with NaN/Inf replaced, the other mapping paths.
+  for (int pass = 0; pass < 2; ++pass) {
+    if (pass == 1) {
+      options.world = WorldUnits::physical;
+      options.nan_as = 0.0f;
+    }
+    const std::string what = path + (pass ? " (--world physical --nan-as 0)" : "");
+    try {
+      const Volume v = load_volume_file(path, options);
+      check_invariants(v, what);
+      if (verbose) std::fprintf(stderr, "vr::fuzz: %s: loaded %dx%dx%d %s\n", what.c_str(), v.dims.x, v.dims.y, v.dims.z, v.source.format.c_str());
+    } catch (const vr::Error& e) {
+      // A clean rejection: what malformed input should get.
+      if (verbose) std::fprintf(stderr, "vr::fuzz: %s: rejected (exit %d): %s\n", what.c_str(), e.exit_code(), e.what());
+    }
   }
   return 0;
 }
