@@ -30,6 +30,20 @@
 #define VR_MODE_JITTER 0
 #endif
 
+/* The Phong exponents are compiled in (the host passes them as defines), so x^n unrolls into
+ * a few multiplications instead of a data-dependent loop. */
+#ifndef VR_SHININESS
+#define VR_SHININESS 32
+#endif
+#ifndef VR_SPECULAR_POWER
+#define VR_SPECULAR_POWER 10
+#endif
+
+/* Norm and unit vector without the overflow guards of length()/normalize(): gradients and
+ * light vectors of a volume are far from the float range's ends, and these run per sample. */
+inline float fast_norm(float3 v) { return sqrt(dot(v, v)); }
+inline float3 fast_unit(float3 v) { return v * rsqrt(dot(v, v)); }
+
 /* The report's jet colormap of density (MATLAB-style piecewise-linear jet). */
 inline float3 jet_colormap(float x) {
   x = clamp(x, 0.0f, 1.0f);
@@ -150,7 +164,7 @@ inline float report_extinction(__global const float4* lut, __constant RenderPara
 inline float4 classify_report(__global const float* density, __global const float* light_volume,
                               __global const float4* lut, __constant RenderParams* P, float3 p, float3 view_dir,
                               float rho, float3 g, uint* shadow_samples) {
-  const float g_norm = length(g);
+  const float g_norm = fast_norm(g);
   const float g_max = P->volume.max_gradient_norm;
   /* Gradient-norm enhancement; a volume with g_max = 0 gets none (no 0/0). */
   const float boost = 1.0f + (g_max > 0.0f ? P->gradient_boost * g_norm / g_max : 0.0f);
@@ -158,12 +172,12 @@ inline float4 classify_report(__global const float* density, __global const floa
   float3 phong = (float3)(P->ambient);
   if (g_norm > VR_MIN_GRADIENT_NORM) {
     const float3 N = g / g_norm; /* the report's normal: the gradient itself */
-    const float3 L = normalize(P->light_position.xyz - p);
+    const float3 L = fast_unit(P->light_position.xyz - p);
     const float3 V = -view_dir;
     const float n_dot_l = dot(N, L);
     const float3 R = 2.0f * n_dot_l * N - L;
     const float diffuse = fmax(n_dot_l, 0.0f);
-    const float specular = pow_int(fmax(dot(R, V), 0.0f), P->shininess);
+    const float specular = pow_int(fmax(dot(R, V), 0.0f), VR_SHININESS);
     const float T = light_transmittance(density, light_volume, P, p, shadow_samples);
     phong += T * P->light_color.xyz * (diffuse * base + (float3)(specular));
   }
@@ -177,17 +191,17 @@ inline float4 classify_report(__global const float* density, __global const floa
  * scaled by the transmittance T. */
 inline float3 shade_surface(__constant RenderParams* P, float3 p, float3 view_dir, float3 base, float3 g, float T) {
   if (!(P->shading_flags & VR_SHADE_LIGHTING)) return base;
-  const float g_norm = length(g);
+  const float g_norm = fast_norm(g);
   float3 colour = P->ambient * base;
   if (g_norm > VR_MIN_GRADIENT_NORM) {
     float3 N = -g / g_norm;
     const float3 V = -view_dir;
     if ((P->shading_flags & VR_SHADE_TWO_SIDED) && dot(N, V) < 0.0f) N = -N;
-    const float3 L = normalize(P->light_position.xyz - p);
+    const float3 L = fast_unit(P->light_position.xyz - p);
     const float n_dot_l = dot(N, L);
     const float3 R = 2.0f * n_dot_l * N - L;
     const float diffuse = P->diffuse * fmax(n_dot_l, 0.0f);
-    const float specular = n_dot_l > 0.0f ? P->specular * pow_int(fmax(dot(R, V), 0.0f), P->specular_power) : 0.0f;
+    const float specular = n_dot_l > 0.0f ? P->specular * pow_int(fmax(dot(R, V), 0.0f), VR_SPECULAR_POWER) : 0.0f;
     colour += T * P->light_color.xyz * (diffuse * base + (float3)(specular));
   }
   return colour;
@@ -292,7 +306,7 @@ __kernel void render_image(__global const float* density, __global const float4*
         const float3 g = cell_gradient(gradient_density, P, cell);
         if (P->shading_flags & VR_SHADE_GRADIENT_OPACITY) {
           const float g_max = P->volume.max_gradient_norm;
-          a *= g_max > 0.0f ? fmin(length(g) / g_max, 1.0f) : 0.0f;
+          a *= g_max > 0.0f ? fmin(fast_norm(g) / g_max, 1.0f) : 0.0f;
         }
         if (P->shading_flags & VR_SHADE_LIGHTING) rgb = shade_surface(P, p, d, rgb, g, light_transmittance(density, light_volume, P, p, &shadow_samples));
       }

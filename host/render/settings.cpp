@@ -76,7 +76,9 @@ std::vector<std::pair<std::string, std::string>> mode_defines(const RenderSettin
           {"VR_MODE_BLEND", num(int(s.blend))},
           {"VR_MODE_PROJECTION",
            num(c.projection == Projection::orthographic ? VR_PROJECTION_ORTHOGRAPHIC : VR_PROJECTION_PERSPECTIVE)},
-          {"VR_MODE_JITTER", num(s.jitter ? 1 : 0)}};
+          {"VR_MODE_JITTER", num(s.jitter ? 1 : 0)},
+          {"VR_SHININESS", num(s.shininess)},
+          {"VR_SPECULAR_POWER", num(s.specular_power)}};
 }
 
 glm::vec3 light_position(const RenderSettings& s, const Camera& c) {

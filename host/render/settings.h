@@ -101,7 +101,8 @@ glm::ivec3 macrocell_dims(glm::ivec3 volume_dims);
 // Dims of the light transmittance grid for a volume.
 glm::ivec3 light_grid_dims(const RenderSettings& settings, glm::ivec3 volume_dims);
 
-// The VR_MODE_* program defines of a scene (the compile-time modes of raymarch.cl).
+// The program defines of a scene: the VR_MODE_* switches of raymarch.cl and the integer Phong
+// exponents (compiled in so the power unrolls).
 std::vector<std::pair<std::string, std::string>> mode_defines(const RenderSettings& settings, const Camera& camera);
 
 // The kernel parameter block for a scene.
