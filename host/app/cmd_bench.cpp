@@ -65,10 +65,10 @@ void add_bench_command(CLI::App& app) {
     install_interrupt_handler();
     apply_scene_file(*cmd, a->scene);
     if (a->device.backend_kind() != Backend::opencl) throw InputError("bench times the OpenCL backend: drop --backend reference");
-    const Volume v = a->volume.load();
-    const RenderSettings s = a->render.resolve();
-    const Camera cam = make_camera(s.camera, v, s.width, s.height);
-    validate(s, v);
+    const Scene scene = load_scene(a->volume, a->render);
+    const Volume& v = scene.volume;
+    const RenderSettings& s = scene.settings;
+    const Camera& cam = scene.camera;
     const cl::DeviceInfo info = a->device.select();
     const cl::Context ctx(info);
 

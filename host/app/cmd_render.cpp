@@ -110,12 +110,8 @@ void add_render_command(CLI::App& app) {
   cmd->callback([cmd, a] {
     install_interrupt_handler();
     apply_scene_file(*cmd, a->scene);
-    const Volume v = a->volume.load();
-    RenderSettings s = a->render.resolve();
-    const EncodeOptions enc = a->render.encode_options();
-    make_camera(s.camera, v, s.width, s.height);  // validates the camera before any work
-    validate(s, v);
-    render_frames(*a, v, s, enc);
+    const Scene scene = load_scene(a->volume, a->render);
+    render_frames(*a, scene.volume, scene.settings, a->render.encode_options());
   });
 }
 
@@ -132,11 +128,11 @@ void add_compare_command(CLI::App& app) {
   cmd->callback([cmd, a, diff, tolerance] {
     install_interrupt_handler();
     apply_scene_file(*cmd, a->scene);
-    const Volume v = a->volume.load();
-    const RenderSettings s = a->render.resolve();
+    const Scene scene = load_scene(a->volume, a->render);
+    const Volume& v = scene.volume;
+    const RenderSettings& s = scene.settings;
+    const Camera& cam = scene.camera;
     const EncodeOptions enc = a->render.encode_options();
-    const Camera cam = make_camera(s.camera, v, s.width, s.height);
-    validate(s, v);
     const cl::DeviceInfo info = a->device.select();
     const cl::Context ctx(info);
     const Image dev = render_frame_device(ctx, v, s, cam);

@@ -169,4 +169,11 @@ EncodeOptions RenderOptions::encode_options() const {
   return e;
 }
 
+Scene load_scene(const VolumeOptions& volume, const RenderOptions& render) {
+  Scene scene{volume.load(), render.resolve(), {}};
+  scene.camera = make_camera(scene.settings.camera, scene.volume, scene.settings.width, scene.settings.height);
+  validate(scene.settings, scene.volume);
+  return scene;
+}
+
 }  // namespace vr::app

@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "app/options.h"
 #include "image/image.h"
 #include "render/settings.h"
 
@@ -28,5 +29,14 @@ struct RenderOptions {
 };
 
 void add_render_options(CLI::App& cmd, RenderOptions& opt);
+
+// A scene ready to render: the volume loaded, the settings resolved, the camera placed, all
+// validated before any rendering work starts.
+struct Scene {
+  Volume volume;
+  RenderSettings settings;
+  Camera camera;
+};
+Scene load_scene(const VolumeOptions& volume, const RenderOptions& render);
 
 }  // namespace vr::app
