@@ -90,6 +90,10 @@ else
   volume_source="scripts/peer_vtk.py --write-plume $size"
 fi
 
+# The plume's densities are in [0, 1] as volrender's procedural volume uses them (as stored);
+# --range 0,1 keeps them so in both renderers whatever the file's min and max.
+range=(--range 0,1)
+
 # --- the scene's TF with its colours taken as they are (VTK's convention), for the middle tile
 tf_display=$out/tf_display_values.json
 "$python" - "$scene" "$tf_display" <<'EOF'
@@ -102,20 +106,20 @@ json.dump(tf, open(sys.argv[2], "w"), indent=2)
 EOF
 
 # --- (a) VTK
-xvfb-run -a -s "-screen 0 1280x1024x24" "$python" scripts/peer_vtk.py --scene "$scene" --volume "$vol" \
+xvfb-run -a -s "-screen 0 1280x1024x24" "$python" scripts/peer_vtk.py --scene "$scene" --volume "$vol" "${range[@]}" \
   --threads "$threads" --warmup "$warmup" --runs "$runs" --out "$out/vtk.png" --json "$out/vtk.json"
 
 # --- (b) volrender: images, then the frame time
-"$volrender" render --scene "$scene" --volume "$vol" --out "$out/volrender.png"
-"$volrender" render --scene "$scene" --volume "$vol" --tf "$tf_display" --gamma 1 --out "$out/volrender_vtk_colours.png"
+"$volrender" render --scene "$scene" --volume "$vol" "${range[@]}" --out "$out/volrender.png"
+"$volrender" render --scene "$scene" --volume "$vol" "${range[@]}" --tf "$tf_display" --gamma 1 --out "$out/volrender_vtk_colours.png"
 if "$volrender" bench --help >/dev/null 2>&1; then
-  "$volrender" bench --scene "$scene" --volume "$vol" --warmup "$warmup" --runs "$runs" --no-reference \
+  "$volrender" bench --scene "$scene" --volume "$vol" "${range[@]}" --warmup "$warmup" --runs "$runs" --no-reference \
     --json "$out/volrender_bench.json"
   volrender_timing=bench
 else
   # TODO: remove this branch once every build has `volrender bench` (it reports frame_ms_median).
   start=$(date +%s%N)
-  "$volrender" render --scene "$scene" --volume "$vol" --out "$out/volrender_e2e.png"
+  "$volrender" render --scene "$scene" --volume "$vol" "${range[@]}" --out "$out/volrender_e2e.png"
   end=$(date +%s%N)
   echo "{\"frame_ms_median\": $(((end - start) / 1000000)), \"end_to_end\": true}" > "$out/volrender_bench.json"
   volrender_timing="end-to-end incl. startup/compile (volrender render, one frame)"
