@@ -131,7 +131,7 @@ vr_ms=$("$python" -c 'import json,sys; print("%.0f" % json.load(open(sys.argv[1]
 "$volrender" montage --columns 3 --tile-size 384 --out "$out/peer_side_by_side.png" \
   "$out/vtk.png=VTK fixed-point ${vtk_ms} ms" \
   "$out/volrender_vtk_colours.png=volrender, VTK colours" \
-  "$out/volrender.png=volrender default ${vr_ms} ms"
+  "$out/volrender.png=volrender default ${vr_ms} ms$([[ $volrender_timing == bench ]] || echo ' e2e')"
 
 # --- peer.json: both frame times and how far the images are apart
 "$python" - "$out" "$scene" "$volrender_timing" "$volume_source" "$machine_before" "$machine_after" "$volrender" <<'EOF'
