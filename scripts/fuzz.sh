@@ -20,11 +20,15 @@ fi
 [[ "$seconds" =~ ^[0-9]+$ ]] || { echo "fuzz.sh: SECONDS must be a whole number" >&2; exit 2; }
 
 # Configure once; rebuilding is incremental.
-if [[ ! -f "$build/CMakeCache.txt" ]]; then
-  cmake -S "$root" -B "$build" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-        -DVOLRENDER_FUZZ=ON -DVOLRENDER_TESTS=OFF >/dev/null
+mkdir -p "$build"
+if ! { [[ -f "$build/CMakeCache.txt" ]] ||
+       cmake -S "$root" -B "$build" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+             -DVOLRENDER_FUZZ=ON -DVOLRENDER_TESTS=OFF; } >"$build/fuzz-build.log" 2>&1 ||
+   ! cmake --build "$build" --target "fuzz_$target" -j"$(nproc)" >>"$build/fuzz-build.log" 2>&1; then
+  tail -n 40 "$build/fuzz-build.log" >&2
+  echo "fuzz $target: the fuzz build failed (log: $build/fuzz-build.log)" >&2
+  exit 1
 fi
-cmake --build "$build" --target "fuzz_$target" -j"$(nproc)" >/dev/null
 exe=$build/tests/fuzz/fuzz_$target
 
 # The extension whose files seed this target (the raw target needs its 4-byte options prefix).
