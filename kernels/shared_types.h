@@ -109,11 +109,10 @@ typedef struct RenderParams {
   vr_float early_termination; /* forward compositing stops once A >= this; >= 1 disables */
   vr_float iso_value;         /* isosurface blend: density of the surface */
   vr_float ortho_half_height; /* orthographic projection: half the view height, world units */
-  vr_int shininess;  /* integer Phong exponent (report classifier), repeated squaring, no pow */
-  vr_int specular_power; /* integer Phong exponent (tf classifier, isosurface) */
   vr_int shading_flags;  /* VR_SHADE_* */
   vr_int tf_size;        /* entries of the transfer-function lookup table */
   vr_int frame_index;    /* seeds the jitter hash */
+  vr_int pad0, pad1; /* (the Phong exponents are program defines, VR_SHININESS/VR_SPECULAR_POWER) */
   /* Empty-space skipping: macrocell grid dims; w = cell edge in voxel steps (0 = no skipping).
    * Cell c covers voxels [c*w, min((c+1)*w, n-1)] on each axis, both ends included. */
   vr_int4 macro_dims;
@@ -133,8 +132,8 @@ static_assert(offsetof(vr::gpu::RenderParams, camera) == 112, "RenderParams layo
 static_assert(offsetof(vr::gpu::RenderParams, light_position) == 192, "RenderParams layout");
 static_assert(offsetof(vr::gpu::RenderParams, clip_max) == 240, "RenderParams layout");
 static_assert(offsetof(vr::gpu::RenderParams, dt) == 256, "RenderParams layout");
-static_assert(offsetof(vr::gpu::RenderParams, shininess) == 300, "RenderParams layout");
-static_assert(offsetof(vr::gpu::RenderParams, frame_index) == 316, "RenderParams layout");
+static_assert(offsetof(vr::gpu::RenderParams, shading_flags) == 300, "RenderParams layout");
+static_assert(offsetof(vr::gpu::RenderParams, frame_index) == 308, "RenderParams layout");
 #endif
 
 #endif /* VOLRENDER_SHARED_TYPES_H */

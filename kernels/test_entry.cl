@@ -17,7 +17,7 @@ __kernel void layout_probe(__global int* out) {
   out[9] = VR_PROBE_OFFSET(RenderParams, light_position);
   out[10] = VR_PROBE_OFFSET(RenderParams, light_color);
   out[11] = VR_PROBE_OFFSET(RenderParams, dt);
-  out[12] = VR_PROBE_OFFSET(RenderParams, shininess);
+  out[12] = VR_PROBE_OFFSET(RenderParams, shading_flags);
   out[13] = VR_PROBE_OFFSET(RenderParams, early_termination);
   out[14] = VR_PROBE_OFFSET(RenderParams, clip_max);
   out[15] = VR_PROBE_OFFSET(RenderParams, frame_index);

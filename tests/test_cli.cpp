@@ -77,3 +77,11 @@ TEST_CASE("a kernel that fails to build prints its log and exits 4", "[device][c
   CHECK(r.err.find("gradient.cl") != std::string::npos);
   std::system(("rm -rf " + dir).c_str());
 }
+
+TEST_CASE("procedural volumes over --max-voxels are refused before they are generated", "[cli]") {
+  const auto r = run_volrender("info --procedural sphere:1024 --max-voxels 1000 --backend reference");
+  CHECK(r.exit_code == 2);
+  CHECK(line_count(r.err) == 1);
+  CHECK(r.err.find("exceeds the limit of 1000") != std::string::npos);
+  CHECK(run_volrender("info --procedural plume:64 --max-voxels 65536 --backend reference").exit_code == 0);  // 32x64x32
+}

@@ -27,7 +27,7 @@ TEST_CASE("shared struct layout matches on host and device", "[device][layout]")
       int(offsetof(CameraDesc, height)), int(sizeof(RenderParams)),
       int(offsetof(RenderParams, camera)), int(offsetof(RenderParams, light_position)),
       int(offsetof(RenderParams, light_color)), int(offsetof(RenderParams, dt)),
-      int(offsetof(RenderParams, shininess)), int(offsetof(RenderParams, early_termination)),
+      int(offsetof(RenderParams, shading_flags)), int(offsetof(RenderParams, early_termination)),
       int(offsetof(RenderParams, clip_max)), int(offsetof(RenderParams, frame_index)),
       int(offsetof(RenderParams, macro_dims)), int(offsetof(RenderParams, light_grid))};
   for (int i = 0; i < 18; ++i) {

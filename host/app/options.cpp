@@ -69,9 +69,15 @@ LoadOptions VolumeOptions::load_options() const {
 Volume VolumeOptions::load() const {
   const LoadOptions o = load_options();
   if (!volume_file.empty()) return load_volume_file(volume_file, o);
-  Volume v = make_procedural(procedural.empty() ? "plume" : procedural, seed);
-  if (o.limits.max_voxels < v.voxel_count())
-    throw InputError("procedural volume exceeds --max-voxels " + std::to_string(o.limits.max_voxels));
+  const std::string spec_text = procedural.empty() ? "plume" : procedural;
+  // Check the size from the spec before generating anything.
+  const ProceduralSpec spec = parse_procedural_spec(spec_text);
+  const long long n = spec.size;
+  if (spec.name == "plume")
+    checked_voxel_count("--procedural " + spec_text, n / 2, n, n / 2, o.limits);
+  else
+    checked_voxel_count("--procedural " + spec_text, n, n, n, o.limits);
+  Volume v = make_procedural(spec_text, seed);
   place_in_world(v, o.world);
   return v;
 }

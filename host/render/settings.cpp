@@ -124,8 +124,6 @@ gpu::RenderParams make_render_params(const RenderSettings& s, const Camera& c, c
   p.early_termination = s.early_termination;
   p.iso_value = s.iso_value;
   p.ortho_half_height = c.ortho_half_height;
-  p.shininess = s.shininess;
-  p.specular_power = s.specular_power;
   p.shading_flags = (s.shading ? VR_SHADE_LIGHTING : 0) | (s.two_sided ? VR_SHADE_TWO_SIDED : 0) |
                     (s.gradient_opacity ? VR_SHADE_GRADIENT_OPACITY : 0);
   p.tf_size = s.lut_size;

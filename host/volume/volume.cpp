@@ -2,6 +2,7 @@
 #include "volume/volume.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "util/error.h"
@@ -10,17 +11,30 @@ namespace vr {
 
 void place_in_world(Volume& v, WorldUnits units) {
   const glm::dvec3 s = v.source.file_spacing;
-  if (units == WorldUnits::physical) {
-    v.spacing = glm::vec3(s);
-    v.origin = glm::vec3(v.source.file_origin);
-    return;
+  glm::dvec3 spacing = s, origin = v.source.file_origin;
+  if (units == WorldUnits::normalized) {
+    const glm::dvec3 extent = glm::dvec3(v.dims - 1) * s;
+    const double longest = std::max({extent.x, extent.y, extent.z});
+    // A single voxel has no extent; leave its spacing as it is.
+    const double scale = longest > 0 ? 1.0 / longest : 1.0;
+    spacing = s * scale;
+    origin = glm::dvec3(0.0);
   }
-  const glm::dvec3 extent = glm::dvec3(v.dims - 1) * s;
-  const double longest = std::max({extent.x, extent.y, extent.z});
-  // A single voxel has no extent; leave its spacing as it is.
-  const double scale = longest > 0 ? 1.0 / longest : 1.0;
-  v.spacing = glm::vec3(s * scale);
-  v.origin = glm::vec3(0.0f);
+  for (int a = 0; a < 3; ++a) {
+    // An axis with one voxel has no extent, so its spacing never matters: keep it finite.
+    if (v.dims[a] == 1 && !(std::fabs(spacing[a]) <= double(std::numeric_limits<float>::max()))) spacing[a] = 1.0;
+    const bool fits = spacing[a] > 0 && spacing[a] <= double(std::numeric_limits<float>::max()) &&
+                      float(spacing[a]) > 0.0f && std::fabs(origin[a]) <= double(std::numeric_limits<float>::max());
+    if (!fits)
+      throw InputError(v.source.name + ": spacing or origin does not fit float32 world coordinates" +
+                       (units == WorldUnits::physical ? " (try --world normalized)" : ""));
+  }
+  v.spacing = glm::vec3(spacing);
+  v.origin = glm::vec3(origin);
+  // The box's far corner must be finite too.
+  const glm::vec3 far = v.box_max();
+  if (!std::isfinite(far.x) || !std::isfinite(far.y) || !std::isfinite(far.z))
+    throw InputError(v.source.name + ": the volume's extent does not fit float32 world coordinates");
 }
 
 size_t checked_voxel_count(const std::string& what, long long nx, long long ny, long long nz, const VolumeLimits& limits) {
