@@ -258,6 +258,7 @@ void Kernel::launch(const Context& ctx, cl_uint dims, const size_t* global, cons
 }
 
 double event_milliseconds(cl_event event) {
+  const EventHandle owned(event);
   VR_CL_CHECK(clWaitForEvents(1, &event));
   cl_ulong start = 0, end = 0;
   VR_CL_CHECK(clGetEventProfilingInfo(event, CL_PROFILING_COMMAND_START, sizeof(start), &start, nullptr));

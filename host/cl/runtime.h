@@ -145,7 +145,8 @@ class Kernel {
   std::string name_;
 };
 
-// Device time of a finished, profiled command in milliseconds (END - START).
+// Device time of a profiled command in milliseconds (END - START), after waiting for it. Takes
+// ownership of the event and releases it, so a timed enqueue is `ms = event_milliseconds(ev)`.
 double event_milliseconds(cl_event event);
 
 }  // namespace vr::cl

@@ -34,7 +34,6 @@ DeviceVolume::DeviceVolume(const cl::Context& ctx, const Volume& volume) : ctx_(
   cl_event ev = nullptr;
   density_.write(ctx, volume.density.data(), count * sizeof(float), &ev);
   times_.upload_ms = cl::event_milliseconds(ev);
-  clReleaseEvent(ev);
   desc_buffer_.write(ctx, &desc_, sizeof(desc_));
 
   static const std::vector<std::string> files = {"shared_types.h", "gradient.cl"};
@@ -47,7 +46,6 @@ DeviceVolume::DeviceVolume(const cl::Context& ctx, const Volume& volume) : ctx_(
   const size_t global[3] = {size_t(volume.dims.x), size_t(volume.dims.y), size_t(volume.dims.z)};
   grad.launch(ctx, 3, global, nullptr, &ev);
   times_.gradient_ms = cl::event_milliseconds(ev);
-  clReleaseEvent(ev);
 
   cl::Kernel norm(program, "gradient_norm_max");
   const cl_uint n = cl_uint(count);
@@ -59,7 +57,6 @@ DeviceVolume::DeviceVolume(const cl::Context& ctx, const Volume& volume) : ctx_(
   const size_t nglobal = kNormGroup * kNormGroups, nlocal = kNormGroup;
   norm.launch(ctx, 1, &nglobal, &nlocal, &ev);
   times_.norm_ms = cl::event_milliseconds(ev);
-  clReleaseEvent(ev);
   std::vector<float> parts(kNormGroups);
   partial.read(ctx, parts.data(), parts.size() * sizeof(float));
   desc_.max_gradient_norm = *std::max_element(parts.begin(), parts.end());
@@ -80,7 +77,6 @@ DeviceVolume::DeviceVolume(const cl::Context& ctx, const Volume& volume) : ctx_(
   const size_t cglobal[3] = {size_t(macro_dims_.x), size_t(macro_dims_.y), size_t(macro_dims_.z)};
   build.launch(ctx, 3, cglobal, nullptr, &ev);
   times_.macrocell_ms = cl::event_milliseconds(ev);
-  clReleaseEvent(ev);
   macro_min_max_.resize(cells);
   min_max.read(ctx, macro_min_max_.data(), cells * sizeof(cl_float2));
 }

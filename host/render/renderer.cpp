@@ -39,11 +39,6 @@ std::vector<cl_uchar> macrocell_occupancy(const DeviceVolume& volume, const Rend
   return occ;
 }
 
-double consume(cl_event ev) {
-  const cl::EventHandle event(ev);
-  return cl::event_milliseconds(event.get());
-}
-
 }  // namespace
 
 const cl::Buffer& DeviceRenderer::light_volume(const DeviceVolume& volume, const gpu::RenderParams& p) {
@@ -71,7 +66,7 @@ const cl::Buffer& DeviceRenderer::light_volume(const DeviceVolume& volume, const
   const size_t global[3] = {size_t(g.dims.s[0]), size_t(g.dims.s[1]), size_t(g.dims.s[2])};
   cl_event ev = nullptr;
   k.launch(ctx_, 3, global, nullptr, &ev);
-  times_.light_volume_ms = consume(ev);
+  times_.light_volume_ms = cl::event_milliseconds(ev);
   light_volume_key_ = key;
   return light_volume_;
 }
@@ -81,7 +76,7 @@ Image DeviceRenderer::render(const DeviceVolume& volume, const RenderSettings& s
   const int W = camera.width, H = camera.height;
   const size_t pixels = size_t(W) * size_t(H);
   times_ = FrameTimes{};
-  auto timed = consume;
+  auto timed = cl::event_milliseconds;
   cl_event ev = nullptr;
   const std::vector<glm::vec4> lut = make_device_lut(settings);
 
