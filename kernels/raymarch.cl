@@ -122,7 +122,7 @@ inline float light_transmittance(__global const float* density, __global const f
 /* Empty-space skipping: is the macrocell holding p empty for the current classifier? */
 inline int macrocell_empty(__global const uchar* occupancy, __constant RenderParams* P, float3 p, int3* cell) {
   const int B = P->macro_dims.w;
-  const float3 u = (p - P->volume.origin.xyz) * P->volume.inv_spacing.xyz / (float)B;
+  const float3 u = (p - P->volume.origin.xyz) * (P->volume.inv_spacing.xyz * (1.0f / (float)B));
   *cell = clamp(convert_int3(floor(u)), (int3)(0), P->macro_dims.xyz - 1);
   return !occupancy[(size_t)cell->x + (size_t)P->macro_dims.x * ((size_t)cell->y + (size_t)P->macro_dims.y * (size_t)cell->z)];
 }
@@ -271,21 +271,25 @@ __kernel void render_image(__global const float* density, __global const float4*
 #else
       if (skipping && k <= next_lookup) {
 #endif
-        /* Jump over an empty macrocell. Skipped samples lie at least one step inside the cell
-         * (the next sample looked at is the last one before its exit, at worst still inside and
-         * then skipped again), so the image cannot change. */
+        /* Jump over an empty macrocell to the first sample within `margin` of its exit. The
+         * skipped samples lie inside the cell by more than the margin, far beyond float rounding,
+         * so no sample that could contribute is skipped and the image cannot change. Landing
+         * just past the exit (rather than on the last sample inside) saves a second lookup of
+         * the same cell. */
         int3 macro;
         const int empty = macrocell_empty(occupancy, P, p, &macro);
 #if VR_MODE_COMPOSITE == VR_COMPOSITE_FORWARD
         const float t_out = fmin(macrocell_boundary(P, macro, o, d, inv_d, 1), t_far);
-        next_lookup = max(k + 1, (int)floor((t_out - t_start) / P->dt - j));
+        const float margin = 1e-3f * P->dt + 1e-6f * fabs(t_out);
+        next_lookup = max(k + 1, (int)ceil((t_out - margin - t_start) / P->dt - j));
         if (empty) {
           k = next_lookup - 1;
           continue;
         }
 #else
         const float t_in = fmax(macrocell_boundary(P, macro, o, d, inv_d, 0), t_start);
-        next_lookup = min(k - 1, (int)ceil((t_in - t_start) / P->dt - j));
+        const float margin = 1e-3f * P->dt + 1e-6f * fabs(t_in);
+        next_lookup = min(k - 1, (int)floor((t_in + margin - t_start) / P->dt - j));
         if (empty) {
           k = next_lookup + 1;
           continue;
