@@ -239,7 +239,7 @@ TEST_CASE("device renders are deterministic across runs, tiles and work-group sh
 
 TEST_CASE("empty-space skipping leaves the image unchanged to the bit", "[device][render]") {
   const auto& ctx = test::device_context();
-  Volume v = make_procedural("plume:48", 1);
+  Volume v = make_procedural("plume:96", 1);  // 48x96x48: several 16-voxel macrocells per axis
   for (bool tf : {false, true}) {
     RenderSettings s = small(64, 48);
     s.shadows = Shadows::rays;

@@ -92,8 +92,10 @@ float corrected_opacity(float alpha, float dt, float unit_distance);
 // report's classifier exp(-density dt) in .x.
 std::vector<glm::vec4> make_device_lut(const RenderSettings& settings);
 
-// Macrocell edge in voxel steps for empty-space skipping.
-constexpr int kMacrocellSize = 8;
+// Macrocell edge in voxel steps for empty-space skipping. 16 measured best (bench, VTK peer
+// scene 107 ms at 8, 78 at 16, 75 at 32; the default plume 80, 64 and 85 ms): fewer lookups
+// against fewer skipped samples.
+constexpr int kMacrocellSize = 16;
 
 // Macrocell grid dims for a volume (at least 1 per axis).
 glm::ivec3 macrocell_dims(glm::ivec3 volume_dims);
