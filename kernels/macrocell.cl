@@ -10,12 +10,15 @@ __kernel void build_macrocells(__global const float* density, __constant VolumeD
   if (cx >= cells.x || cy >= cells.y || cz >= cells.z) return;
   const int B = cells.w;
   const int nx = vol->dims.x, ny = vol->dims.y, nz = vol->dims.z;
-  const int x1 = min((cx + 1) * B, nx - 1), y1 = min((cy + 1) * B, ny - 1), z1 = min((cz + 1) * B, nz - 1);
+  /* One voxel beyond the cell's faces: the trilinear support of every point within a voxel of
+   * the cell (the ray marcher's cell walk may place a sample that close past a face). */
+  const int x0 = max(cx * B - 1, 0), y0 = max(cy * B - 1, 0), z0 = max(cz * B - 1, 0);
+  const int x1 = min((cx + 1) * B + 1, nx - 1), y1 = min((cy + 1) * B + 1, ny - 1), z1 = min((cz + 1) * B + 1, nz - 1);
   float lo = INFINITY, hi = -INFINITY;
-  for (int z = cz * B; z <= z1; ++z)
-    for (int y = cy * B; y <= y1; ++y) {
+  for (int z = z0; z <= z1; ++z)
+    for (int y = y0; y <= y1; ++y) {
       const size_t row = (size_t)nx * ((size_t)y + (size_t)ny * (size_t)z);
-      for (int x = cx * B; x <= x1; ++x) {
+      for (int x = x0; x <= x1; ++x) {
         const float v = density[row + (size_t)x];
         lo = fmin(lo, v);
         hi = fmax(hi, v);

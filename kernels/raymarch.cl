@@ -119,35 +119,28 @@ inline float light_transmittance(__global const float* density, __global const f
 #endif
 }
 
-/* Empty-space skipping: is the macrocell holding p empty for the current classifier? */
-inline int macrocell_empty(__global const uchar* occupancy, __constant RenderParams* P, float3 p, int3* cell) {
-  const int B = P->macro_dims.w;
-  const float3 u = (p - P->volume.origin.xyz) * (P->volume.inv_spacing.xyz * (1.0f / (float)B));
-  *cell = clamp(convert_int3(floor(u)), (int3)(0), P->macro_dims.xyz - 1);
-  return !occupancy[(size_t)cell->x + (size_t)P->macro_dims.x * ((size_t)cell->y + (size_t)P->macro_dims.y * (size_t)cell->z)];
-}
-
-/* Ray parameter where the ray (o, d) leaves macrocell `cell` (forward marching) or enters it
- * (backward): the nearest far slab, or the farthest near slab, per axis. inv_d is 1/d with 0 on
- * axes the ray is parallel to (they bound nothing). */
-inline float macrocell_boundary(__constant RenderParams* P, int3 cell, float3 o, float3 d, float3 inv_d, int leaving) {
-  const int B = P->macro_dims.w;
-  const float3 lo = P->volume.origin.xyz + convert_float3(cell * B) * P->volume.spacing.xyz;
-  const float3 hi = P->volume.origin.xyz + convert_float3(min((cell + 1) * B, P->volume.dims.xyz - 1)) * P->volume.spacing.xyz;
-  const float3 t_lo = (lo - o) * inv_d, t_hi = (hi - o) * inv_d;
-  const float3 t_far = fmax(t_lo, t_hi), t_near = fmin(t_lo, t_hi);
-  if (leaving) {
-    float t = INFINITY;
-    if (d.x != 0.0f) t = fmin(t, t_far.x);
-    if (d.y != 0.0f) t = fmin(t, t_far.y);
-    if (d.z != 0.0f) t = fmin(t, t_far.z);
-    return t;
-  }
-  float t = -INFINITY;
-  if (d.x != 0.0f) t = fmax(t, t_near.x);
-  if (d.y != 0.0f) t = fmax(t, t_near.y);
-  if (d.z != 0.0f) t = fmax(t, t_near.z);
-  return t;
+/* Empty-space skipping. The host gives each macrocell its chessboard distance D to the nearest
+ * occupied cell (0 = occupied), so the cube of cells within D-1 of an empty cell is empty and a
+ * ray leaps to that cube's exit in one step (the "proximity clouds" idea); an occupied cell is
+ * left at its own exit. The leap is a slab test in cell coordinates u = u0 + tau * du, where tau
+ * is the distance along the marching direction from the first sample. Returns the tau where the
+ * ray leaves the cube; *empty tells whether the cube is empty. */
+inline float macrocell_leap(__global const uchar* distance, __constant RenderParams* P, float3 u0, float3 du,
+                            float3 inv_du, float tau, int* empty) {
+  const int4 g = P->macro_dims;
+  const int3 c = clamp(convert_int3(floor(u0 + tau * du)), (int3)(0), g.xyz - 1);
+  const int D = distance[c.x + g.x * (c.y + g.y * c.z)];
+  *empty = D > 0;
+  const float r = (float)max(D - 1, 0);
+  const float3 lo = convert_float3(c) - r, hi = convert_float3(c) + 1.0f + r;
+  /* The face ahead on each axis; axes the ray is parallel to (inv_du = 0) bound nothing. */
+  const float3 face = (float3)(du.x > 0.0f ? hi.x : lo.x, du.y > 0.0f ? hi.y : lo.y, du.z > 0.0f ? hi.z : lo.z);
+  const float3 tau_face = (face - u0) * inv_du;
+  float tau_exit = INFINITY;
+  if (du.x != 0.0f) tau_exit = fmin(tau_exit, tau_face.x);
+  if (du.y != 0.0f) tau_exit = fmin(tau_exit, tau_face.y);
+  if (du.z != 0.0f) tau_exit = fmin(tau_exit, tau_face.z);
+  return tau_exit;
 }
 
 /* exp(-rho dt) of the report's classifier: from the per-dt table in lut[].x over rho in [0,1]
@@ -217,7 +210,7 @@ inline float4 classify_value(__global const float4* lut, __constant RenderParams
 }
 
 __kernel void render_image(__global const float* density, __global const float4* gradient_density,
-                           __global const float4* lut, __global const uchar* occupancy,
+                           __global const float4* lut, __global const uchar* macro_distance,
                            __global const float* light_volume, __constant RenderParams* P, __global float4* image,
                            __global uint2* sample_counts) {
   const int px = (int)get_global_id(0), py = (int)get_global_id(1);
@@ -252,83 +245,86 @@ __kernel void render_image(__global const float* density, __global const float4*
     const int count = span >= 0.0f ? (int)floor(span) + 1 : 0;
 
 #if VR_MODE_BLEND == VR_BLEND_COMPOSITE
-    const int skipping = P->macro_dims.w > 0;
-    const float3 inv_d = (float3)(d.x != 0.0f ? 1.0f / d.x : 0.0f, d.y != 0.0f ? 1.0f / d.y : 0.0f,
-                                  d.z != 0.0f ? 1.0f / d.z : 0.0f);
-    /* The macrocell is looked up once per cell crossed, not per sample: after a lookup, the
-     * samples strictly inside the same cell need none. */
+    /* Samples are visited in compositing order by their rank m: forward k = m, backward
+     * k = count-1-m, sample m at distance m dt from the first one. With skipping, the ray leaps
+     * cell by cell (or empty cube by empty cube) in the same order, each step taking the samples
+     * before its exit; those of empty cubes are jumped over. A sample that rounding places in a
+     * neighbouring cell lies within far less than a voxel of it, and each cell's min/max covers
+     * one voxel beyond its faces, so skipping stays conservative. Positions are always t_start + (k + j) dt, so
+     * the image is the same with or without skipping. */
 #if VR_MODE_COMPOSITE == VR_COMPOSITE_FORWARD
-    int next_lookup = 0;
-    for (int k = 0; k < count; ++k) {
+    const float t_first = t_start + j * P->dt;
+    const float3 walk_dir = d;
 #else
-    int next_lookup = count - 1;
-    for (int k = count - 1; k >= 0; --k) {
+    const float t_first = t_start + ((float)(count - 1) + j) * P->dt;
+    const float3 walk_dir = -d;
 #endif
-      const float t = t_start + ((float)k + j) * P->dt;
-      const float3 p = o + t * d;
-#if VR_MODE_COMPOSITE == VR_COMPOSITE_FORWARD
-      if (skipping && k >= next_lookup) {
-#else
-      if (skipping && k <= next_lookup) {
-#endif
-        /* Jump over an empty macrocell to the first sample within `margin` of its exit. The
-         * skipped samples lie inside the cell by more than the margin, far beyond float rounding,
-         * so no sample that could contribute is skipped and the image cannot change. Landing
-         * just past the exit (rather than on the last sample inside) saves a second lookup of
-         * the same cell. */
-        int3 macro;
-        const int empty = macrocell_empty(occupancy, P, p, &macro);
-#if VR_MODE_COMPOSITE == VR_COMPOSITE_FORWARD
-        const float t_out = fmin(macrocell_boundary(P, macro, o, d, inv_d, 1), t_far);
-        const float margin = 1e-3f * P->dt + 1e-6f * fabs(t_out);
-        next_lookup = max(k + 1, (int)ceil((t_out - margin - t_start) / P->dt - j));
+    const int skipping = P->macro_dims.w > 0 && count > 0;
+    /* Cell coordinates along the walk: u0 at the first sample, du per unit of distance. */
+    const float3 cell_size = (float)max(P->macro_dims.w, 1) * P->volume.spacing.xyz;
+    const float3 u0 = (o + t_first * d - P->volume.origin.xyz) / cell_size, du = walk_dir / cell_size;
+    const float3 inv_du = (float3)(du.x != 0.0f ? 1.0f / du.x : 0.0f, du.y != 0.0f ? 1.0f / du.y : 0.0f,
+                                   du.z != 0.0f ? 1.0f / du.z : 0.0f);
+    int m = 0, terminated = 0;
+    while (m < count && !terminated) {
+      int m_end = count;
+      if (skipping) {
+        int empty;
+        const float tau_exit = macrocell_leap(macro_distance, P, u0, du, inv_du, (float)m * P->dt, &empty);
+        /* The samples before the exit; at least sample m itself, which lies in the first cell
+         * (up to rounding), so every step makes progress. */
+        const float e = ceil(tau_exit / P->dt);
+        m_end = e < (float)count ? max((int)e, m + 1) : count;
         if (empty) {
-          k = next_lookup - 1;
+          m = m_end;
           continue;
         }
-#else
-        const float t_in = fmax(macrocell_boundary(P, macro, o, d, inv_d, 0), t_start);
-        const float margin = 1e-3f * P->dt + 1e-6f * fabs(t_in);
-        next_lookup = min(k - 1, (int)floor((t_in + margin - t_start) / P->dt - j));
-        if (empty) {
-          k = next_lookup + 1;
-          continue;
-        }
-#endif
       }
-      ++primary_samples;
-      /* Classify from density first: a sample that contributes nothing (zero density for the
-       * report's classifier, zero opacity for a TF) never fetches its gradient. */
-      const VolCell cell = vol_cell(&P->volume, p);
-      const float rho = cell_density(density, P, cell);
+      for (; m < m_end; ++m) {
+#if VR_MODE_COMPOSITE == VR_COMPOSITE_FORWARD
+        const int k = m;
+#else
+        const int k = count - 1 - m;
+#endif
+        const float t = t_start + ((float)k + j) * P->dt;
+        const float3 p = o + t * d;
+        ++primary_samples;
+        /* Classify from density first: a sample that contributes nothing (zero density for the
+         * report's classifier, zero opacity for a TF) never fetches its gradient. */
+        const VolCell cell = vol_cell(&P->volume, p);
+        const float rho = cell_density(density, P, cell);
 #if VR_MODE_CLASSIFIER == VR_CLASSIFIER_TF
-      const float4 tf = tf_lookup(lut, P->tf_size, rho);
-      if (!(tf.w > 0.0f)) continue;
-      float a = tf.w;
-      float3 rgb = tf.xyz;
-      if (P->shading_flags & (VR_SHADE_LIGHTING | VR_SHADE_GRADIENT_OPACITY)) {
-        const float3 g = cell_gradient(gradient_density, P, cell);
-        if (P->shading_flags & VR_SHADE_GRADIENT_OPACITY) {
-          const float g_max = P->volume.max_gradient_norm;
-          a *= g_max > 0.0f ? fmin(fast_norm(g) / g_max, 1.0f) : 0.0f;
+        const float4 tf = tf_lookup(lut, P->tf_size, rho);
+        if (!(tf.w > 0.0f)) continue;
+        float a = tf.w;
+        float3 rgb = tf.xyz;
+        if (P->shading_flags & (VR_SHADE_LIGHTING | VR_SHADE_GRADIENT_OPACITY)) {
+          const float3 g = cell_gradient(gradient_density, P, cell);
+          if (P->shading_flags & VR_SHADE_GRADIENT_OPACITY) {
+            const float g_max = P->volume.max_gradient_norm;
+            a *= g_max > 0.0f ? fmin(fast_norm(g) / g_max, 1.0f) : 0.0f;
+          }
+          if (P->shading_flags & VR_SHADE_LIGHTING)
+            rgb = shade_surface(P, p, d, rgb, g, light_transmittance(density, light_volume, P, p, &shadow_samples));
         }
-        if (P->shading_flags & VR_SHADE_LIGHTING) rgb = shade_surface(P, p, d, rgb, g, light_transmittance(density, light_volume, P, p, &shadow_samples));
-      }
-      const float4 src = (float4)(rgb * a, a); /* premultiplied */
+        const float4 src = (float4)(rgb * a, a); /* premultiplied */
 #else
-      if (!(rho > 0.0f)) continue;
-      const float4 src =
-          classify_report(density, light_volume, lut, P, p, d, rho, cell_gradient(gradient_density, P, cell),
-                          &shadow_samples);
+        if (!(rho > 0.0f)) continue;
+        const float4 src = classify_report(density, light_volume, lut, P, p, d, rho,
+                                           cell_gradient(gradient_density, P, cell), &shadow_samples);
 #endif
 #if VR_MODE_COMPOSITE == VR_COMPOSITE_FORWARD
-      C += (1.0f - A) * src.xyz;
-      A += (1.0f - A) * src.w;
-      if (A >= P->early_termination) break;
+        C += (1.0f - A) * src.xyz;
+        A += (1.0f - A) * src.w;
+        if (A >= P->early_termination) {
+          terminated = 1;
+          break;
+        }
 #else
-      C = src.xyz + (1.0f - src.w) * C;
-      A = src.w + (1.0f - src.w) * A;
+        C = src.xyz + (1.0f - src.w) * C;
+        A = src.w + (1.0f - src.w) * A;
 #endif
+      }
     }
 
 #elif VR_MODE_BLEND == VR_BLEND_ISOSURFACE

@@ -114,7 +114,8 @@ typedef struct RenderParams {
   vr_int frame_index;    /* seeds the jitter hash */
   vr_int pad0, pad1; /* (the Phong exponents are program defines, VR_SHININESS/VR_SPECULAR_POWER) */
   /* Empty-space skipping: macrocell grid dims; w = cell edge in voxel steps (0 = no skipping).
-   * Cell c covers voxels [c*w, min((c+1)*w, n-1)] on each axis, both ends included. */
+   * Cell c spans voxel coordinates [c*w, (c+1)*w]; its min/max covers voxels
+   * [max(c*w-1, 0), min((c+1)*w+1, n-1)] on each axis, both ends included. */
   vr_int4 macro_dims;
   VolumeDesc light_grid; /* the light transmittance grid of VR_SHADOWS_VOLUME */
 } RenderParams;

@@ -247,8 +247,12 @@ TEST_CASE("empty-space skipping leaves the image unchanged to the bit", "[device
       s.classifier = Classifier::tf;
       s.tf = std::make_shared<TransferFunction>(make_preset_transfer_function("magma", std::string_view("0:0,0.2:0,0.6:0.2,1:0.5")));
     }
-    for (Composite comp : {Composite::forward, Composite::backward}) {
+    // Perspective, and orthographic along +z: rays parallel to two axes, many of them running
+    // along macrocell faces.
+    for (int view = 0; view < 4; ++view) {
+      const Composite comp = view % 2 ? Composite::backward : Composite::forward;
       s.composite = comp;
+      s.camera.projection = view < 2 ? Projection::perspective : Projection::orthographic;
       const Camera cam = make_camera(s.camera, v, s.width, s.height);
       const DeviceVolume dv(ctx, v);
       DeviceRenderer r(ctx);
@@ -259,7 +263,8 @@ TEST_CASE("empty-space skipping leaves the image unchanged to the bit", "[device
       s.empty_space_skipping = false;
       const Image full = r.render(dv, s, cam);
       const auto all_samples = r.last_times().primary_samples;
-      INFO((tf ? "tf" : "report") << (comp == Composite::forward ? " forward" : " backward") << ": samples "
+      INFO((tf ? "tf" : "report") << (comp == Composite::forward ? " forward" : " backward")
+                                  << (view < 2 ? " perspective" : " orthographic") << ": samples "
                                   << skipped_samples << " of " << all_samples);
       CHECK(same_bytes(skipped, full));
       CHECK(same_bytes(skipped_ref, render_frame_reference(v, s, cam)));

@@ -118,9 +118,9 @@ std::vector<bool> empty_macrocells(const Volume& vol, const RenderSettings& s) {
     for (int cy = 0; cy < cells.y; ++cy)
       for (int cx = 0; cx < cells.x; ++cx) {
         float lo = INFINITY, hi = -INFINITY;
-        for (int k = cz * B; k <= std::min((cz + 1) * B, vol.dims.z - 1); ++k)
-          for (int j = cy * B; j <= std::min((cy + 1) * B, vol.dims.y - 1); ++j)
-            for (int i = cx * B; i <= std::min((cx + 1) * B, vol.dims.x - 1); ++i) {
+        for (int k = std::max(cz * B - 1, 0); k <= std::min((cz + 1) * B + 1, vol.dims.z - 1); ++k)
+          for (int j = std::max(cy * B - 1, 0); j <= std::min((cy + 1) * B + 1, vol.dims.y - 1); ++j)
+            for (int i = std::max(cx * B - 1, 0); i <= std::min((cx + 1) * B + 1, vol.dims.x - 1); ++i) {
               lo = std::min(lo, vol.at(i, j, k));
               hi = std::max(hi, vol.at(i, j, k));
             }

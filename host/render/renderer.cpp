@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "render/macrocells.h"
 #include "util/interrupt.h"
 
 namespace vr {
@@ -84,10 +85,10 @@ Image DeviceRenderer::render(const DeviceVolume& volume, const RenderSettings& s
   const bool skipping = settings.empty_space_skipping && settings.blend == Blend::composite;
   const glm::ivec3 cells = volume.macrocell_grid();
   params.macro_dims = {{cells.x, cells.y, cells.z, skipping ? kMacrocellSize : 0}};
-  const std::vector<cl_uchar> occupancy =
-      skipping ? macrocell_occupancy(volume, settings, lut) : std::vector<cl_uchar>(1, 1);
-  cl::Buffer occupancy_buffer(ctx_, occupancy.size(), CL_MEM_READ_ONLY, "macrocell occupancy");
-  occupancy_buffer.write(ctx_, occupancy.data(), occupancy.size(), &ev);
+  const std::vector<cl_uchar> distances =
+      skipping ? macrocell_distances(macrocell_occupancy(volume, settings, lut), cells) : std::vector<cl_uchar>(1, 0);
+  cl::Buffer distance_buffer(ctx_, distances.size(), CL_MEM_READ_ONLY, "macrocell distances");
+  distance_buffer.write(ctx_, distances.data(), distances.size(), &ev);
   times_.upload_ms += timed(ev);
 
   const float dummy_light = 1.0f;
@@ -114,7 +115,7 @@ Image DeviceRenderer::render(const DeviceVolume& volume, const RenderSettings& s
   kernel.set_arg(0, volume.density());
   kernel.set_arg(1, volume.gradient_density());
   kernel.set_arg(2, lut_buffer);
-  kernel.set_arg(3, occupancy_buffer);
+  kernel.set_arg(3, distance_buffer);
   kernel.set_arg(4, *light);
   kernel.set_arg(5, params_buffer);
   kernel.set_arg(6, image_buffer);

@@ -92,10 +92,11 @@ float corrected_opacity(float alpha, float dt, float unit_distance);
 // report's classifier exp(-density dt) in .x.
 std::vector<glm::vec4> make_device_lut(const RenderSettings& settings);
 
-// Macrocell edge in voxel steps for empty-space skipping. 16 measured best (bench, VTK peer
-// scene 107 ms at 8, 78 at 16, 75 at 32; the default plume 80, 64 and 85 ms): fewer lookups
-// against fewer skipped samples.
-constexpr int kMacrocellSize = 16;
+// Macrocell edge in voxel steps for empty-space skipping. With distance leaps (raymarch.cl)
+// 8 measured best: kernel instructions at 256x256 (scripts/kernel_instructions.sh) on the VTK
+// peer scene 170/168/188 M for 4/8/16, default plume 110/117/136 M; 4 makes the host's
+// distance transform 8x larger for no gain.
+constexpr int kMacrocellSize = 8;
 
 // Macrocell grid dims for a volume (at least 1 per axis).
 glm::ivec3 macrocell_dims(glm::ivec3 volume_dims);
