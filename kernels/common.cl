@@ -86,6 +86,78 @@ inline float4 vol_sample_trilinear4(__global const float4* values, __constant Vo
   return vol_interpolate4(values, v, vol_cell(v, p));
 }
 
+/* The gradient at a voxel is the central difference at the nearest interior voxel (the stencil
+ * centre clamped to [1, n-2] on every axis; 0 on an axis of fewer than 3 voxels), as
+ * gradient.cl stores it. These compute it from the density instead, for the on-the-fly layout. */
+inline int vol_stencil_center(int i, int n) { return n >= 3 ? clamp(i, 1, n - 2) : i; }
+
+/* The gradient of voxel (i, j, k) from the density, the same operations as gradient.cl. */
+inline float3 vol_voxel_gradient(__global const float* density, __constant VolumeDesc* v, int i, int j, int k) {
+  const int3 n = v->dims.xyz;
+  const size_t sy = (size_t)n.x, sz = (size_t)n.x * (size_t)n.y;
+  const size_t at = (size_t)vol_stencil_center(i, n.x) + sy * (size_t)vol_stencil_center(j, n.y) +
+                    sz * (size_t)vol_stencil_center(k, n.z);
+  return (float3)(n.x >= 3 ? (density[at + 1] - density[at - 1]) / (2.0f * v->spacing.x) : 0.0f,
+                  n.y >= 3 ? (density[at + sy] - density[at - sy]) / (2.0f * v->spacing.y) : 0.0f,
+                  n.z >= 3 ? (density[at + sz] - density[at - sz]) / (2.0f * v->spacing.z) : 0.0f);
+}
+
+/* Trilinear interpolation of 8 corner values (index bits: x, y, z), x first as everywhere. */
+inline float trilerp(float c000, float c100, float c010, float c110, float c001, float c101, float c011, float c111,
+                     float3 f) {
+  return mix(mix(mix(c000, c100, f.x), mix(c010, c110, f.x), f.y), mix(mix(c001, c101, f.x), mix(c011, c111, f.x), f.y),
+             f.z);
+}
+
+/* Trilinear interpolation of the voxel gradients over cell c, from the density alone: each of the
+ * 8 corners' central differences (48 loads from a few cache lines), the differences interpolated,
+ * then divided by twice the spacing once (interpolation is linear, so this equals interpolating
+ * the stored gradients up to rounding). Scalar per component: gathering float3 corners costs
+ * more shuffles than it saves. Indices fit int: volumes hold at most 2^30 voxels. */
+/* trilerp of corners given as (lower x, upper x) pairs per (y, z) corner. */
+inline float trilerp2(float2 y0z0, float2 y1z0, float2 y0z1, float2 y1z1, float3 f) {
+  return trilerp(y0z0.x, y0z0.y, y1z0.x, y1z0.y, y0z1.x, y0z1.y, y1z1.x, y1z1.y, f);
+}
+
+inline float3 vol_gradient_on_the_fly(__global const float* density, __constant VolumeDesc* v, VolCell c) {
+  const int3 n = v->dims.xyz;
+  if (c.i0 >= 1 && c.i0 <= n.x - 3 && c.j0 >= 1 && c.j0 <= n.y - 3 && c.k0 >= 1 && c.k0 <= n.z - 3) {
+    /* Interior cell (no stencil clamping): the 32 voxels in 12 short vector loads. b is corner
+     * (x0, y0, z0); r_yz holds x0-1 .. x0+2 on the row of corner (y, z). */
+    const size_t sy = (size_t)n.x, sz = (size_t)n.x * (size_t)n.y;
+    __global const float* b = density + vol_cell_base(v, c);
+    const float4 r00 = vload4(0, b - 1), r10 = vload4(0, b + sy - 1), r01 = vload4(0, b + sz - 1),
+                 r11 = vload4(0, b + sy + sz - 1);
+    /* The rows before and after the cell: y0-1 and y0+2 (per z), z0-1 and z0+2 (per y). */
+    const float2 ym0 = vload2(0, b - sy), yp0 = vload2(0, b + 2 * sy), ym1 = vload2(0, b - sy + sz),
+                 yp1 = vload2(0, b + 2 * sy + sz);
+    const float2 zm0 = vload2(0, b - sz), zp0 = vload2(0, b + 2 * sz), zm1 = vload2(0, b - sz + sy),
+                 zp1 = vload2(0, b + 2 * sz + sy);
+    const float3 diff = (float3)(
+        trilerp2(r00.zw - r00.xy, r10.zw - r10.xy, r01.zw - r01.xy, r11.zw - r11.xy, c.f),
+        trilerp2(r10.yz - ym0, yp0 - r00.yz, r11.yz - ym1, yp1 - r01.yz, c.f),
+        trilerp2(r01.yz - zm0, r11.yz - zm1, zp0 - r00.yz, zp1 - r10.yz, c.f));
+    return diff / (2.0f * v->spacing.xyz);
+  }
+  const int sy = n.x, sz = n.x * n.y;
+  /* Stencil half-width per axis; 0 on an axis of fewer than 3 voxels, whose component is 0. */
+  const int hx = n.x >= 3 ? 1 : 0, hy = n.y >= 3 ? sy : 0, hz = n.z >= 3 ? sz : 0;
+  const int x0 = vol_stencil_center(c.i0, n.x), x1 = vol_stencil_center(c.i0 + (c.di ? 1 : 0), n.x);
+  const int y0 = vol_stencil_center(c.j0, n.y), y1 = vol_stencil_center(c.j0 + (c.dj ? 1 : 0), n.y);
+  const int z0 = vol_stencil_center(c.k0, n.z), z1 = vol_stencil_center(c.k0 + (c.dk ? 1 : 0), n.z);
+  __global const float* b = density + (x0 + sy * y0 + sz * z0);
+  /* Offsets of the upper corners' stencil centres from the lower one (0 where they coincide). */
+  const int ex = x1 - x0, ey = (y1 - y0) * sy, ez = (z1 - z0) * sz;
+#define VR_DIFF(o, h) (b[(o) + (h)] - b[(o) - (h)])
+#define VR_CORNERS(h)                                                                                            \
+  VR_DIFF(0, h), VR_DIFF(ex, h), VR_DIFF(ey, h), VR_DIFF(ex + ey, h), VR_DIFF(ez, h), VR_DIFF(ex + ez, h),     \
+      VR_DIFF(ey + ez, h), VR_DIFF(ex + ey + ez, h)
+  const float3 diff = (float3)(trilerp(VR_CORNERS(hx), c.f), trilerp(VR_CORNERS(hy), c.f), trilerp(VR_CORNERS(hz), c.f));
+#undef VR_CORNERS
+#undef VR_DIFF
+  return diff / (2.0f * v->spacing.xyz);
+}
+
 /* Index of the nearest of the cell's 8 corners. */
 inline size_t vol_cell_nearest(__constant VolumeDesc* v, VolCell c) {
   return vol_cell_base(v, c) + (c.f.x >= 0.5f ? (size_t)c.di : 0) + (c.f.y >= 0.5f ? (size_t)c.dj : 0) +

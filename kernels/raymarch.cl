@@ -29,6 +29,9 @@
 #ifndef VR_MODE_JITTER
 #define VR_MODE_JITTER 0
 #endif
+#ifndef VR_MODE_GRADIENTS
+#define VR_MODE_GRADIENTS VR_GRADIENTS_STORED
+#endif
 
 /* The Phong exponents are compiled in (the host passes them as defines), so x^n unrolls into
  * a few multiplications instead of a data-dependent loop. */
@@ -89,20 +92,28 @@ inline float cell_density(__global const float* density, __constant RenderParams
 #endif
 }
 
-inline float3 cell_gradient(__global const float4* gradient_density, __constant RenderParams* P, VolCell c) {
+/* The gradient at a sample: interpolated from the stored per-voxel gradients, or computed from
+ * the density (VR_GRADIENTS_ON_THE_FLY; `gradient_density` is then unused). Nearest takes the
+ * nearest voxel's gradient either way. */
+inline float3 cell_gradient(__global const float* density, __global const float4* gradient_density,
+                            __constant RenderParams* P, VolCell c) {
+#if VR_MODE_GRADIENTS == VR_GRADIENTS_ON_THE_FLY
 #if VR_MODE_INTERP == VR_INTERP_TRILINEAR
+  return vol_gradient_on_the_fly(density, &P->volume, c);
+#else
+  return vol_voxel_gradient(density, &P->volume, c.i0 + (c.di && c.f.x >= 0.5f ? 1 : 0),
+                            c.j0 + (c.dj && c.f.y >= 0.5f ? 1 : 0), c.k0 + (c.dk && c.f.z >= 0.5f ? 1 : 0));
+#endif
+#elif VR_MODE_INTERP == VR_INTERP_TRILINEAR
   return vol_interpolate4(gradient_density, &P->volume, c).xyz;
 #else
   return gradient_density[vol_cell_nearest(&P->volume, c)].xyz;
 #endif
 }
 
-inline float3 sample_gradient(__global const float4* gradient_density, __constant RenderParams* P, float3 p) {
-#if VR_MODE_INTERP == VR_INTERP_TRILINEAR
-  return vol_sample_trilinear4(gradient_density, &P->volume, p).xyz;
-#else
-  return gradient_density[vol_nearest_index(&P->volume, p)].xyz;
-#endif
+inline float3 sample_gradient(__global const float* density, __global const float4* gradient_density,
+                              __constant RenderParams* P, float3 p) {
+  return cell_gradient(density, gradient_density, P, vol_cell(&P->volume, p));
 }
 
 /* The light reaching p: a shadow ray, a lookup in the precomputed light volume, or 1.
@@ -299,7 +310,7 @@ __kernel void render_image(__global const float* density, __global const float4*
         float a = tf.w;
         float3 rgb = tf.xyz;
         if (P->shading_flags & (VR_SHADE_LIGHTING | VR_SHADE_GRADIENT_OPACITY)) {
-          const float3 g = cell_gradient(gradient_density, P, cell);
+          const float3 g = cell_gradient(density, gradient_density, P, cell);
           if (P->shading_flags & VR_SHADE_GRADIENT_OPACITY) {
             const float g_max = P->volume.max_gradient_norm;
             a *= g_max > 0.0f ? fmin(fast_norm(g) / g_max, 1.0f) : 0.0f;
@@ -311,7 +322,7 @@ __kernel void render_image(__global const float* density, __global const float4*
 #else
         if (!(rho > 0.0f)) continue;
         const float4 src = classify_report(density, light_volume, lut, P, p, d, rho,
-                                           cell_gradient(gradient_density, P, cell), &shadow_samples);
+                                           cell_gradient(density, gradient_density, P, cell), &shadow_samples);
 #endif
 #if VR_MODE_COMPOSITE == VR_COMPOSITE_FORWARD
         C += (1.0f - A) * src.xyz;
@@ -354,7 +365,7 @@ __kernel void render_image(__global const float* density, __global const float4*
         }
         const float3 p = o + t_hit * d;
         const float4 base = classify_value(lut, P, P->iso_value);
-        const float3 g = sample_gradient(gradient_density, P, p);
+        const float3 g = sample_gradient(density, gradient_density, P, p);
         C = shade_surface(P, p, d, base.xyz, g, light_transmittance(density, light_volume, P, p, &shadow_samples));
         A = 1.0f;
         break;

@@ -104,7 +104,9 @@ TEST_CASE("a platform or device that does not exist: exit 3 with one line, no ou
 
 // PoCL's POCL_MEMORY_LIMIT=1 (GiB) makes its device report 1 GiB of global memory and a largest
 // allocation of 256 MiB: a 257^3 volume's gradient+density buffer (16 B per voxel, 259 MiB) no
-// longer fits, and vr::cl::Buffer refuses it before asking the driver.
+// longer fits, and vr::cl::Buffer refuses it before asking the driver. Where gradients are
+// stored by request (slice, --gradients stored) that is exit 5; by default (auto) the renderer
+// computes them on the fly instead and the frame renders.
 TEST_CASE("a volume beyond the device's largest allocation: exit 5 before allocating, no output", "[device][cli][failure]") {
   const std::string env = "POCL_MEMORY_LIMIT=1 VOLRENDER_PLATFORM=pocl";
   const auto devices = run_volrender("devices", env);
@@ -113,8 +115,8 @@ TEST_CASE("a volume beyond the device's largest allocation: exit 5 before alloca
   REQUIRE(devices.out.find("max_allocation_mib: 256.0") != std::string::npos);
 
   TempDir dir;
-  for (const std::string& cmd : std::vector<std::string>{"info --procedural sphere:257", "slice --procedural sphere:257 --out " + (dir / "s.png"),
-                                "render --procedural sphere:257 --width 8 --height 8 --out " + (dir / "r.png")}) {
+  for (const std::string& cmd : std::vector<std::string>{"slice --procedural sphere:257 --out " + (dir / "s.png"),
+                                "render --procedural sphere:257 --gradients stored --width 8 --height 8 --out " + (dir / "r.png")}) {
     INFO(cmd);
     const auto r = run_volrender(cmd, env);
     CHECK(r.exit_code == vr::kExitDeviceLimit);
@@ -124,7 +126,15 @@ TEST_CASE("a volume beyond the device's largest allocation: exit 5 before alloca
   }
   CHECK(dir.entries().empty());
   // Just below the limit the same device takes it.
-  CHECK(run_volrender("info --procedural sphere:160", env).exit_code == 0);
+  CHECK(run_volrender("slice --procedural sphere:160 --out " + (dir / "s.png"), env).exit_code == 0);
+  fs::remove(dir / "s.png");
+  // Automatic storage: the same volume with 4 bytes a voxel.
+  const auto fly = run_volrender("bench --procedural sphere:257 --width 8 --height 8 --runs 1 --warmup 0 --no-reference", env);
+  CHECK(fly.exit_code == 0);
+  CHECK(fly.out.find("gradients on the fly") != std::string::npos);
+  CHECK(run_volrender("render --procedural sphere:257 --width 8 --height 8 --out " + (dir / "r.png"), env).exit_code == 0);
+  CHECK(fs::exists(dir / "r.png"));
+  CHECK(run_volrender("info --procedural sphere:257", env).exit_code == 0);
 }
 
 TEST_CASE("an unwritable output: exit 2 with one line, no file and no temporary left", "[cli][failure]") {

@@ -1,5 +1,6 @@
 // Gradient preprocessing: the reference against analytic truth and the boundary rule, then the
-// device kernel and its max-norm reduction against the reference.
+// device kernel and its max-norm reduction against the reference, and gradients computed on the
+// fly against stored ones.
 #include <cmath>
 #include <random>
 
@@ -9,6 +10,8 @@
 #include "device_fixture.h"
 #include "reference/gradient.h"
 #include "render/device_volume.h"
+#include "render/renderer.h"
+#include "render/transfer_function.h"
 #include "volume/load.h"
 #include "volume/procedural.h"
 
@@ -154,5 +157,73 @@ TEST_CASE("device gradient matches the reference", "[device][gradient]") {
   SECTION("plume") { check_device_matches_reference(make_procedural("plume:64", 1)); }
   SECTION("real volume: carotid (.bin)") {
     check_device_matches_reference(load_volume_file(VOLRENDER_SOURCE_DIR "/data/derived/carotid_76x49x45.a5.bin", {}));
+  }
+}
+
+TEST_CASE("automatic gradient storage stores when it fits the device", "[gradient]") {
+  cl::DeviceInfo d;
+  d.global_mem = 8ull << 30;
+  d.max_alloc = 2ull << 30;
+  const size_t v256 = size_t(256) * 256 * 256, v512 = size_t(512) * 512 * 512;
+  CHECK(resolve_gradient_storage(GradientStorage::automatic, d, v256) == GradientStorage::stored);
+  // 512^3: the packed buffer (2 GiB) fits one allocation, but with the density 2.5 GiB of 8 is
+  // under half the memory: stored. On a 4 GiB device it is not.
+  CHECK(resolve_gradient_storage(GradientStorage::automatic, d, v512) == GradientStorage::stored);
+  d.global_mem = 4ull << 30;
+  CHECK(resolve_gradient_storage(GradientStorage::automatic, d, v512) == GradientStorage::on_the_fly);
+  d.global_mem = 64ull << 30;
+  d.max_alloc = 1ull << 30;  // the packed buffer exceeds the largest allocation
+  CHECK(resolve_gradient_storage(GradientStorage::automatic, d, v512) == GradientStorage::on_the_fly);
+  CHECK(resolve_gradient_storage(GradientStorage::stored, d, v512) == GradientStorage::stored);
+  CHECK(resolve_gradient_storage(GradientStorage::on_the_fly, d, v256) == GradientStorage::on_the_fly);
+}
+
+TEST_CASE("gradients computed on the fly match stored gradients", "[device][gradient]") {
+  const auto& ctx = test::device_context();
+  std::vector<Volume> volumes;
+  volumes.push_back(random_volume({7, 5, 6}, {0.1f, 0.2f, 0.3f}, 11u));  // mostly border cells
+  volumes.push_back(random_volume({19, 8, 23}, {0.05f, 0.01f, 0.02f}, 3u));
+  volumes.push_back(random_volume({2, 9, 1}, {0.5f, 0.25f, 1.0f}, 5u));  // axes with no gradient
+  volumes.push_back(make_procedural("plume:48", 1));
+  const auto tf = std::make_shared<TransferFunction>(
+      make_preset_transfer_function("viridis", std::string_view("0:0,0.3:0.1,1:0.6")));
+  for (const Volume& v : volumes) {
+    const DeviceVolume stored(ctx, v, GradientStorage::stored), fly(ctx, v, GradientStorage::on_the_fly);
+    INFO("volume " << v.dims.x << "x" << v.dims.y << "x" << v.dims.z);
+    REQUIRE(fly.gradient_storage() == GradientStorage::on_the_fly);
+    CHECK(fly.device_bytes() == v.voxel_count() * sizeof(float));
+    CHECK(stored.device_bytes() == v.voxel_count() * 5 * sizeof(float));
+    CHECK_THROWS_AS(fly.gradient_density(), std::logic_error);
+    // The same stencil over the same floats: the max norm is the same number.
+    CHECK(fly.max_gradient_norm() == stored.max_gradient_norm());
+    for (int mode = 0; mode < 6; ++mode) {
+      RenderSettings s;
+      s.width = 40;
+      s.height = 32;
+      s.interp = mode % 2 ? Interp::nearest : Interp::trilinear;
+      if (mode >= 2) {
+        s.classifier = Classifier::tf;
+        s.tf = tf;
+        s.gradient_opacity = true;
+      }
+      if (mode >= 4) {
+        s.blend = Blend::isosurface;
+        s.iso_value = 0.5f;
+      }
+      const Camera cam = make_camera(s.camera, v, s.width, s.height);
+      DeviceRenderer r(ctx);
+      const Image a = r.render(stored, s, cam), b = r.render(fly, s, cam);
+      double diff = 0;
+      for (size_t i = 0; i < a.pixels.size(); ++i)
+        for (int c = 0; c < 4; ++c) diff = std::fmax(diff, std::fabs(double(a.pixels[i][c]) - double(b.pixels[i][c])));
+      INFO("mode " << mode << ": max difference " << diff);
+      // Nearest reads one voxel's gradient with the stored path's operations: the same bits.
+      // Trilinear interpolates differences before dividing by 2h: rounding only.
+      if (s.interp == Interp::nearest) {
+        CHECK(diff == 0.0);
+      } else {
+        CHECK(diff <= 2e-6);
+      }
+    }
   }
 }

@@ -74,12 +74,16 @@ void add_bench_command(CLI::App& app) {
 
     // Per-volume work, once: upload, gradients, max norm.
     const auto t_pre = Clock::now();
-    const DeviceVolume dv(ctx, v);
+    const DeviceVolume dv(ctx, v, s.gradients);
     const double preprocess_wall_ms = ms_since(t_pre);
     DeviceRenderer renderer(ctx);
     renderer.set_progress_threshold(0);
     const auto t_compile = Clock::now();
-    for (int i = 0; i < std::max(a->warmup, 1); ++i) renderer.render(dv, s, cam);  // first one compiles
+    double light_volume_ms = 0;  // built by the first frame, reused by the others
+    for (int i = 0; i < std::max(a->warmup, 1); ++i) {
+      renderer.render(dv, s, cam);  // the first one compiles
+      light_volume_ms += renderer.last_times().light_volume_ms;
+    }
     const double warmup_wall_ms = ms_since(t_compile);
 
     std::vector<double> wall, kernel, readback, upload;
@@ -115,12 +119,19 @@ void add_bench_command(CLI::App& app) {
     }
 
     std::printf("device: %s (%s)\n", info.name.c_str(), info.platform_name.c_str());
+    const bool on_the_fly = dv.gradient_storage() == GradientStorage::on_the_fly;
     std::printf("scene: %s, %dx%d, %zu voxels, %s\n", v.source.name.c_str(), s.width, s.height, v.voxel_count(),
-                s.shadows == Shadows::rays ? "shadow rays" : "no shadows");
+                s.shadows == Shadows::rays     ? "shadow rays"
+                : s.shadows == Shadows::volume ? "light volume"
+                                               : "no shadows");
+    std::printf("volume on device: %.1f MiB, gradients %s\n", double(dv.device_bytes()) / (1024.0 * 1024.0),
+                on_the_fly ? "on the fly" : "stored");
     std::printf("%-28s %10s %10s %10s\n", "per volume (once)", "ms", "", "");
     std::printf("  %-26s %10.2f\n", "upload density", dv.times().upload_ms);
     std::printf("  %-26s %10.2f\n", "gradient kernel", dv.times().gradient_ms);
     std::printf("  %-26s %10.2f\n", "max-norm reduction", dv.times().norm_ms);
+    std::printf("  %-26s %10.2f\n", "macrocell min/max", dv.times().macrocell_ms);
+    if (s.shadows == Shadows::volume) std::printf("  %-26s %10.2f\n", "light volume", light_volume_ms);
     std::printf("  %-26s %10.2f\n", "wall (incl. compile)", preprocess_wall_ms);
     std::printf("%-28s %10s %10s %10s\n", "per frame", "median ms", "min ms", "max ms");
     std::printf("  %-26s %10.2f %10.2f %10.2f\n", "ray march kernel", k.median, k.min, k.max);
@@ -149,7 +160,10 @@ void add_bench_command(CLI::App& app) {
       j["kernels"] = {{"ray_march_ms_median", k.median}, {"ray_march_ms_min", k.min},
                       {"uploads_ms_median", u.median},   {"readback_ms_median", r.median},
                       {"volume_upload_ms", dv.times().upload_ms}, {"gradient_ms", dv.times().gradient_ms},
-                      {"max_norm_ms", dv.times().norm_ms}};
+                      {"max_norm_ms", dv.times().norm_ms}, {"macrocell_ms", dv.times().macrocell_ms},
+                      {"light_volume_ms", s.shadows == Shadows::volume ? nlohmann::json(light_volume_ms) : nlohmann::json(nullptr)}};
+      j["volume_device_bytes"] = dv.device_bytes();
+      j["gradients"] = on_the_fly ? "on-the-fly" : "stored";
       j["preprocess_wall_ms"] = preprocess_wall_ms;
       j["warmup_wall_ms"] = warmup_wall_ms;
       j["samples"] = {{"primary", last.primary_samples}, {"shadow", last.shadow_samples}};

@@ -25,7 +25,7 @@ void add_slice_command(CLI::App& app) {
     float gmax = 0;
     if (dev->backend_kind() == Backend::opencl) {
       const cl::Context ctx(dev->select());
-      const DeviceVolume dv(ctx, v);
+      const DeviceVolume dv(ctx, v, GradientStorage::stored);  // the slice shows stored gradients
       gd = dv.download_gradient_density();
       gmax = dv.max_gradient_norm();
     } else {

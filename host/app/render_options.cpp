@@ -57,6 +57,11 @@ void add_render_options(CLI::App& cmd, RenderOptions& o) {
       ->capture_default_str();
   cmd.add_option("--light-volume-size", s.light_volume_max_dim, "--shadows volume: light grid dims, capped at this per axis")
       ->capture_default_str();
+  cmd.add_option("--gradients", o.gradients,
+                 "shading gradients on the device: stored (20 bytes a voxel), on-the-fly (from the density, 4 bytes a "
+                 "voxel) or auto (stored when it fits the device)")
+      ->check(CLI::IsMember({"auto", "stored", "on-the-fly"}))
+      ->capture_default_str();
   cmd.add_flag("--no-empty-space-skipping", o.no_skipping, "march every sample (for timing; the image is the same)");
   cmd.add_option("--dt", s.dt, "ray step, world units")->capture_default_str();
   cmd.add_option("--shadow-dt", s.shadow_dt, "shadow-ray step, world units")->capture_default_str();
@@ -122,6 +127,9 @@ RenderSettings RenderOptions::resolve() const {
   s.composite = composite == "backward" ? Composite::backward : Composite::forward;
   s.shadows = shadows == "rays" ? Shadows::rays : shadows == "volume" ? Shadows::volume : Shadows::none;
   s.empty_space_skipping = !no_skipping;
+  s.gradients = gradients == "stored"       ? GradientStorage::stored
+                : gradients == "on-the-fly" ? GradientStorage::on_the_fly
+                                            : GradientStorage::automatic;
   if (!light.empty()) s.light_position = to_vec3(light);
   if (!light_offset.empty()) s.light_offset = to_vec3(light_offset);
   if (!light_color.empty()) s.light_color = to_vec3(light_color);

@@ -2,6 +2,7 @@
 #include "render/device_volume.h"
 
 #include <algorithm>
+#include <stdexcept>
 
 #include "render/settings.h"
 
@@ -24,10 +25,21 @@ gpu::VolumeDesc make_volume_desc(const Volume& v) {
   return d;
 }
 
-DeviceVolume::DeviceVolume(const cl::Context& ctx, const Volume& volume) : ctx_(ctx), desc_(make_volume_desc(volume)) {
+GradientStorage resolve_gradient_storage(GradientStorage requested, const cl::DeviceInfo& device, size_t voxels) {
+  if (requested != GradientStorage::automatic) return requested;
+  const double packed = double(voxels) * 4.0 * sizeof(float), total = packed + double(voxels) * sizeof(float);
+  const bool fits = packed <= double(device.max_alloc) && total <= 0.5 * double(device.global_mem);
+  return fits ? GradientStorage::stored : GradientStorage::on_the_fly;
+}
+
+DeviceVolume::DeviceVolume(const cl::Context& ctx, const Volume& volume, GradientStorage gradients)
+    : ctx_(ctx),
+      desc_(make_volume_desc(volume)),
+      gradients_(resolve_gradient_storage(gradients, ctx.device(), volume.voxel_count())) {
   const size_t count = volume.voxel_count();
+  const bool stored = gradients_ == GradientStorage::stored;
   density_ = cl::Buffer(ctx, count * sizeof(float), CL_MEM_READ_ONLY, "density volume");
-  gradient_density_ = cl::Buffer(ctx, count * 4 * sizeof(float), CL_MEM_READ_WRITE, "gradient+density volume");
+  if (stored) gradient_density_ = cl::Buffer(ctx, count * 4 * sizeof(float), CL_MEM_READ_WRITE, "gradient+density volume");
   desc_buffer_ = cl::Buffer(ctx, sizeof(gpu::VolumeDesc), CL_MEM_READ_ONLY, "volume descriptor");
   cl::Buffer partial(ctx, kNormGroups * sizeof(float), CL_MEM_WRITE_ONLY, "norm partials");
 
@@ -36,24 +48,33 @@ DeviceVolume::DeviceVolume(const cl::Context& ctx, const Volume& volume) : ctx_(
   times_.upload_ms = cl::event_milliseconds(ev);
   desc_buffer_.write(ctx, &desc_, sizeof(desc_));
 
-  static const std::vector<std::string> files = {"shared_types.h", "gradient.cl"};
+  static const std::vector<std::string> files = {"shared_types.h", "common.cl", "gradient.cl"};
   const cl::Program program(ctx, files, {{"NORM_GROUP_SIZE", std::to_string(kNormGroup)}});
 
-  cl::Kernel grad(program, "compute_gradients");
-  grad.set_arg(0, density_);
-  grad.set_arg(1, desc_buffer_);
-  grad.set_arg(2, gradient_density_);
-  const size_t global[3] = {size_t(volume.dims.x), size_t(volume.dims.y), size_t(volume.dims.z)};
-  grad.launch(ctx, 3, global, nullptr, &ev);
-  times_.gradient_ms = cl::event_milliseconds(ev);
+  if (stored) {
+    cl::Kernel grad(program, "compute_gradients");
+    grad.set_arg(0, density_);
+    grad.set_arg(1, desc_buffer_);
+    grad.set_arg(2, gradient_density_);
+    const size_t global[3] = {size_t(volume.dims.x), size_t(volume.dims.y), size_t(volume.dims.z)};
+    grad.launch(ctx, 3, global, nullptr, &ev);
+    times_.gradient_ms = cl::event_milliseconds(ev);
+  }
 
-  cl::Kernel norm(program, "gradient_norm_max");
+  // The max norm from the stored gradients, or from the density with the same stencil.
+  cl::Kernel norm(program, stored ? "gradient_norm_max" : "gradient_norm_max_density");
   const cl_uint n = cl_uint(count);
   const cl_uint chunk = cl_uint((count + kNormGroup * kNormGroups - 1) / (kNormGroup * kNormGroups));
-  norm.set_arg(0, gradient_density_);
-  norm.set_arg(1, n);
-  norm.set_arg(2, chunk);
-  norm.set_arg(3, partial);
+  cl_uint arg = 0;
+  if (stored) {
+    norm.set_arg(arg++, gradient_density_);
+  } else {
+    norm.set_arg(arg++, density_);
+    norm.set_arg(arg++, desc_buffer_);
+  }
+  norm.set_arg(arg++, n);
+  norm.set_arg(arg++, chunk);
+  norm.set_arg(arg++, partial);
   const size_t nglobal = kNormGroup * kNormGroups, nlocal = kNormGroup;
   norm.launch(ctx, 1, &nglobal, &nlocal, &ev);
   times_.norm_ms = cl::event_milliseconds(ev);
@@ -81,9 +102,20 @@ DeviceVolume::DeviceVolume(const cl::Context& ctx, const Volume& volume) : ctx_(
   min_max.read(ctx, macro_min_max_.data(), cells * sizeof(cl_float2));
 }
 
+const cl::Buffer& DeviceVolume::gradient_density() const {
+  if (gradients_ != GradientStorage::stored)
+    throw std::logic_error("DeviceVolume: gradients are computed on the fly, none are stored");
+  return gradient_density_;
+}
+
+size_t DeviceVolume::device_bytes() const {
+  return density_.bytes() + (gradients_ == GradientStorage::stored ? gradient_density_.bytes() : 0);
+}
+
 std::vector<float> DeviceVolume::download_gradient_density() const {
-  std::vector<float> out(gradient_density_.bytes() / sizeof(float));
-  gradient_density_.read(ctx_, out.data(), gradient_density_.bytes());
+  const cl::Buffer& packed = gradient_density();
+  std::vector<float> out(packed.bytes() / sizeof(float));
+  packed.read(ctx_, out.data(), packed.bytes());
   return out;
 }
 

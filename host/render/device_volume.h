@@ -6,6 +6,7 @@
 
 #include "cl/runtime.h"
 #include "kernels/shared_types.h"
+#include "render/settings.h"
 #include "volume/volume.h"
 
 namespace vr {
@@ -18,24 +19,33 @@ struct PreprocessTimes {
   double upload_ms = 0, gradient_ms = 0, norm_ms = 0, macrocell_ms = 0;
 };
 
+// `automatic` resolved for a volume on a device: stored when the packed gradient buffer fits the
+// device's largest allocation and density plus gradients take at most half its global memory.
+GradientStorage resolve_gradient_storage(GradientStorage requested, const cl::DeviceInfo& device, size_t voxels);
+
 class DeviceVolume {
  public:
-  DeviceVolume(const cl::Context& ctx, const Volume& volume);
+  DeviceVolume(const cl::Context& ctx, const Volume& volume, GradientStorage gradients = GradientStorage::automatic);
 
   const gpu::VolumeDesc& desc() const { return desc_; }
   float max_gradient_norm() const { return desc_.max_gradient_norm; }
   const cl::Buffer& density() const { return density_; }
-  const cl::Buffer& gradient_density() const { return gradient_density_; }
+  GradientStorage gradient_storage() const { return gradients_; }
+  // The packed (gx, gy, gz, density) buffer; only with GradientStorage::stored.
+  const cl::Buffer& gradient_density() const;
   const PreprocessTimes& times() const { return times_; }
   // Min and max density per macrocell (built on the device), x-fastest over macrocell_dims().
   const std::vector<glm::vec2>& macrocell_min_max() const { return macro_min_max_; }
   glm::ivec3 macrocell_grid() const { return macro_dims_; }
-  // Reads the packed (gx, gy, gz, density) buffer back (tests).
+  // Device memory of the volume's buffers in bytes.
+  size_t device_bytes() const;
+  // Reads the packed (gx, gy, gz, density) buffer back (stored gradients only).
   std::vector<float> download_gradient_density() const;
 
  private:
   const cl::Context& ctx_;
   gpu::VolumeDesc desc_{};
+  GradientStorage gradients_ = GradientStorage::stored;
   cl::Buffer density_, gradient_density_, desc_buffer_;
   PreprocessTimes times_;
   glm::ivec3 macro_dims_{1};

@@ -11,8 +11,9 @@ namespace vr {
 
 DeviceRenderer::DeviceRenderer(const cl::Context& ctx) : ctx_(ctx) {}
 
-cl::Kernel& DeviceRenderer::kernel_for(const RenderSettings& settings, const Camera& camera) {
-  const auto defines = mode_defines(settings, camera);
+cl::Kernel& DeviceRenderer::kernel_for(const RenderSettings& settings, const Camera& camera,
+                                       GradientStorage gradients) {
+  const auto defines = mode_defines(settings, camera, gradients);
   std::string key;
   for (const auto& [name, value] : defines) key += name + "=" + value + ";";
   auto& slot = programs_[key];
@@ -111,9 +112,10 @@ Image DeviceRenderer::render(const DeviceVolume& volume, const RenderSettings& s
   lut_buffer.write(ctx_, lut.data(), lut.size() * sizeof(cl_float4), &ev);
   times_.upload_ms += timed(ev);
 
-  cl::Kernel& kernel = kernel_for(settings, camera);
+  cl::Kernel& kernel = kernel_for(settings, camera, volume.gradient_storage());
   kernel.set_arg(0, volume.density());
-  kernel.set_arg(1, volume.gradient_density());
+  // On the fly, the gradient argument is unused: any valid buffer will do.
+  kernel.set_arg(1, volume.gradient_storage() == GradientStorage::stored ? volume.gradient_density() : volume.density());
   kernel.set_arg(2, lut_buffer);
   kernel.set_arg(3, distance_buffer);
   kernel.set_arg(4, *light);

@@ -17,6 +17,11 @@ enum class Composite { forward, backward };
 enum class Shadows { none, rays, volume };
 enum class Classifier { report, tf };
 enum class Blend { composite, mip, minip, average, isosurface };
+// Where shading gradients come from on the device: stored per voxel (float gradient packed with
+// the density, 20 bytes a voxel with the density buffer), or computed from the density at each
+// shaded sample (4 bytes a voxel: a 512^3 volume in 512 MiB). `automatic` stores them when that
+// fits the device (see resolve_gradient_storage).
+enum class GradientStorage { automatic, stored, on_the_fly };
 
 // A clipping plane pair: keep world coordinates in [min, max] along one axis.
 struct ClipRange {
@@ -42,6 +47,7 @@ struct RenderSettings {
   // Composite blending jumps over macrocells whose samples cannot contribute (conservative:
   // the image does not change).
   bool empty_space_skipping = true;
+  GradientStorage gradients = GradientStorage::automatic;
   // --shadows volume: the light grid has the volume's dims, each capped at this.
   int light_volume_max_dim = 256;
   // Point light: absolute position, or camera position + offset (follows the camera); the
@@ -106,7 +112,9 @@ glm::ivec3 light_grid_dims(const RenderSettings& settings, glm::ivec3 volume_dim
 
 // The program defines of a scene: the VR_MODE_* switches of raymarch.cl and the integer Phong
 // exponents (compiled in so the power unrolls).
-std::vector<std::pair<std::string, std::string>> mode_defines(const RenderSettings& settings, const Camera& camera);
+// `gradients` is the volume's resolved storage (never automatic).
+std::vector<std::pair<std::string, std::string>> mode_defines(const RenderSettings& settings, const Camera& camera,
+                                                              GradientStorage gradients);
 
 // The kernel parameter block for a scene.
 gpu::RenderParams make_render_params(const RenderSettings& settings, const Camera& camera, const gpu::VolumeDesc& volume);
