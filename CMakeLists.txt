@@ -21,6 +21,8 @@ find_package(glm REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(NETTLE REQUIRED IMPORTED_TARGET nettle)  # SHA-256 of the kernel binary cache
 find_path(STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
 
 set(VR_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
@@ -46,7 +48,7 @@ list(FILTER VR_CORE_SOURCES EXCLUDE REGEX "/host/main\\.cpp$")
 add_library(vr_core STATIC ${VR_CORE_SOURCES} ${VR_EMBEDDED})
 target_include_directories(vr_core PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR})
 target_include_directories(vr_core SYSTEM PUBLIC ${STB_INCLUDE_DIR})
-target_link_libraries(vr_core PUBLIC OpenCL::OpenCL glm::glm CLI11::CLI11 nlohmann_json::nlohmann_json ZLIB::ZLIB)
+target_link_libraries(vr_core PUBLIC OpenCL::OpenCL glm::glm CLI11::CLI11 nlohmann_json::nlohmann_json ZLIB::ZLIB PkgConfig::NETTLE)
 target_compile_options(vr_core PRIVATE ${VR_WARNINGS})
 target_compile_definitions(vr_core PUBLIC VOLRENDER_VERSION="${PROJECT_VERSION}" GLM_FORCE_XYZW_ONLY)
 find_package(Threads REQUIRED)
@@ -70,10 +72,13 @@ if(VOLRENDER_TESTS)
   add_dependencies(vr_tests volrender)
   # Device tests carry the ctest label "device"; a user with no OpenCL device opts out with
   # `ctest -LE device`. They are never skipped silently: without a device they fail.
+  # The kernel binary cache of the tests (and of the volrender runs they start) stays in the
+  # build tree, as the scripts keep POCL_CACHE_DIR there, never in the user's ~/.cache.
+  set(VR_TEST_ENVIRONMENT "VOLRENDER_CACHE_DIR=${CMAKE_BINARY_DIR}/volrender-cache")
   catch_discover_tests(vr_tests TEST_SPEC "[device]" TEST_PREFIX "device: "
-                       PROPERTIES LABELS device)
+                       PROPERTIES LABELS device ENVIRONMENT "${VR_TEST_ENVIRONMENT}")
   catch_discover_tests(vr_tests TEST_SPEC "~[device]" TEST_PREFIX "host: "
-                       PROPERTIES LABELS host)
+                       PROPERTIES LABELS host ENVIRONMENT "${VR_TEST_ENVIRONMENT}")
 endif()
 
 if(VOLRENDER_FUZZ)

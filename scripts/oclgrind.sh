@@ -17,6 +17,9 @@ rm -rf "$logs"
 mkdir -p "$logs"
 # Under Oclgrind the only platform is the simulator: a selection meant for real devices would fail.
 unset VOLRENDER_PLATFORM VOLRENDER_DEVICE
+# Every run compiles from source, so the simulator checks the kernels as built, never a binary
+# cached by an earlier run.
+export VOLRENDER_CACHE_DIR=off
 # Kernels are built unoptimised (-cl-opt-disable): Oclgrind 21.10's uninitialised-value plugin
 # crashes (SIGSEGV in Uninitialized::instructionExecuted) on the optimised ray marcher, and reports
 # the undefined 4th lane that optimisation gives float3 values as uninitialised (Oclgrind issue 126).
@@ -50,6 +53,10 @@ if render_help=$("$exe" render --help 2>/dev/null); then
   # constants; PoCL's results match the reference), so larger grids only show that false report.
   has "--light-volume-size" && commands+=("$scene --shadows volume --light-volume-size 4 --out $out/r.pfm"
                                           "$scene --shadows volume --light-volume-size 4 --interp nearest --composite backward --out $out/r.pfm")
+  # Gradients from the density (interior fast path and clamped border path; max-norm kernel).
+  has "--gradients" && commands+=("$scene --gradients on-the-fly --out $out/r.pfm"
+                                  "$scene --gradients on-the-fly --interp nearest --colormap viridis --out $out/r.pfm"
+                                  "$scene --gradients on-the-fly --blend isosurface --out $out/r.pfm")
   has "--no-empty-space-skipping" && commands+=("$scene --no-empty-space-skipping --out $out/r.pfm")
   has "--colormap" && commands+=("$scene --colormap viridis --out $out/r.png"
                                  "$scene --colormap gray --composite backward --shadows rays --out $out/r.pfm")

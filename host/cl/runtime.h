@@ -52,7 +52,7 @@ struct DeviceInfo {
   int device_index = 0;
   cl_platform_id platform = nullptr;
   cl_device_id device = nullptr;
-  std::string platform_name, platform_vendor;
+  std::string platform_name, platform_vendor, platform_version;
   std::string name, vendor, version, driver_version;
   cl_device_type type = 0;
   cl_uint compute_units = 0;
@@ -108,7 +108,10 @@ class Buffer {
   size_t bytes_ = 0;
 };
 
-// An OpenCL program assembled from embedded kernel files (see kernel_source.h).
+// An OpenCL program assembled from embedded kernel files (see kernel_source.h). Its binary is
+// kept in the kernel binary cache (program_cache.h, in program_cache_dir()) and taken from there
+// when the same text, options and device come again; a missing, corrupt or refused entry means a
+// build from source, which reports errors exactly as without a cache.
 class Program {
  public:
   // `files` are kernel file names in order, e.g. {"shared_types.h", "common.cl", "gradient.cl"};
@@ -116,10 +119,20 @@ class Program {
   Program(const Context& ctx, const std::vector<std::string>& files,
           const std::vector<std::pair<std::string, std::string>>& defines = {},
           const std::string& options = "");
+  // `source` as it is, with the cache in `cache_dir` ("" turns it off) rather than the
+  // environment's; `what` names the program in a build error. For tests and tools.
+  static Program from_source(const Context& ctx, const std::string& source, const std::string& options,
+                             const std::string& cache_dir, const std::string& what = "program");
   cl_program get() const { return program_.get(); }
+  // True when the binary came from the cache, false when it was compiled from source.
+  bool from_cache() const { return from_cache_; }
 
  private:
+  Program() = default;
+  void build(const Context& ctx, const std::string& source, const std::string& options, const std::string& cache_dir,
+             const std::string& what);
   ProgramHandle program_;
+  bool from_cache_ = false;
 };
 
 class Kernel {
