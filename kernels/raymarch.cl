@@ -29,6 +29,9 @@
 #ifndef VR_MODE_JITTER
 #define VR_MODE_JITTER 0
 #endif
+#ifndef VR_MODE_DENSITY
+#define VR_MODE_DENSITY VR_DENSITY_BUFFER
+#endif
 #ifndef VR_MODE_GRADIENTS
 #define VR_MODE_GRADIENTS VR_GRADIENTS_STORED
 #endif
@@ -75,21 +78,39 @@ inline float jitter_offset(uint px, uint py, uint frame) {
   return (float)(h >> 8) * (1.0f / 16777216.0f);
 }
 
-inline float sample_density(__global const float* density, __constant RenderParams* P, float3 p) {
+#if VR_MODE_DENSITY == VR_DENSITY_IMAGE
+/* Texel i holds voxel i, its centre at i + 0.5 in unnormalised coordinates; clamping to the
+ * edge texels matches the buffer path's clamp of positions to the box. Nearest rounds
+ * u + 0.5 down, so a tie goes up as in vol_cell_nearest. */
 #if VR_MODE_INTERP == VR_INTERP_TRILINEAR
-  return vol_sample_trilinear(density, &P->volume, p);
+__constant sampler_t vr_density_sampler = CLK_NORMALIZED_COORDS_FALSE | CLK_ADDRESS_CLAMP_TO_EDGE | CLK_FILTER_LINEAR;
 #else
-  return density[vol_nearest_index(&P->volume, p)];
+__constant sampler_t vr_density_sampler = CLK_NORMALIZED_COORDS_FALSE | CLK_ADDRESS_CLAMP_TO_EDGE | CLK_FILTER_NEAREST;
+#endif
+#define VR_DENSITY_SOURCE __read_only image3d_t density_image
+#define VR_DENSITY_ARG density_image
+#define VR_KERNEL_DENSITY density_image /* render_image's argument */
+#else
+#define VR_DENSITY_SOURCE __global const float* density_values
+#define VR_DENSITY_ARG density_values
+#define VR_KERNEL_DENSITY density
+#endif
+
+/* Density of one sample from its cell (the ray marcher finds the cell once per sample for both
+ * the density and the gradient). The image path rebuilds the clamped voxel coordinate c + f. */
+inline float cell_density(VR_DENSITY_SOURCE, __constant RenderParams* P, VolCell c) {
+#if VR_MODE_DENSITY == VR_DENSITY_IMAGE
+  const float3 u = (float3)((float)c.i0, (float)c.j0, (float)c.k0) + c.f + 0.5f;
+  return read_imagef(density_image, vr_density_sampler, (float4)(u, 0.0f)).x;
+#elif VR_MODE_INTERP == VR_INTERP_TRILINEAR
+  return vol_interpolate(density_values, &P->volume, c);
+#else
+  return density_values[vol_cell_nearest(&P->volume, c)];
 #endif
 }
 
-/* Density and gradient of one sample from one cell lookup. */
-inline float cell_density(__global const float* density, __constant RenderParams* P, VolCell c) {
-#if VR_MODE_INTERP == VR_INTERP_TRILINEAR
-  return vol_interpolate(density, &P->volume, c);
-#else
-  return density[vol_cell_nearest(&P->volume, c)];
-#endif
+inline float sample_density(VR_DENSITY_SOURCE, __constant RenderParams* P, float3 p) {
+  return cell_density(VR_DENSITY_ARG, P, vol_cell(&P->volume, p));
 }
 
 /* The gradient at a sample: interpolated from the stored per-voxel gradients, or computed from
@@ -223,7 +244,13 @@ inline float4 classify_value(__global const float4* lut, __constant RenderParams
 __kernel void render_image(__global const float* density, __global const float4* gradient_density,
                            __global const float4* lut, __global const uchar* macro_distance,
                            __global const float* light_volume, __constant RenderParams* P, __global float4* image,
-                           __global uint2* sample_counts) {
+                           __global uint2* sample_counts
+#if VR_MODE_DENSITY == VR_DENSITY_IMAGE
+                           /* the same densities as `density`, which shadow rays and on-the-fly
+                            * gradients still read */
+                           , __read_only image3d_t density_image
+#endif
+) {
   const int px = (int)get_global_id(0), py = (int)get_global_id(1);
   const int W = P->camera.width, H = P->camera.height;
   if (px >= W || py >= H) return;
@@ -303,7 +330,7 @@ __kernel void render_image(__global const float* density, __global const float4*
         /* Classify from density first: a sample that contributes nothing (zero density for the
          * report's classifier, zero opacity for a TF) never fetches its gradient. */
         const VolCell cell = vol_cell(&P->volume, p);
-        const float rho = cell_density(density, P, cell);
+        const float rho = cell_density(VR_KERNEL_DENSITY, P, cell);
 #if VR_MODE_CLASSIFIER == VR_CLASSIFIER_TF
         const float4 tf = tf_lookup(lut, P->tf_size, rho);
         if (!(tf.w > 0.0f)) continue;
@@ -343,7 +370,7 @@ __kernel void render_image(__global const float* density, __global const float4*
     float prev_t = t_start, prev_rho = 0.0f;
     for (int k = 0; k < count; ++k) {
       const float t = t_start + ((float)k + j) * P->dt;
-      const float rho = sample_density(density, P, o + t * d);
+      const float rho = sample_density(VR_KERNEL_DENSITY, P, o + t * d);
       ++primary_samples;
       if (rho >= P->iso_value) {
         float t_hit = t;
@@ -351,7 +378,7 @@ __kernel void render_image(__global const float* density, __global const float4*
           float lo = prev_t, hi = t, rho_lo = prev_rho, rho_hi = rho;
           for (int r = 0; r < VR_ISO_REFINE_STEPS; ++r) {
             const float mid = 0.5f * (lo + hi);
-            const float rho_mid = sample_density(density, P, o + mid * d);
+            const float rho_mid = sample_density(VR_KERNEL_DENSITY, P, o + mid * d);
             if (rho_mid >= P->iso_value) {
               hi = mid;
               rho_hi = rho_mid;
@@ -378,7 +405,7 @@ __kernel void render_image(__global const float* density, __global const float4*
     /* Projections: one value per ray, then classified. */
     float v = VR_MODE_BLEND == VR_BLEND_MINIP ? INFINITY : (VR_MODE_BLEND == VR_BLEND_MIP ? -INFINITY : 0.0f);
     for (int k = 0; k < count; ++k) {
-      const float rho = sample_density(density, P, o + (t_start + ((float)k + j) * P->dt) * d);
+      const float rho = sample_density(VR_KERNEL_DENSITY, P, o + (t_start + ((float)k + j) * P->dt) * d);
 #if VR_MODE_BLEND == VR_BLEND_MIP
       v = fmax(v, rho);
 #elif VR_MODE_BLEND == VR_BLEND_MINIP

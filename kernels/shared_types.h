@@ -50,6 +50,8 @@ typedef cl_int4 vr_int4;
 #define VR_PROJECTION_ORTHOGRAPHIC 1
 #define VR_GRADIENTS_STORED 0     /* precomputed per voxel, packed with the density (20 bytes a voxel) */
 #define VR_GRADIENTS_ON_THE_FLY 1 /* from the density at each shaded sample (4 bytes a voxel) */
+#define VR_DENSITY_BUFFER 0 /* primary-ray densities interpolated in code from the float buffer */
+#define VR_DENSITY_IMAGE 1  /* ... read from a 3-D image with the device's sampler (texture units) */
 
 /* Shading switches of the tf classifier and the isosurface (RenderParams.shading_flags). */
 #define VR_SHADE_LIGHTING 1         /* ambient/diffuse/specular; off: the TF colour alone */

@@ -57,6 +57,12 @@ if render_help=$("$exe" render --help 2>/dev/null); then
   has "--gradients" && commands+=("$scene --gradients on-the-fly --out $out/r.pfm"
                                   "$scene --gradients on-the-fly --interp nearest --colormap viridis --out $out/r.pfm"
                                   "$scene --gradients on-the-fly --blend isosurface --out $out/r.pfm")
+  # Densities from a 3-D image through the sampler (the path GPUs take by default). Oclgrind
+  # 21.10's uninitialised-value plugin does not follow image contents, so it flags every
+  # read_imagef result (the same runs give the buffer path's image to 6e-8): these run with the
+  # API, memory and race checks only.
+  has "--density-fetch" && commands+=("$scene --density-fetch image --out $out/r.pfm"
+                                      "$scene --density-fetch image --interp nearest --blend mip --out $out/r.pfm")
   has "--no-empty-space-skipping" && commands+=("$scene --no-empty-space-skipping --out $out/r.pfm")
   has "--colormap" && commands+=("$scene --colormap viridis --out $out/r.png"
                                  "$scene --colormap gray --composite backward --shadows rays --out $out/r.pfm")
@@ -91,7 +97,9 @@ for cmd in "${commands[@]}"; do
   t0=$SECONDS
   rc=0
   # shellcheck disable=SC2086  # the command is a list of words by design
-  oclgrind "${checks[@]}" --log "$log" "$exe" $cmd >"$logs/$n.out" 2>&1 || rc=$?
+  run_checks=("${checks[@]}")
+  [[ "$cmd" == *"--density-fetch image"* ]] && run_checks=(--check-api --data-races --build-options -cl-opt-disable)
+  oclgrind "${run_checks[@]}" --log "$log" "$exe" $cmd >"$logs/$n.out" 2>&1 || rc=$?
   if ((rc != 0)); then
     echo "oclgrind: FAIL (exit $rc): volrender $cmd" >&2
     tail -n 5 "$logs/$n.out" >&2

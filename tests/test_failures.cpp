@@ -137,6 +137,33 @@ TEST_CASE("a volume beyond the device's largest allocation: exit 5 before alloca
   CHECK(run_volrender("info --procedural sphere:257", env).exit_code == 0);
 }
 
+TEST_CASE("a volume beyond the device's 3-D image limit: exit 5 with one line, no output", "[device][cli][failure]") {
+  TempDir dir;
+  // 3000 voxels along x: above every device's image3d width limit we know of (2048 to 16384 would
+  // pass on some GPUs, so ask the device first).
+  const auto devices = run_volrender("devices");
+  REQUIRE(devices.exit_code == 0);
+  const fs::path raw = dir.path / "long.raw";
+  {
+    std::ofstream f(raw, std::ios::binary);
+    const std::vector<float> zeros(3000 * 2 * 2, 0.5f);
+    f.write(reinterpret_cast<const char*>(zeros.data()), std::streamsize(zeros.size() * sizeof(float)));
+  }
+  const auto r = run_volrender("render --volume " + raw.string() + " --dims 3000,2,2 --dtype float32 --density-fetch image "
+                               "--width 8 --height 8 --out " + (dir / "r.png"));
+  if (r.exit_code == 0) {
+    WARN("this device takes 3-D images of 3000 texels: nothing to refuse");
+  } else {
+    CHECK(r.exit_code == vr::kExitDeviceLimit);
+    CHECK(line_count(r.err) == 1);
+    CHECK(r.err.find("density image") != std::string::npos);
+    CHECK(!fs::exists(dir / "r.png"));
+  }
+  // auto falls back to the buffer and renders.
+  CHECK(run_volrender("render --volume " + raw.string() + " --dims 3000,2,2 --dtype float32 --width 8 --height 8 --out " +
+                      (dir / "r.png")).exit_code == 0);
+}
+
 TEST_CASE("an unwritable output: exit 2 with one line, no file and no temporary left", "[cli][failure]") {
   // Missing folder, on both backends' write paths (PNG slice, PNG and PFM render).
   for (const std::string cmd : {"slice --procedural sphere:8 --backend reference --out /nonexistent/dir/x.png",

@@ -13,6 +13,7 @@
 #include "render/device_volume.h"
 #include "render/frame.h"
 #include "render/renderer.h"
+#include "render/transfer_function.h"
 #include "volume/load.h"
 #include "volume/procedural.h"
 
@@ -83,6 +84,64 @@ TEST_CASE("device matches reference for every interpolator, compositor and shado
             CHECK(d.frac_over_1_255 <= 0.01);
           }
         }
+}
+
+TEST_CASE("densities read from a 3-D image match the buffer path", "[device][render]") {
+  const auto& ctx = test::device_context();
+  if (!ctx.device().image_support) {
+    WARN("the device has no image support: only the refusal is checked");
+    const Volume v = make_procedural("sphere:8", 1);
+    CHECK_THROWS_AS(DeviceVolume(ctx, v, GradientStorage::stored, DensityFetch::image), cl::DeviceLimitError);
+    return;
+  }
+  const Volume volumes[] = {make_procedural("plume:32", 1), make_procedural("marschner-lobb:24", 1)};
+  const auto tf = std::make_shared<TransferFunction>(make_preset_transfer_function("magma", std::string_view("0:0,0.2:0,0.6:0.3,1:0.6")));
+  for (const Volume& v : volumes) {
+    const DeviceVolume buffer(ctx, v, GradientStorage::stored, DensityFetch::buffer),
+        image(ctx, v, GradientStorage::stored, DensityFetch::image);
+    REQUIRE(image.density_fetch() == DensityFetch::image);
+    CHECK(image.device_bytes() == buffer.device_bytes() + v.voxel_count() * sizeof(float));
+    for (int mode = 0; mode < 8; ++mode) {
+      RenderSettings s = small(40, 32);
+      s.interp = mode % 2 ? Interp::nearest : Interp::trilinear;
+      s.shadows = mode % 4 >= 2 ? Shadows::rays : Shadows::none;
+      if (mode >= 4) {
+        s.classifier = Classifier::tf;
+        s.tf = tf;
+        s.blend = mode == 7 ? Blend::mip : Blend::composite;
+      }
+      const Camera cam = make_camera(s.camera, v, s.width, s.height);
+      DeviceRenderer r(ctx);
+      const Image a = r.render(buffer, s, cam), b = r.render(image, s, cam);
+      const ImageDiff d = compare_images(a, b, glm::vec3(0.0f));
+      INFO(v.source.name << " mode " << mode << ": max " << d.max_abs_error << " mean " << d.mean_abs_error);
+      // Hardware filters may quantise the weights (8 bits on many GPUs): a small mean error,
+      // bounded per pixel by the render tolerance. CPU devices filter in float: rounding only.
+      CHECK(d.mean_abs_error <= 0.5 / 255.0);
+      CHECK(d.max_abs_error <= (ctx.device().type & CL_DEVICE_TYPE_GPU ? 4.0 / 255.0 : 1e-4));
+      // Skipping decides on the buffer's min/max either way: the image stays the same.
+      s.empty_space_skipping = false;
+      if (s.blend == Blend::composite) CHECK(same_bytes(b, r.render(image, s, cam)));
+    }
+  }
+}
+
+TEST_CASE("automatic density fetch picks images on GPUs that have them", "[render]") {
+  cl::DeviceInfo d;
+  d.type = CL_DEVICE_TYPE_GPU;
+  d.image_support = true;
+  d.image3d_max[0] = d.image3d_max[1] = d.image3d_max[2] = 2048;
+  CHECK(resolve_density_fetch(DensityFetch::automatic, d, {256, 256, 256}) == DensityFetch::image);
+  CHECK(resolve_density_fetch(DensityFetch::automatic, d, {4096, 16, 16}) == DensityFetch::buffer);
+  CHECK(resolve_density_fetch(DensityFetch::buffer, d, {256, 256, 256}) == DensityFetch::buffer);
+  d.type = CL_DEVICE_TYPE_CPU;  // emulated images: slower (volrender bench --density-fetch)
+  CHECK(resolve_density_fetch(DensityFetch::automatic, d, {256, 256, 256}) == DensityFetch::buffer);
+  CHECK(resolve_density_fetch(DensityFetch::image, d, {256, 256, 256}) == DensityFetch::image);
+  d.type = CL_DEVICE_TYPE_GPU | CL_DEVICE_TYPE_CPU;  // Oclgrind's simulator says both
+  CHECK(resolve_density_fetch(DensityFetch::automatic, d, {256, 256, 256}) == DensityFetch::buffer);
+  d.type = CL_DEVICE_TYPE_GPU;
+  d.image_support = false;
+  CHECK(resolve_density_fetch(DensityFetch::automatic, d, {256, 256, 256}) == DensityFetch::buffer);
 }
 
 TEST_CASE("forward and backward compositing agree", "[device][render]") {

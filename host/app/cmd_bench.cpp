@@ -74,7 +74,7 @@ void add_bench_command(CLI::App& app) {
 
     // Per-volume work, once: upload, gradients, max norm.
     const auto t_pre = Clock::now();
-    const DeviceVolume dv(ctx, v, s.gradients);
+    const DeviceVolume dv(ctx, v, s.gradients, s.density_fetch);
     const double preprocess_wall_ms = ms_since(t_pre);
     DeviceRenderer renderer(ctx);
     renderer.set_progress_threshold(0);
@@ -124,8 +124,10 @@ void add_bench_command(CLI::App& app) {
                 s.shadows == Shadows::rays     ? "shadow rays"
                 : s.shadows == Shadows::volume ? "light volume"
                                                : "no shadows");
-    std::printf("volume on device: %.1f MiB, gradients %s\n", double(dv.device_bytes()) / (1024.0 * 1024.0),
-                on_the_fly ? "on the fly" : "stored");
+    const bool image = dv.density_fetch() == DensityFetch::image;
+    std::printf("volume on device: %.1f MiB, gradients %s, densities from the %s\n",
+                double(dv.device_bytes()) / (1024.0 * 1024.0), on_the_fly ? "on the fly" : "stored",
+                image ? "3-D image" : "buffer");
     std::printf("%-28s %10s %10s %10s\n", "per volume (once)", "ms", "", "");
     std::printf("  %-26s %10.2f\n", "upload density", dv.times().upload_ms);
     std::printf("  %-26s %10.2f\n", "gradient kernel", dv.times().gradient_ms);
@@ -164,6 +166,8 @@ void add_bench_command(CLI::App& app) {
                       {"light_volume_ms", s.shadows == Shadows::volume ? nlohmann::json(light_volume_ms) : nlohmann::json(nullptr)}};
       j["volume_device_bytes"] = dv.device_bytes();
       j["gradients"] = on_the_fly ? "on-the-fly" : "stored";
+      j["density_fetch"] = image ? "image" : "buffer";
+      j["device_type"] = info.type_name();
       j["preprocess_wall_ms"] = preprocess_wall_ms;
       j["warmup_wall_ms"] = warmup_wall_ms;
       j["samples"] = {{"primary", last.primary_samples}, {"shadow", last.shadow_samples}};

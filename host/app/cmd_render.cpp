@@ -67,7 +67,7 @@ void render_frames(const SceneArgs& a, const Volume& v, RenderSettings s, const 
   float g_max = 0;
   if (a.device.backend_kind() == Backend::opencl) {
     ctx = std::make_unique<cl::Context>(a.device.select());
-    dv = std::make_unique<DeviceVolume>(*ctx, v, s.gradients);
+    dv = std::make_unique<DeviceVolume>(*ctx, v, s.gradients, s.density_fetch);
     renderer = std::make_unique<DeviceRenderer>(*ctx);
   } else {
     gradients = reference::central_difference_gradient(v);

@@ -62,6 +62,11 @@ void add_render_options(CLI::App& cmd, RenderOptions& o) {
                  "voxel) or auto (stored when it fits the device)")
       ->check(CLI::IsMember({"auto", "stored", "on-the-fly"}))
       ->capture_default_str();
+  cmd.add_option("--density-fetch", o.density_fetch,
+                 "primary-ray densities from the float buffer (interpolated in code) or a 3-D image (the device's "
+                 "sampler); auto: an image on GPUs, the buffer elsewhere")
+      ->check(CLI::IsMember({"auto", "buffer", "image"}))
+      ->capture_default_str();
   cmd.add_flag("--no-empty-space-skipping", o.no_skipping, "march every sample (for timing; the image is the same)");
   cmd.add_option("--dt", s.dt, "ray step, world units")->capture_default_str();
   cmd.add_option("--shadow-dt", s.shadow_dt, "shadow-ray step, world units")->capture_default_str();
@@ -130,6 +135,9 @@ RenderSettings RenderOptions::resolve() const {
   s.gradients = gradients == "stored"       ? GradientStorage::stored
                 : gradients == "on-the-fly" ? GradientStorage::on_the_fly
                                             : GradientStorage::automatic;
+  s.density_fetch = density_fetch == "buffer"  ? DensityFetch::buffer
+                    : density_fetch == "image" ? DensityFetch::image
+                                               : DensityFetch::automatic;
   if (!light.empty()) s.light_position = to_vec3(light);
   if (!light_offset.empty()) s.light_offset = to_vec3(light_offset);
   if (!light_color.empty()) s.light_color = to_vec3(light_color);

@@ -139,6 +139,12 @@ std::vector<DeviceInfo> list_devices() {
       info.max_alloc = device_value<cl_ulong>(devices[d], CL_DEVICE_MAX_MEM_ALLOC_SIZE);
       info.local_mem = device_value<cl_ulong>(devices[d], CL_DEVICE_LOCAL_MEM_SIZE);
       info.max_work_group_size = device_value<size_t>(devices[d], CL_DEVICE_MAX_WORK_GROUP_SIZE);
+      info.image_support = device_value<cl_bool>(devices[d], CL_DEVICE_IMAGE_SUPPORT) == CL_TRUE;
+      if (info.image_support) {
+        info.image3d_max[0] = device_value<size_t>(devices[d], CL_DEVICE_IMAGE3D_MAX_WIDTH);
+        info.image3d_max[1] = device_value<size_t>(devices[d], CL_DEVICE_IMAGE3D_MAX_HEIGHT);
+        info.image3d_max[2] = device_value<size_t>(devices[d], CL_DEVICE_IMAGE3D_MAX_DEPTH);
+      }
       out.push_back(std::move(info));
     }
   }
@@ -223,6 +229,46 @@ Buffer::Buffer(const Context& ctx, size_t bytes, cl_mem_flags flags, const char*
   // A zero-sized buffer is invalid in OpenCL; keep one word so empty inputs still bind.
   mem_ = MemHandle(clCreateBuffer(ctx.context(), flags, std::max<size_t>(bytes, 16), nullptr, &status));
   VR_CL_CHECK(status);
+}
+
+Image3D::Image3D(const Context& ctx, size_t width, size_t height, size_t depth, const float* data, const char* what,
+                 cl_event* event) {
+  const auto& dev = ctx.device();
+  if (!dev.image_support) throw DeviceLimitError(std::string(what) + ": the device has no image support (" + dev.name + ")");
+  const size_t dims[3] = {width, height, depth};
+  for (int a = 0; a < 3; ++a)
+    if (dims[a] > dev.image3d_max[a])
+      throw DeviceLimitError(std::string(what) + " of " + std::to_string(width) + "x" + std::to_string(height) + "x" +
+                             std::to_string(depth) + " exceeds the device's 3-D image limit of " +
+                             std::to_string(dev.image3d_max[0]) + "x" + std::to_string(dev.image3d_max[1]) + "x" +
+                             std::to_string(dev.image3d_max[2]) + " (" + dev.name + ")");
+  const size_t bytes = width * height * depth * sizeof(float);
+  if (bytes > dev.global_mem)
+    throw DeviceLimitError(std::string(what) + " needs " + mib(bytes) + " but the device has " + mib(dev.global_mem) +
+                           " of global memory (" + dev.name + ")");
+  // CL_R/CL_FLOAT is not among OpenCL 1.2's required formats: ask first.
+  const cl_image_format format = {CL_R, CL_FLOAT};
+  cl_uint n_formats = 0;
+  VR_CL_CHECK(clGetSupportedImageFormats(ctx.context(), CL_MEM_READ_ONLY, CL_MEM_OBJECT_IMAGE3D, 0, nullptr, &n_formats));
+  std::vector<cl_image_format> formats(n_formats);
+  if (n_formats > 0)
+    VR_CL_CHECK(clGetSupportedImageFormats(ctx.context(), CL_MEM_READ_ONLY, CL_MEM_OBJECT_IMAGE3D, n_formats,
+                                           formats.data(), nullptr));
+  const bool supported = std::any_of(formats.begin(), formats.end(), [&](const cl_image_format& f) {
+    return f.image_channel_order == format.image_channel_order && f.image_channel_data_type == format.image_channel_data_type;
+  });
+  if (!supported)
+    throw DeviceLimitError(std::string(what) + ": the device has no 3-D CL_R/CL_FLOAT images (" + dev.name + ")");
+  cl_image_desc desc{};
+  desc.image_type = CL_MEM_OBJECT_IMAGE3D;
+  desc.image_width = width;
+  desc.image_height = height;
+  desc.image_depth = depth;
+  cl_int status = CL_SUCCESS;
+  mem_ = MemHandle(clCreateImage(ctx.context(), CL_MEM_READ_ONLY, &format, &desc, nullptr, &status));
+  VR_CL_CHECK(status);
+  const size_t origin[3] = {0, 0, 0}, region[3] = {width, height, depth};
+  VR_CL_CHECK(clEnqueueWriteImage(ctx.queue(), mem_.get(), CL_TRUE, origin, region, 0, 0, data, 0, nullptr, event));
 }
 
 void Buffer::write(const Context& ctx, const void* data, size_t bytes, cl_event* event) const {

@@ -58,6 +58,8 @@ struct DeviceInfo {
   cl_uint compute_units = 0;
   cl_ulong global_mem = 0, max_alloc = 0, local_mem = 0;
   size_t max_work_group_size = 0;
+  bool image_support = false;
+  size_t image3d_max[3] = {0, 0, 0};  // width, height, depth
   std::string type_name() const;  // "GPU", "CPU", "ACCELERATOR", ...
 };
 
@@ -106,6 +108,20 @@ class Buffer {
  private:
   MemHandle mem_;
   size_t bytes_ = 0;
+};
+
+// A read-only 3-D image of one float channel (CL_R, CL_FLOAT), filled from host memory: what
+// the ray marcher samples with the device's own filtering when densities are fetched from an
+// image. Checks image support and the device's 3-D image limits first (DeviceLimitError).
+class Image3D {
+ public:
+  Image3D() = default;
+  Image3D(const Context& ctx, size_t width, size_t height, size_t depth, const float* data, const char* what = "image",
+          cl_event* event = nullptr);
+  cl_mem get() const { return mem_.get(); }
+
+ private:
+  MemHandle mem_;
 };
 
 // An OpenCL program assembled from embedded kernel files (see kernel_source.h). Its binary is

@@ -32,7 +32,16 @@ GradientStorage resolve_gradient_storage(GradientStorage requested, const cl::De
   return fits ? GradientStorage::stored : GradientStorage::on_the_fly;
 }
 
-DeviceVolume::DeviceVolume(const cl::Context& ctx, const Volume& volume, GradientStorage gradients)
+DensityFetch resolve_density_fetch(DensityFetch requested, const cl::DeviceInfo& device, glm::ivec3 dims) {
+  if (requested != DensityFetch::automatic) return requested;
+  const bool fits = device.image_support && size_t(dims.x) <= device.image3d_max[0] &&
+                    size_t(dims.y) <= device.image3d_max[1] && size_t(dims.z) <= device.image3d_max[2];
+  // A device that also calls itself a CPU (Oclgrind says GPU|CPU|ACCELERATOR) counts as a CPU.
+  const bool gpu = (device.type & CL_DEVICE_TYPE_GPU) && !(device.type & CL_DEVICE_TYPE_CPU);
+  return gpu && fits ? DensityFetch::image : DensityFetch::buffer;
+}
+
+DeviceVolume::DeviceVolume(const cl::Context& ctx, const Volume& volume, GradientStorage gradients, DensityFetch fetch)
     : ctx_(ctx),
       desc_(make_volume_desc(volume)),
       gradients_(resolve_gradient_storage(gradients, ctx.device(), volume.voxel_count())) {
@@ -46,6 +55,17 @@ DeviceVolume::DeviceVolume(const cl::Context& ctx, const Volume& volume, Gradien
   cl_event ev = nullptr;
   density_.write(ctx, volume.density.data(), count * sizeof(float), &ev);
   times_.upload_ms = cl::event_milliseconds(ev);
+  fetch_ = resolve_density_fetch(fetch, ctx.device(), volume.dims);
+  if (fetch_ == DensityFetch::image) {
+    try {
+      density_image_ = cl::Image3D(ctx, size_t(volume.dims.x), size_t(volume.dims.y), size_t(volume.dims.z),
+                                   volume.density.data(), "density image", &ev);
+      times_.upload_ms += cl::event_milliseconds(ev);
+    } catch (const cl::DeviceLimitError&) {
+      if (fetch != DensityFetch::automatic) throw;
+      fetch_ = DensityFetch::buffer;  // e.g. no CL_R/CL_FLOAT 3-D images: the buffer serves
+    }
+  }
   desc_buffer_.write(ctx, &desc_, sizeof(desc_));
 
   static const std::vector<std::string> files = {"shared_types.h", "common.cl", "gradient.cl"};
@@ -109,7 +129,8 @@ const cl::Buffer& DeviceVolume::gradient_density() const {
 }
 
 size_t DeviceVolume::device_bytes() const {
-  return density_.bytes() + (gradients_ == GradientStorage::stored ? gradient_density_.bytes() : 0);
+  return density_.bytes() * (fetch_ == DensityFetch::image ? 2 : 1) +
+         (gradients_ == GradientStorage::stored ? gradient_density_.bytes() : 0);
 }
 
 std::vector<float> DeviceVolume::download_gradient_density() const {

@@ -23,14 +23,24 @@ struct PreprocessTimes {
 // device's largest allocation and density plus gradients take at most half its global memory.
 GradientStorage resolve_gradient_storage(GradientStorage requested, const cl::DeviceInfo& device, size_t voxels);
 
+// `automatic` resolved: an image on GPU devices with 3-D image support whose limits the volume
+// fits, the buffer elsewhere (the format itself is checked when the image is made).
+DensityFetch resolve_density_fetch(DensityFetch requested, const cl::DeviceInfo& device, glm::ivec3 dims);
+
 class DeviceVolume {
  public:
-  DeviceVolume(const cl::Context& ctx, const Volume& volume, GradientStorage gradients = GradientStorage::automatic);
+  // An `image` fetch the device cannot provide throws DeviceLimitError; `automatic` then falls
+  // back to the buffer.
+  DeviceVolume(const cl::Context& ctx, const Volume& volume, GradientStorage gradients = GradientStorage::automatic,
+               DensityFetch fetch = DensityFetch::automatic);
 
   const gpu::VolumeDesc& desc() const { return desc_; }
   float max_gradient_norm() const { return desc_.max_gradient_norm; }
   const cl::Buffer& density() const { return density_; }
   GradientStorage gradient_storage() const { return gradients_; }
+  DensityFetch density_fetch() const { return fetch_; }
+  // The densities as a 3-D image; only with DensityFetch::image.
+  const cl::Image3D& density_image() const { return density_image_; }
   // The packed (gx, gy, gz, density) buffer; only with GradientStorage::stored.
   const cl::Buffer& gradient_density() const;
   const PreprocessTimes& times() const { return times_; }
@@ -46,6 +56,8 @@ class DeviceVolume {
   const cl::Context& ctx_;
   gpu::VolumeDesc desc_{};
   GradientStorage gradients_ = GradientStorage::stored;
+  DensityFetch fetch_ = DensityFetch::buffer;
+  cl::Image3D density_image_;
   cl::Buffer density_, gradient_density_, desc_buffer_;
   PreprocessTimes times_;
   glm::ivec3 macro_dims_{1};

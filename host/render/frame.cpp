@@ -17,7 +17,7 @@ Image render_frame_reference(const Volume& volume, const RenderSettings& setting
 Image render_frame_device(const cl::Context& ctx, const Volume& volume, const RenderSettings& settings,
                           const Camera& camera) {
   validate(settings, volume);
-  const DeviceVolume dv(ctx, volume, settings.gradients);
+  const DeviceVolume dv(ctx, volume, settings.gradients, settings.density_fetch);
   DeviceRenderer renderer(ctx);
   return renderer.render(dv, settings, camera);
 }

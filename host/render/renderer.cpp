@@ -12,8 +12,8 @@ namespace vr {
 DeviceRenderer::DeviceRenderer(const cl::Context& ctx) : ctx_(ctx) {}
 
 cl::Kernel& DeviceRenderer::kernel_for(const RenderSettings& settings, const Camera& camera,
-                                       GradientStorage gradients) {
-  const auto defines = mode_defines(settings, camera, gradients);
+                                       const DeviceVolume& volume) {
+  const auto defines = mode_defines(settings, camera, volume.gradient_storage(), volume.density_fetch());
   std::string key;
   for (const auto& [name, value] : defines) key += name + "=" + value + ";";
   auto& slot = programs_[key];
@@ -112,7 +112,7 @@ Image DeviceRenderer::render(const DeviceVolume& volume, const RenderSettings& s
   lut_buffer.write(ctx_, lut.data(), lut.size() * sizeof(cl_float4), &ev);
   times_.upload_ms += timed(ev);
 
-  cl::Kernel& kernel = kernel_for(settings, camera, volume.gradient_storage());
+  cl::Kernel& kernel = kernel_for(settings, camera, volume);
   kernel.set_arg(0, volume.density());
   // On the fly, the gradient argument is unused: any valid buffer will do.
   kernel.set_arg(1, volume.gradient_storage() == GradientStorage::stored ? volume.gradient_density() : volume.density());
@@ -122,6 +122,7 @@ Image DeviceRenderer::render(const DeviceVolume& volume, const RenderSettings& s
   kernel.set_arg(5, params_buffer);
   kernel.set_arg(6, image_buffer);
   kernel.set_arg(7, count_buffer);
+  if (volume.density_fetch() == DensityFetch::image) kernel.set_arg(8, volume.density_image().get());
 
   const int tiles_x = (W + tile_ - 1) / tile_, tiles_y = (H + tile_ - 1) / tile_;
   const int total = tiles_x * tiles_y;

@@ -44,7 +44,7 @@ class DeviceRenderer {
     cl::Program program;
     cl::Kernel kernel;
   };
-  cl::Kernel& kernel_for(const RenderSettings& settings, const Camera& camera, GradientStorage gradients);
+  cl::Kernel& kernel_for(const RenderSettings& settings, const Camera& camera, const DeviceVolume& volume);
   // The light transmittance grid for --shadows volume, rebuilt only when its inputs change.
   const cl::Buffer& light_volume(const DeviceVolume& volume, const gpu::RenderParams& params);
 

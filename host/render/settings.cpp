@@ -66,7 +66,7 @@ glm::ivec3 macrocell_dims(glm::ivec3 n) { return glm::max((n - 1 + kMacrocellSiz
 glm::ivec3 light_grid_dims(const RenderSettings& s, glm::ivec3 n) { return glm::min(n, glm::ivec3(s.light_volume_max_dim)); }
 
 std::vector<std::pair<std::string, std::string>> mode_defines(const RenderSettings& s, const Camera& c,
-                                                              GradientStorage gradients) {
+                                                              GradientStorage gradients, DensityFetch fetch) {
   auto num = [](int v) { return std::to_string(v); };
   return {{"VR_MODE_INTERP", num(s.interp == Interp::trilinear ? VR_INTERP_TRILINEAR : VR_INTERP_NEAREST)},
           {"VR_MODE_COMPOSITE", num(s.composite == Composite::forward ? VR_COMPOSITE_FORWARD : VR_COMPOSITE_BACKWARD)},
@@ -80,6 +80,7 @@ std::vector<std::pair<std::string, std::string>> mode_defines(const RenderSettin
           {"VR_MODE_JITTER", num(s.jitter ? 1 : 0)},
           {"VR_MODE_GRADIENTS",
            num(gradients == GradientStorage::on_the_fly ? VR_GRADIENTS_ON_THE_FLY : VR_GRADIENTS_STORED)},
+          {"VR_MODE_DENSITY", num(fetch == DensityFetch::image ? VR_DENSITY_IMAGE : VR_DENSITY_BUFFER)},
           {"VR_SHININESS", num(s.shininess)},
           {"VR_SPECULAR_POWER", num(s.specular_power)}};
 }

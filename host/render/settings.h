@@ -22,6 +22,12 @@ enum class Blend { composite, mip, minip, average, isosurface };
 // shaded sample (4 bytes a voxel: a 512^3 volume in 512 MiB). `automatic` stores them when that
 // fits the device (see resolve_gradient_storage).
 enum class GradientStorage { automatic, stored, on_the_fly };
+// Where primary-ray densities are read from: the float buffer with trilinear interpolation in
+// code, or a 3-D image through the device's sampler (texture filtering on GPUs; 8-bit filter
+// weights on many of them). `automatic`: an image on GPUs that support CL_R/CL_FLOAT 3-D images,
+// the buffer elsewhere (on PoCL's CPU device images are emulated and slower: `volrender bench
+// --density-fetch image` measures it).
+enum class DensityFetch { automatic, buffer, image };
 
 // A clipping plane pair: keep world coordinates in [min, max] along one axis.
 struct ClipRange {
@@ -48,6 +54,7 @@ struct RenderSettings {
   // the image does not change).
   bool empty_space_skipping = true;
   GradientStorage gradients = GradientStorage::automatic;
+  DensityFetch density_fetch = DensityFetch::automatic;
   // --shadows volume: the light grid has the volume's dims, each capped at this.
   int light_volume_max_dim = 256;
   // Point light: absolute position, or camera position + offset (follows the camera); the
@@ -112,9 +119,9 @@ glm::ivec3 light_grid_dims(const RenderSettings& settings, glm::ivec3 volume_dim
 
 // The program defines of a scene: the VR_MODE_* switches of raymarch.cl and the integer Phong
 // exponents (compiled in so the power unrolls).
-// `gradients` is the volume's resolved storage (never automatic).
+// `gradients` and `fetch` are the volume's resolved layout (never automatic).
 std::vector<std::pair<std::string, std::string>> mode_defines(const RenderSettings& settings, const Camera& camera,
-                                                              GradientStorage gradients);
+                                                              GradientStorage gradients, DensityFetch fetch);
 
 // The kernel parameter block for a scene.
 gpu::RenderParams make_render_params(const RenderSettings& settings, const Camera& camera, const gpu::VolumeDesc& volume);
