@@ -80,8 +80,8 @@ inline float jitter_offset(uint px, uint py, uint frame) {
 
 #if VR_MODE_DENSITY == VR_DENSITY_IMAGE
 /* Texel i holds voxel i, its centre at i + 0.5 in unnormalised coordinates; clamping to the
- * edge texels matches the buffer path's clamp of positions to the box. Nearest rounds
- * u + 0.5 down, so a tie goes up as in vol_cell_nearest. */
+ * edge texels matches the buffer path's clamp of positions to the box. Nearest reads the buffer
+ * path's nearest voxel at integer coordinates (floor(u + 0.5) may round differently). */
 #if VR_MODE_INTERP == VR_INTERP_TRILINEAR
 __constant sampler_t vr_density_sampler = CLK_NORMALIZED_COORDS_FALSE | CLK_ADDRESS_CLAMP_TO_EDGE | CLK_FILTER_LINEAR;
 #else
@@ -99,9 +99,13 @@ __constant sampler_t vr_density_sampler = CLK_NORMALIZED_COORDS_FALSE | CLK_ADDR
 /* Density of one sample from its cell (the ray marcher finds the cell once per sample for both
  * the density and the gradient). The image path rebuilds the clamped voxel coordinate c + f. */
 inline float cell_density(VR_DENSITY_SOURCE, __constant RenderParams* P, VolCell c) {
-#if VR_MODE_DENSITY == VR_DENSITY_IMAGE
+#if VR_MODE_DENSITY == VR_DENSITY_IMAGE && VR_MODE_INTERP == VR_INTERP_TRILINEAR
   const float3 u = (float3)((float)c.i0, (float)c.j0, (float)c.k0) + c.f + 0.5f;
   return read_imagef(density_image, vr_density_sampler, (float4)(u, 0.0f)).x;
+#elif VR_MODE_DENSITY == VR_DENSITY_IMAGE
+  const int4 i = (int4)(c.i0 + (c.di && c.f.x >= 0.5f ? 1 : 0), c.j0 + (c.dj && c.f.y >= 0.5f ? 1 : 0),
+                        c.k0 + (c.dk && c.f.z >= 0.5f ? 1 : 0), 0);
+  return read_imagef(density_image, vr_density_sampler, i).x;
 #elif VR_MODE_INTERP == VR_INTERP_TRILINEAR
   return vol_interpolate(density_values, &P->volume, c);
 #else

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The standard benchmark set, side by side in one run on one machine (compare ratios, not
 # absolute times, on shared machines): the default scene at 512x512 without shadows, with shadow
-# rays and with the light volume, nearest and trilinear; scaling with image size, volume size and
+# rays and with the light volume, nearest and trilinear, gradients on the fly, densities from a
+# 3-D image; scaling with image size, volume size and
 # step. Writes bench.csv, one JSON per run and PNG plots (gnuplot, installed if missing: a
 # benchmark-only dependency) into OUT_DIR.
 #   scripts/bench.sh [OUT_DIR] [extra volrender flags...]     (default OUT_DIR: bench/)
@@ -41,6 +42,8 @@ run standard trilinear_shadow_rays 0 --shadows rays --light-offset 5,0,0
 run standard trilinear_light_volume 0 --shadows volume --light-offset 5,0,0
 run standard nearest_shadow_rays 0 --interp nearest --shadows rays --light-offset 5,0,0
 run standard no_skipping_no_ert 0 --no-empty-space-skipping --early-termination 1
+run standard trilinear_gradients_on_the_fly 0 --interp trilinear --gradients on-the-fly
+run standard trilinear_image_fetch 0 --interp trilinear --density-fetch image
 echo "== image size"
 for n in 256 512 768 1024; do run image "$n" "$n" --width "$n" --height "$n" --no-reference; done
 echo "== volume size (plume:N)"

@@ -139,29 +139,29 @@ TEST_CASE("a volume beyond the device's largest allocation: exit 5 before alloca
 
 TEST_CASE("a volume beyond the device's 3-D image limit: exit 5 with one line, no output", "[device][cli][failure]") {
   TempDir dir;
-  // 3000 voxels along x: above every device's image3d width limit we know of (2048 to 16384 would
-  // pass on some GPUs, so ask the device first).
+  // One texel wider than the device's 3-D image width, as `volrender devices` reports it.
   const auto devices = run_volrender("devices");
   REQUIRE(devices.exit_code == 0);
+  const auto at = devices.out.find("image3d_max: ");
+  REQUIRE(at != std::string::npos);
+  const std::string limit = devices.out.substr(at + 13, devices.out.find('x', at) - at - 13);
+  INFO("image3d_max line: " << devices.out.substr(at, 40));
+  const long width = limit.rfind("none", 0) == 0 ? 8 : std::stol(limit) + 1;
+  REQUIRE(width < 100000);  // a raw file of width x 2 x 2 floats stays small
   const fs::path raw = dir.path / "long.raw";
   {
     std::ofstream f(raw, std::ios::binary);
-    const std::vector<float> zeros(3000 * 2 * 2, 0.5f);
-    f.write(reinterpret_cast<const char*>(zeros.data()), std::streamsize(zeros.size() * sizeof(float)));
+    const std::vector<float> values(size_t(width) * 4, 0.5f);
+    f.write(reinterpret_cast<const char*>(values.data()), std::streamsize(values.size() * sizeof(float)));
   }
-  const auto r = run_volrender("render --volume " + raw.string() + " --dims 3000,2,2 --dtype float32 --density-fetch image "
-                               "--width 8 --height 8 --out " + (dir / "r.png"));
-  if (r.exit_code == 0) {
-    WARN("this device takes 3-D images of 3000 texels: nothing to refuse");
-  } else {
-    CHECK(r.exit_code == vr::kExitDeviceLimit);
-    CHECK(line_count(r.err) == 1);
-    CHECK(r.err.find("density image") != std::string::npos);
-    CHECK(!fs::exists(dir / "r.png"));
-  }
-  // auto falls back to the buffer and renders.
-  CHECK(run_volrender("render --volume " + raw.string() + " --dims 3000,2,2 --dtype float32 --width 8 --height 8 --out " +
-                      (dir / "r.png")).exit_code == 0);
+  const std::string volume = "--volume " + raw.string() + " --dims " + std::to_string(width) + ",2,2 --dtype float32";
+  const auto r = run_volrender("render " + volume + " --density-fetch image --width 8 --height 8 --out " + (dir / "r.png"));
+  CHECK(r.exit_code == vr::kExitDeviceLimit);
+  CHECK(line_count(r.err) == 1);
+  CHECK(r.err.find("density image") != std::string::npos);
+  CHECK(!fs::exists(dir / "r.png"));
+  // The buffer takes the same volume.
+  CHECK(run_volrender("render " + volume + " --density-fetch buffer --width 8 --height 8 --out " + (dir / "r.png")).exit_code == 0);
 }
 
 TEST_CASE("an unwritable output: exit 2 with one line, no file and no temporary left", "[cli][failure]") {

@@ -188,7 +188,8 @@ TEST_CASE("gradients computed on the fly match stored gradients", "[device][grad
   const auto tf = std::make_shared<TransferFunction>(
       make_preset_transfer_function("viridis", std::string_view("0:0,0.3:0.1,1:0.6")));
   for (const Volume& v : volumes) {
-    const DeviceVolume stored(ctx, v, GradientStorage::stored), fly(ctx, v, GradientStorage::on_the_fly);
+    const DeviceVolume stored(ctx, v, GradientStorage::stored, DensityFetch::buffer),
+        fly(ctx, v, GradientStorage::on_the_fly, DensityFetch::buffer);
     INFO("volume " << v.dims.x << "x" << v.dims.y << "x" << v.dims.z);
     REQUIRE(fly.gradient_storage() == GradientStorage::on_the_fly);
     CHECK(fly.device_bytes() == v.voxel_count() * sizeof(float));
@@ -217,6 +218,9 @@ TEST_CASE("gradients computed on the fly match stored gradients", "[device][grad
       for (size_t i = 0; i < a.pixels.size(); ++i)
         for (int c = 0; c < 4; ++c) diff = std::fmax(diff, std::fabs(double(a.pixels[i][c]) - double(b.pixels[i][c])));
       INFO("mode " << mode << ": max difference " << diff);
+      float max_alpha = 0;
+      for (const auto& px : b.pixels) max_alpha = std::fmax(max_alpha, px.w);
+      if (mode >= 2) CHECK(max_alpha > 0.01f);  // the TF modes render something (the report classifier stays faint on these)
       // Nearest reads one voxel's gradient with the stored path's operations: the same bits.
       // Trilinear interpolates differences before dividing by 2h: rounding only.
       if (s.interp == Interp::nearest) {

@@ -118,6 +118,8 @@ TEST_CASE("densities read from a 3-D image match the buffer path", "[device][ren
       // Hardware filters may quantise the weights (8 bits on many GPUs): a small mean error,
       // bounded per pixel by the render tolerance. CPU devices filter in float: rounding only.
       CHECK(d.mean_abs_error <= 0.5 / 255.0);
+      // Nearest reads the buffer path's voxel at integer coordinates: the same bits.
+      if (s.interp == Interp::nearest) CHECK(same_bytes(a, b));
       CHECK(d.max_abs_error <= (ctx.device().type & CL_DEVICE_TYPE_GPU ? 4.0 / 255.0 : 1e-4));
       // Skipping decides on the buffer's min/max either way: the image stays the same.
       s.empty_space_skipping = false;
@@ -298,7 +300,7 @@ TEST_CASE("device renders are deterministic across runs, tiles and work-group sh
 
 TEST_CASE("empty-space skipping leaves the image unchanged to the bit", "[device][render]") {
   const auto& ctx = test::device_context();
-  Volume v = make_procedural("plume:96", 1);  // 48x96x48: several 16-voxel macrocells per axis
+  Volume v = make_procedural("plume:96", 1);  // 48x96x48: several 8-voxel macrocells per axis
   for (bool tf : {false, true}) {
     RenderSettings s = small(64, 48);
     s.shadows = Shadows::rays;
@@ -306,12 +308,16 @@ TEST_CASE("empty-space skipping leaves the image unchanged to the bit", "[device
       s.classifier = Classifier::tf;
       s.tf = std::make_shared<TransferFunction>(make_preset_transfer_function("magma", std::string_view("0:0,0.2:0,0.6:0.2,1:0.5")));
     }
-    // Perspective, and orthographic along +z: rays parallel to two axes, many of them running
-    // along macrocell faces.
-    for (int view = 0; view < 4; ++view) {
+    // Perspective, orthographic along +z (rays parallel to two axes: the leap's zero-direction
+    // case), and nearest with jitter and a clip plane (a clip box inside the volume).
+    for (int view = 0; view < 6; ++view) {
       const Composite comp = view % 2 ? Composite::backward : Composite::forward;
       s.composite = comp;
-      s.camera.projection = view < 2 ? Projection::perspective : Projection::orthographic;
+      s.camera.projection = view < 2 || view >= 4 ? Projection::perspective : Projection::orthographic;
+      s.interp = view >= 4 ? Interp::nearest : Interp::trilinear;
+      s.jitter = view >= 4;
+      s.clips.clear();
+      if (view >= 4) s.clips.push_back(ClipRange{0, 0.1f, 0.37f});
       const Camera cam = make_camera(s.camera, v, s.width, s.height);
       const DeviceVolume dv(ctx, v);
       DeviceRenderer r(ctx);
@@ -323,7 +329,7 @@ TEST_CASE("empty-space skipping leaves the image unchanged to the bit", "[device
       const Image full = r.render(dv, s, cam);
       const auto all_samples = r.last_times().primary_samples;
       INFO((tf ? "tf" : "report") << (comp == Composite::forward ? " forward" : " backward")
-                                  << (view < 2 ? " perspective" : " orthographic") << ": samples "
+                                  << " view " << view << ": samples "
                                   << skipped_samples << " of " << all_samples);
       CHECK(same_bytes(skipped, full));
       CHECK(same_bytes(skipped_ref, render_frame_reference(v, s, cam)));

@@ -58,7 +58,12 @@ std::string mib(cl_ulong bytes) {
 // caller then builds from source, so a bad entry costs one compile and never an error.
 ProgramHandle program_from_cache(const Context& ctx, const std::string& path, const Digest& key,
                                  const std::string& options) {
-  const auto entry = read_cache_entry(path);
+  std::optional<CacheEntry> entry;
+  try {
+    entry = read_cache_entry(path);
+  } catch (const std::exception&) {
+    return {};  // e.g. no memory for a huge entry: build from source
+  }
   if (!entry || entry->key != key || entry->binary.empty()) return {};
   const cl_device_id dev = ctx.device().device;
   const size_t bytes = entry->binary.size();
@@ -243,6 +248,9 @@ Image3D::Image3D(const Context& ctx, size_t width, size_t height, size_t depth, 
                              std::to_string(dev.image3d_max[0]) + "x" + std::to_string(dev.image3d_max[1]) + "x" +
                              std::to_string(dev.image3d_max[2]) + " (" + dev.name + ")");
   const size_t bytes = width * height * depth * sizeof(float);
+  if (bytes > dev.max_alloc)
+    throw DeviceLimitError(std::string(what) + " needs " + mib(bytes) + " but the device's largest allocation is " +
+                           mib(dev.max_alloc) + " (" + dev.name + ")");
   if (bytes > dev.global_mem)
     throw DeviceLimitError(std::string(what) + " needs " + mib(bytes) + " but the device has " + mib(dev.global_mem) +
                            " of global memory (" + dev.name + ")");

@@ -25,9 +25,11 @@ gpu::VolumeDesc make_volume_desc(const Volume& v) {
   return d;
 }
 
-GradientStorage resolve_gradient_storage(GradientStorage requested, const cl::DeviceInfo& device, size_t voxels) {
+GradientStorage resolve_gradient_storage(GradientStorage requested, const cl::DeviceInfo& device, size_t voxels,
+                                         size_t other_bytes_per_voxel) {
   if (requested != GradientStorage::automatic) return requested;
-  const double packed = double(voxels) * 4.0 * sizeof(float), total = packed + double(voxels) * sizeof(float);
+  const double packed = double(voxels) * 4.0 * sizeof(float);
+  const double total = packed + double(voxels) * double(sizeof(float) + other_bytes_per_voxel);
   const bool fits = packed <= double(device.max_alloc) && total <= 0.5 * double(device.global_mem);
   return fits ? GradientStorage::stored : GradientStorage::on_the_fly;
 }
@@ -44,7 +46,13 @@ DensityFetch resolve_density_fetch(DensityFetch requested, const cl::DeviceInfo&
 DeviceVolume::DeviceVolume(const cl::Context& ctx, const Volume& volume, GradientStorage gradients, DensityFetch fetch)
     : ctx_(ctx),
       desc_(make_volume_desc(volume)),
-      gradients_(resolve_gradient_storage(gradients, ctx.device(), volume.voxel_count())) {
+      fetch_(resolve_density_fetch(fetch, ctx.device(), volume.dims)),
+      gradients_(resolve_gradient_storage(gradients, ctx.device(), volume.voxel_count(),
+                                          fetch_ == DensityFetch::image ? sizeof(float) : 0)) {
+  // The kernels index voxels with 32-bit integers in places (reductions, the macrocell walk).
+  if (volume.voxel_count() > size_t(0x7fffffff))
+    throw cl::DeviceLimitError("volume of " + std::to_string(volume.voxel_count()) +
+                               " voxels: the device path takes at most 2^31-1 voxels");
   const size_t count = volume.voxel_count();
   const bool stored = gradients_ == GradientStorage::stored;
   density_ = cl::Buffer(ctx, count * sizeof(float), CL_MEM_READ_ONLY, "density volume");
@@ -55,15 +63,16 @@ DeviceVolume::DeviceVolume(const cl::Context& ctx, const Volume& volume, Gradien
   cl_event ev = nullptr;
   density_.write(ctx, volume.density.data(), count * sizeof(float), &ev);
   times_.upload_ms = cl::event_milliseconds(ev);
-  fetch_ = resolve_density_fetch(fetch, ctx.device(), volume.dims);
   if (fetch_ == DensityFetch::image) {
     try {
       density_image_ = cl::Image3D(ctx, size_t(volume.dims.x), size_t(volume.dims.y), size_t(volume.dims.z),
                                    volume.density.data(), "density image", &ev);
       times_.upload_ms += cl::event_milliseconds(ev);
-    } catch (const cl::DeviceLimitError&) {
+    } catch (const vr::Error&) {
+      // An image asked for is an error; under `automatic` (no CL_R/CL_FLOAT 3-D images, no room,
+      // a driver refusing the size) the buffer serves.
       if (fetch != DensityFetch::automatic) throw;
-      fetch_ = DensityFetch::buffer;  // e.g. no CL_R/CL_FLOAT 3-D images: the buffer serves
+      fetch_ = DensityFetch::buffer;
     }
   }
   desc_buffer_.write(ctx, &desc_, sizeof(desc_));

@@ -21,7 +21,9 @@ struct PreprocessTimes {
 
 // `automatic` resolved for a volume on a device: stored when the packed gradient buffer fits the
 // device's largest allocation and density plus gradients take at most half its global memory.
-GradientStorage resolve_gradient_storage(GradientStorage requested, const cl::DeviceInfo& device, size_t voxels);
+// `other_bytes_per_voxel`: what else the volume keeps on the device (a density image: 4).
+GradientStorage resolve_gradient_storage(GradientStorage requested, const cl::DeviceInfo& device, size_t voxels,
+                                         size_t other_bytes_per_voxel = 0);
 
 // `automatic` resolved: an image on GPU devices with 3-D image support whose limits the volume
 // fits, the buffer elsewhere (the format itself is checked when the image is made).
@@ -55,8 +57,8 @@ class DeviceVolume {
  private:
   const cl::Context& ctx_;
   gpu::VolumeDesc desc_{};
+  DensityFetch fetch_ = DensityFetch::buffer;  // (before gradients_: its resolution depends on it)
   GradientStorage gradients_ = GradientStorage::stored;
-  DensityFetch fetch_ = DensityFetch::buffer;
   cl::Image3D density_image_;
   cl::Buffer density_, gradient_density_, desc_buffer_;
   PreprocessTimes times_;
