@@ -222,14 +222,21 @@ Context::Context(const DeviceInfo& device) : device_(device) {
 
 void Context::finish() const { VR_CL_CHECK(clFinish(queue_.get())); }
 
-Buffer::Buffer(const Context& ctx, size_t bytes, cl_mem_flags flags, const char* what) : bytes_(bytes) {
-  const auto& dev = ctx.device();
+namespace {
+// Refuses an allocation the device cannot make, before asking the driver (DeviceLimitError).
+void check_allocation(const DeviceInfo& dev, size_t bytes, const char* what) {
   if (bytes > dev.max_alloc)
     throw DeviceLimitError(std::string(what) + " needs " + mib(bytes) + " but the device's largest allocation is " +
                            mib(dev.max_alloc) + " (" + dev.name + ")");
   if (bytes > dev.global_mem)
     throw DeviceLimitError(std::string(what) + " needs " + mib(bytes) + " but the device has " + mib(dev.global_mem) +
                            " of global memory (" + dev.name + ")");
+}
+}  // namespace
+
+Buffer::Buffer(const Context& ctx, size_t bytes, cl_mem_flags flags, const char* what) : bytes_(bytes) {
+  const auto& dev = ctx.device();
+  check_allocation(dev, bytes, what);
   cl_int status = CL_SUCCESS;
   // A zero-sized buffer is invalid in OpenCL; keep one word so empty inputs still bind.
   mem_ = MemHandle(clCreateBuffer(ctx.context(), flags, std::max<size_t>(bytes, 16), nullptr, &status));
@@ -248,12 +255,7 @@ Image3D::Image3D(const Context& ctx, size_t width, size_t height, size_t depth, 
                              std::to_string(dev.image3d_max[0]) + "x" + std::to_string(dev.image3d_max[1]) + "x" +
                              std::to_string(dev.image3d_max[2]) + " (" + dev.name + ")");
   const size_t bytes = width * height * depth * sizeof(float);
-  if (bytes > dev.max_alloc)
-    throw DeviceLimitError(std::string(what) + " needs " + mib(bytes) + " but the device's largest allocation is " +
-                           mib(dev.max_alloc) + " (" + dev.name + ")");
-  if (bytes > dev.global_mem)
-    throw DeviceLimitError(std::string(what) + " needs " + mib(bytes) + " but the device has " + mib(dev.global_mem) +
-                           " of global memory (" + dev.name + ")");
+  check_allocation(dev, bytes, what);
   // CL_R/CL_FLOAT is not among OpenCL 1.2's required formats: ask first.
   const cl_image_format format = {CL_R, CL_FLOAT};
   cl_uint n_formats = 0;
