@@ -339,6 +339,29 @@ TEST_CASE("empty-space skipping leaves the image unchanged to the bit", "[device
   }
 }
 
+TEST_CASE("a renderer reused across transfer functions and volumes skips by the current ones", "[device][render]") {
+  // The macrocell distances are cached per volume, classifier and table: every change must
+  // rebuild them, or cells the new TF makes visible would be skipped.
+  const auto& ctx = test::device_context();
+  const Volume plume = make_procedural("plume:48", 1), sphere = make_procedural("sphere:24", 1);
+  const DeviceVolume dp(ctx, plume), ds(ctx, sphere);
+  RenderSettings narrow = small(40, 32), wide = small(40, 32), report = small(40, 32);
+  narrow.classifier = wide.classifier = Classifier::tf;
+  narrow.tf = std::make_shared<TransferFunction>(make_preset_transfer_function("magma", std::string_view("0:0,0.6:0,0.8:0.5,1:0.5")));
+  wide.tf = std::make_shared<TransferFunction>(make_preset_transfer_function("magma", std::string_view("0:0,0.01:0.3,1:0.5")));
+  DeviceRenderer reused(ctx);
+  const std::pair<const DeviceVolume*, const RenderSettings*> sequence[] = {
+      {&dp, &narrow}, {&dp, &wide}, {&dp, &narrow}, {&dp, &report}, {&ds, &report}, {&ds, &wide}, {&dp, &wide}};
+  int step = 0;
+  for (const auto& [dv, s] : sequence) {
+    const Volume& v = dv == &dp ? plume : sphere;
+    const Camera cam = make_camera(s->camera, v, s->width, s->height);
+    DeviceRenderer fresh(ctx);
+    INFO("step " << step++);
+    CHECK(same_bytes(reused.render(*dv, *s, cam), fresh.render(*dv, *s, cam)));
+  }
+}
+
 TEST_CASE("early ray termination changes a premultiplied image by at most 1 - threshold", "[device][render]") {
   const Volume v = make_procedural("sphere:32", 1);
   RenderSettings s = small(48, 48);

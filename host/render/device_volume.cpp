@@ -2,6 +2,7 @@
 #include "render/device_volume.h"
 
 #include <algorithm>
+#include <atomic>
 #include <stdexcept>
 
 #include "render/settings.h"
@@ -10,6 +11,7 @@ namespace vr {
 namespace {
 constexpr size_t kNormGroup = 64;   // must match NORM_GROUP_SIZE passed to gradient.cl
 constexpr size_t kNormGroups = 64;  // partial maxima reduced on the host
+std::atomic<unsigned long long> volume_serials{0};
 }  // namespace
 
 gpu::VolumeDesc make_volume_desc(const Volume& v) {
@@ -45,6 +47,7 @@ DensityFetch resolve_density_fetch(DensityFetch requested, const cl::DeviceInfo&
 
 DeviceVolume::DeviceVolume(const cl::Context& ctx, const Volume& volume, GradientStorage gradients, DensityFetch fetch)
     : ctx_(ctx),
+      serial_(++volume_serials),
       desc_(make_volume_desc(volume)),
       fetch_(resolve_density_fetch(fetch, ctx.device(), volume.dims)),
       gradients_(resolve_gradient_storage(gradients, ctx.device(), volume.voxel_count(),

@@ -39,6 +39,8 @@ class DeviceVolume {
   const gpu::VolumeDesc& desc() const { return desc_; }
   float max_gradient_norm() const { return desc_.max_gradient_norm; }
   const cl::Buffer& density() const { return density_; }
+  // Unique per DeviceVolume of the process (never reused, unlike an address): caches key on it.
+  unsigned long long serial() const { return serial_; }
   GradientStorage gradient_storage() const { return gradients_; }
   DensityFetch density_fetch() const { return fetch_; }
   // The densities as a 3-D image; only with DensityFetch::image.
@@ -56,6 +58,7 @@ class DeviceVolume {
 
  private:
   const cl::Context& ctx_;
+  unsigned long long serial_;
   gpu::VolumeDesc desc_{};
   DensityFetch fetch_ = DensityFetch::buffer;  // (before gradients_: its resolution depends on it)
   GradientStorage gradients_ = GradientStorage::stored;

@@ -46,7 +46,7 @@ std::vector<cl_uchar> macrocell_occupancy(const DeviceVolume& volume, const Rend
 const cl::Buffer& DeviceRenderer::light_volume(const DeviceVolume& volume, const gpu::RenderParams& p) {
   const auto& g = p.light_grid;
   char key[512];
-  std::snprintf(key, sizeof(key), "%p %d %d %d %a %a %a %a %a %a %a %a %a %a %a", static_cast<const void*>(&volume),
+  std::snprintf(key, sizeof(key), "%llu %d %d %d %a %a %a %a %a %a %a %a %a %a %a", volume.serial(),
                 g.dims.s[0], g.dims.s[1], g.dims.s[2], double(p.light_position.s[0]), double(p.light_position.s[1]),
                 double(p.light_position.s[2]), double(p.shadow_dt), double(p.kappa), double(p.clip_min.s[0]),
                 double(p.clip_min.s[1]), double(p.clip_min.s[2]), double(p.clip_max.s[0]), double(p.clip_max.s[1]),
@@ -86,11 +86,22 @@ Image DeviceRenderer::render(const DeviceVolume& volume, const RenderSettings& s
   const bool skipping = settings.empty_space_skipping && settings.blend == Blend::composite;
   const glm::ivec3 cells = volume.macrocell_grid();
   params.macro_dims = {{cells.x, cells.y, cells.z, skipping ? kMacrocellSize : 0}};
-  const std::vector<cl_uchar> distances =
-      skipping ? macrocell_distances(macrocell_occupancy(volume, settings, lut), cells) : std::vector<cl_uchar>(1, 0);
-  cl::Buffer distance_buffer(ctx_, distances.size(), CL_MEM_READ_ONLY, "macrocell distances");
-  distance_buffer.write(ctx_, distances.data(), distances.size(), &ev);
-  times_.upload_ms += timed(ev);
+  // The distances depend on the volume, the classifier and its table only: rebuilt on the host
+  // (a transform over every macrocell) only when one of them changes.
+  const bool tf = settings.classifier == Classifier::tf;
+  if (!distance_buffer_.get() || distances_skipping_ != skipping || distances_volume_ != volume.serial() ||
+      distances_tf_ != tf || (tf && distances_lut_ != lut)) {
+    const std::vector<cl_uchar> distances =
+        skipping ? macrocell_distances(macrocell_occupancy(volume, settings, lut), cells) : std::vector<cl_uchar>(1, 0);
+    distance_buffer_ = cl::Buffer(ctx_, distances.size(), CL_MEM_READ_ONLY, "macrocell distances");
+    distance_buffer_.write(ctx_, distances.data(), distances.size(), &ev);
+    times_.upload_ms += timed(ev);
+    distances_skipping_ = skipping;
+    distances_volume_ = volume.serial();
+    distances_tf_ = tf;
+    distances_lut_ = tf ? lut : std::vector<glm::vec4>{};
+  }
+  const cl::Buffer& distance_buffer = distance_buffer_;
 
   const float dummy_light = 1.0f;
   cl::Buffer dummy_light_buffer;

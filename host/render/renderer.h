@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "cl/runtime.h"
 #include "image/image.h"
@@ -53,6 +54,11 @@ class DeviceRenderer {
   std::unique_ptr<CompiledModes> light_builder_;
   cl::Buffer light_volume_;
   std::string light_volume_key_;
+  // Macrocell distances of the last render and what they were made from.
+  cl::Buffer distance_buffer_;
+  unsigned long long distances_volume_ = 0;
+  bool distances_skipping_ = false, distances_tf_ = false;
+  std::vector<glm::vec4> distances_lut_;
   int tile_ = 256;
   std::array<size_t, 2> local_{8, 8};
   int progress_threshold_ = 16;
