@@ -292,8 +292,8 @@ __kernel void render_image(__global const float* density, __global const float4*
      * cell by cell (or empty cube by empty cube) in the same order, each step taking the samples
      * before its exit; those of empty cubes are jumped over. A sample that rounding places in a
      * neighbouring cell lies within far less than a voxel of it, and each cell's min/max covers
-     * one voxel beyond its faces, so skipping stays conservative. Positions are always t_start + (k + j) dt, so
-     * the image is the same with or without skipping. */
+     * one voxel beyond its faces, so skipping stays conservative. Positions are always
+     * t_start + (k + j) dt, so the image is the same with or without skipping. */
 #if VR_MODE_COMPOSITE == VR_COMPOSITE_FORWARD
     const float t_first = t_start + j * P->dt;
     const float3 walk_dir = d;

@@ -17,7 +17,7 @@ export POCL_CACHE_DIR=${POCL_CACHE_DIR:-$root/build/pocl-cache}
 runs=${BENCH_RUNS:-5}
 mkdir -p "$out"
 csv="$out/bench.csv"
-echo "group,label,x,frame_ms_median,frame_ms_min,ray_march_ms,samples_per_second,reference_frame_ms,speedup_vs_reference" >"$csv"
+echo "group,label,x,frame_ms_median,frame_ms_min,ray_march_ms,samples_per_second,reference_frame_ms,speedup_vs_reference,reference_frame_ms_min,speedup_vs_reference_min" >"$csv"
 
 run() {  # group label x flags...
   local group=$1 label=$2 x=$3
@@ -30,7 +30,8 @@ j = json.load(open(sys.argv[1]))
 f = lambda v: "" if v is None else f"{v:.6g}"
 print(",".join([sys.argv[2], sys.argv[3], sys.argv[4], f(j["frame_ms_median"]), f(j["frame_ms_min"]),
                 f(j["kernels"]["ray_march_ms_median"]), f(j["samples_per_second"]),
-                f(j["reference_frame_ms"]), f(j["speedup_vs_reference"])]))
+                f(j["reference_frame_ms"]), f(j["speedup_vs_reference"]),
+                f(j.get("reference_frame_ms_min")), f(j.get("speedup_vs_reference_min"))]))
 PY
   tail -n 1 "$csv"
 }

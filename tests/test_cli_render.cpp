@@ -1,9 +1,10 @@
-// Command-line behaviour of render, compare, diff and montage: outputs, key lines, and every
+// Command-line behaviour of render, compare, diff, montage and bench's JSON: outputs, key lines, and every
 // usage/input error exits 2 with one line and leaves no output file.
 #include <cstdio>
 #include <string>
 
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include "image/image.h"
 #include "run_cli.h"
@@ -147,4 +148,38 @@ TEST_CASE("a turntable writes one numbered image per frame", "[cli]") {
     std::remove(path.c_str());
   }
   CHECK_FALSE(exists(base));
+}
+
+TEST_CASE("bench writes the documented JSON figures, consistent with each other", "[device][cli]") {
+  const std::string json = tmp("bench.json"), bare = tmp("bench_noref.json");
+  auto r = run_volrender("bench --procedural plume:32 --width 32 --height 24 --runs 3 --warmup 1 --reference-runs 2 "
+                         "--shadows volume --json " + json);
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.out.find("ray march kernel") != std::string::npos);
+  CHECK(r.out.find("light volume") != std::string::npos);
+  const auto j = nlohmann::json::parse(vr::test::read_text(json));
+  for (const char* key : {"frame_ms_median", "frame_ms_min", "reference_frame_ms", "reference_frame_ms_min",
+                          "speedup_vs_reference", "speedup_vs_reference_min", "samples_per_second"}) {
+    INFO(key);
+    REQUIRE(j.contains(key));
+    CHECK(j[key].get<double>() > 0.0);
+  }
+  CHECK(j["frame_ms_min"].get<double>() <= j["frame_ms_median"].get<double>());
+  CHECK(j["speedup_vs_reference"].get<double>() ==
+        Approx(j["reference_frame_ms"].get<double>() / j["frame_ms_median"].get<double>()));
+  // Counted, not estimated: samples per second is the frame's count over its median time, and
+  // the device and the reference march the same primary samples (up to a few on cell faces).
+  const double primary = j["samples"]["primary"].get<double>(), shadow = j["samples"]["shadow"].get<double>();
+  CHECK(primary > 0);
+  CHECK(j["samples_per_second"].get<double>() == Approx((primary + shadow) / (j["frame_ms_median"].get<double>() * 1e-3)));
+  CHECK(j["reference_samples"]["primary"].get<double>() == Approx(primary).epsilon(0.001));
+  CHECK(j["kernels"]["light_volume_ms"].get<double>() > 0.0);
+  CHECK(j["scene"]["shadows"] == "volume");
+  r = run_volrender("bench --procedural plume:32 --width 32 --height 24 --runs 1 --warmup 0 --no-reference --json " + bare);
+  REQUIRE(r.exit_code == 0);
+  const auto k = nlohmann::json::parse(vr::test::read_text(bare));
+  CHECK(k["reference_frame_ms"].is_null());
+  CHECK(k["speedup_vs_reference"].is_null());
+  CHECK(k["kernels"]["light_volume_ms"].is_null());
+  for (const auto& f : {json, bare}) std::remove(f.c_str());
 }

@@ -41,7 +41,7 @@ struct BenchArgs {
   DeviceOptions device;
   RenderOptions render;
   SceneFileOptions scene;
-  int runs = 10, warmup = 2;
+  int runs = 10, warmup = 2, reference_runs = 3;
   std::string json;
   bool no_reference = false;
 };
@@ -59,6 +59,9 @@ void add_bench_command(CLI::App& app) {
   cmd->add_option("--warmup", a->warmup, "untimed frames first (kernel compilation, caches)")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000));
+  cmd->add_option("--reference-runs", a->reference_runs, "timed reference frames (median and minimum)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
   cmd->add_option("--json", a->json, "write every setting and figure as JSON");
   cmd->add_flag("--no-reference", a->no_reference, "skip the reference frame (speed-up left null)");
   cmd->callback([cmd, a] {
@@ -103,19 +106,32 @@ void add_bench_command(CLI::App& app) {
     const double samples_per_second = double(samples) / (w.median * 1e-3);
 
     // The same frame through the scalar reference, on one thread.
-    nlohmann::json reference_ms = nullptr, speedup = nullptr, reference_samples = nullptr;
+    // Median over --reference-runs frames against the device median, and minimum against
+    // minimum: on a shared machine the minimums are the steadier pair.
+    nlohmann::json reference_ms = nullptr, reference_min_ms = nullptr, speedup = nullptr, speedup_min = nullptr,
+                   reference_samples = nullptr;
     if (!a->no_reference) {
       const auto t0 = Clock::now();
       const auto gd = reference::central_difference_gradient(v);
       const double ref_pre = ms_since(t0);
+      const float g_max = reference::max_gradient_norm(gd);
+      std::vector<double> ref_times;
       reference::SampleCounts counts;
-      const reference::SampledVolume sv{v, gd, reference::max_gradient_norm(gd), &counts};
-      const auto t1 = Clock::now();
-      reference::render(sv, s, cam);
-      const double ref_ms = ms_since(t1);
-      reference_ms = ref_ms;
-      speedup = ref_ms / w.median;
-      reference_samples = {{"primary", counts.primary}, {"shadow", counts.shadow}, {"preprocess_ms", ref_pre}};
+      for (int i = 0; i < a->reference_runs; ++i) {
+        throw_if_interrupted();
+        counts = reference::SampleCounts{};
+        const reference::SampledVolume sv{v, gd, g_max, &counts};
+        const auto t1 = Clock::now();
+        reference::render(sv, s, cam);
+        ref_times.push_back(ms_since(t1));
+      }
+      const Stats ref = stats(ref_times);
+      reference_ms = ref.median;
+      reference_min_ms = ref.min;
+      speedup = ref.median / w.median;
+      speedup_min = ref.min / w.min;
+      reference_samples = {{"primary", counts.primary}, {"shadow", counts.shadow}, {"preprocess_ms", ref_pre},
+                           {"runs", a->reference_runs}};
     }
 
     std::printf("device: %s (%s)\n", info.name.c_str(), info.platform_name.c_str());
@@ -143,7 +159,9 @@ void add_bench_command(CLI::App& app) {
     std::printf("samples: %llu primary + %llu shadow = %.1f M samples/s\n", last.primary_samples, last.shadow_samples,
                 samples_per_second * 1e-6);
     if (!a->no_reference)
-      std::printf("reference (1 thread): %.1f ms, speed-up %.2fx\n", reference_ms.get<double>(), speedup.get<double>());
+      std::printf("reference (1 thread): median %.1f ms, min %.1f ms; speed-up %.2fx (medians), %.2fx (minimums)\n",
+                  reference_ms.get<double>(), reference_min_ms.get<double>(), speedup.get<double>(),
+                  speedup_min.get<double>());
 
     if (!a->json.empty()) {
       nlohmann::json j;
@@ -174,6 +192,8 @@ void add_bench_command(CLI::App& app) {
       j["samples_per_second"] = samples_per_second;
       j["reference_frame_ms"] = reference_ms;
       j["speedup_vs_reference"] = speedup;
+      j["reference_frame_ms_min"] = reference_min_ms;
+      j["speedup_vs_reference_min"] = speedup_min;
       j["reference_samples"] = reference_samples;
       write_file_atomically(a->json, j.dump(2) + "\n");
     }
