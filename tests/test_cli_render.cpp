@@ -43,7 +43,7 @@ TEST_CASE("render rejects bad values with one line and exit 2, writing nothing",
                        "--height 99999",   "--interp cubic",    "--composite sideways", "--shadows soft",
                        "--fov 180",        "--up 0,0,1",        "--camera-pos 0.5,0.5,0.5 --look-at 0.5,0.5,0.5",
                        "--gamma 0",        "--shininess -1",    "--light 1,2",        "--light 0,0,0 --light-offset 1,1,1",
-                       "--report-camera --camera-pos 0,0,-2"};
+                       "--report-camera --camera-pos 0,0,-2", "--gradients compressed", "--density-fetch texture"};
   for (const char* flags : bad) {
     INFO(flags);
     const auto r = run_volrender(std::string("render --procedural sphere:8 --width 8 --height 8 --backend reference ") + flags +
