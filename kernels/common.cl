@@ -102,28 +102,23 @@ inline float3 vol_voxel_gradient(__global const float* density, __constant Volum
                   n.z >= 3 ? (density[at + sz] - density[at - sz]) / (2.0f * v->spacing.z) : 0.0f);
 }
 
-/* Trilinear interpolation of 8 corner values (index bits: x, y, z), x first as everywhere. */
-inline float trilerp(float c000, float c100, float c010, float c110, float c001, float c101, float c011, float c111,
-                     float3 f) {
-  return mix(mix(mix(c000, c100, f.x), mix(c010, c110, f.x), f.y), mix(mix(c001, c101, f.x), mix(c011, c111, f.x), f.y),
-             f.z);
-}
-
-/* Trilinear interpolation of the voxel gradients over cell c, from the density alone: each of the
- * 8 corners' central differences (48 loads from a few cache lines), the differences interpolated,
- * then divided by twice the spacing once (interpolation is linear, so this equals interpolating
- * the stored gradients up to rounding). Scalar per component: gathering float3 corners costs
- * more shuffles than it saves. Indices fit int: volumes hold at most 2^30 voxels. */
-/* trilerp of corners given as (lower x, upper x) pairs per (y, z) corner. */
+/* Trilinear interpolation of 8 corners given as (lower x, upper x) pairs per (y, z) corner, x
+ * first as everywhere. */
 inline float trilerp2(float2 y0z0, float2 y1z0, float2 y0z1, float2 y1z1, float3 f) {
-  return trilerp(y0z0.x, y0z0.y, y1z0.x, y1z0.y, y0z1.x, y0z1.y, y1z1.x, y1z1.y, f);
+  return mix(mix(mix(y0z0.x, y0z0.y, f.x), mix(y1z0.x, y1z0.y, f.x), f.y),
+             mix(mix(y0z1.x, y0z1.y, f.x), mix(y1z1.x, y1z1.y, f.x), f.y), f.z);
 }
 
+/* Trilinear interpolation of the voxel gradients over cell c, from the density alone. Interior
+ * cells (no stencil clamping, nearly all of them): the 8 corners' central differences from the
+ * 32 voxels around the cell in 12 short vector loads, the differences interpolated, then divided
+ * by twice the spacing once (interpolation is linear, so this equals interpolating the stored
+ * gradients up to rounding). Cells touching a face: the corners' own gradients
+ * (vol_voxel_gradient, the stored values exactly), interpolated as vol_interpolate4 does. */
 inline float3 vol_gradient_on_the_fly(__global const float* density, __constant VolumeDesc* v, VolCell c) {
   const int3 n = v->dims.xyz;
   if (c.i0 >= 1 && c.i0 <= n.x - 3 && c.j0 >= 1 && c.j0 <= n.y - 3 && c.k0 >= 1 && c.k0 <= n.z - 3) {
-    /* Interior cell (no stencil clamping): the 32 voxels in 12 short vector loads. b is corner
-     * (x0, y0, z0); r_yz holds x0-1 .. x0+2 on the row of corner (y, z). */
+    /* b is corner (x0, y0, z0); r_yz holds x0-1 .. x0+2 on the row of corner (y, z). */
     const size_t sy = (size_t)n.x, sz = (size_t)n.x * (size_t)n.y;
     __global const float* b = density + vol_cell_base(v, c);
     const float4 r00 = vload4(0, b - 1), r10 = vload4(0, b + sy - 1), r01 = vload4(0, b + sz - 1),
@@ -139,23 +134,13 @@ inline float3 vol_gradient_on_the_fly(__global const float* density, __constant 
         trilerp2(r01.yz - zm0, r11.yz - zm1, zp0 - r00.yz, zp1 - r10.yz, c.f));
     return diff / (2.0f * v->spacing.xyz);
   }
-  const int sy = n.x, sz = n.x * n.y;
-  /* Stencil half-width per axis; 0 on an axis of fewer than 3 voxels, whose component is 0. */
-  const int hx = n.x >= 3 ? 1 : 0, hy = n.y >= 3 ? sy : 0, hz = n.z >= 3 ? sz : 0;
-  const int x0 = vol_stencil_center(c.i0, n.x), x1 = vol_stencil_center(c.i0 + (c.di ? 1 : 0), n.x);
-  const int y0 = vol_stencil_center(c.j0, n.y), y1 = vol_stencil_center(c.j0 + (c.dj ? 1 : 0), n.y);
-  const int z0 = vol_stencil_center(c.k0, n.z), z1 = vol_stencil_center(c.k0 + (c.dk ? 1 : 0), n.z);
-  __global const float* b = density + (x0 + sy * y0 + sz * z0);
-  /* Offsets of the upper corners' stencil centres from the lower one (0 where they coincide). */
-  const int ex = x1 - x0, ey = (y1 - y0) * sy, ez = (z1 - z0) * sz;
-#define VR_DIFF(o, h) (b[(o) + (h)] - b[(o) - (h)])
-#define VR_CORNERS(h)                                                                                            \
-  VR_DIFF(0, h), VR_DIFF(ex, h), VR_DIFF(ey, h), VR_DIFF(ex + ey, h), VR_DIFF(ez, h), VR_DIFF(ex + ez, h),     \
-      VR_DIFF(ey + ez, h), VR_DIFF(ex + ey + ez, h)
-  const float3 diff = (float3)(trilerp(VR_CORNERS(hx), c.f), trilerp(VR_CORNERS(hy), c.f), trilerp(VR_CORNERS(hz), c.f));
-#undef VR_CORNERS
-#undef VR_DIFF
-  return diff / (2.0f * v->spacing.xyz);
+  const int i0 = c.i0, j0 = c.j0, k0 = c.k0;
+  const int i1 = i0 + (c.di ? 1 : 0), j1 = j0 + (c.dj ? 1 : 0), k1 = k0 + (c.dk ? 1 : 0);
+  const float3 x00 = mix(vol_voxel_gradient(density, v, i0, j0, k0), vol_voxel_gradient(density, v, i1, j0, k0), c.f.x);
+  const float3 x10 = mix(vol_voxel_gradient(density, v, i0, j1, k0), vol_voxel_gradient(density, v, i1, j1, k0), c.f.x);
+  const float3 x01 = mix(vol_voxel_gradient(density, v, i0, j0, k1), vol_voxel_gradient(density, v, i1, j0, k1), c.f.x);
+  const float3 x11 = mix(vol_voxel_gradient(density, v, i0, j1, k1), vol_voxel_gradient(density, v, i1, j1, k1), c.f.x);
+  return mix(mix(x00, x10, c.f.y), mix(x01, x11, c.f.y), c.f.z);
 }
 
 /* Index of the nearest of the cell's 8 corners. */
