@@ -9,7 +9,9 @@
 #include "compare.h"
 #include "device_fixture.h"
 #include "reference/gradient.h"
+#include "image/compare.h"
 #include "render/device_volume.h"
+#include "render/frame.h"
 #include "render/renderer.h"
 #include "render/transfer_function.h"
 #include "volume/load.h"
@@ -221,6 +223,14 @@ TEST_CASE("gradients computed on the fly match stored gradients", "[device][grad
       float max_alpha = 0;
       for (const auto& px : b.pixels) max_alpha = std::fmax(max_alpha, px.w);
       if (mode >= 2) CHECK(max_alpha > 0.01f);  // the TF modes render something (the report classifier stays faint on these)
+      // And against the scalar reference directly, with the renderer's tolerances.
+      const ImageDiff ref = compare_images(render_frame_reference(v, s, cam), b, glm::vec3(0.0f));
+      INFO("on the fly vs reference: max " << ref.max_abs_error << ", frac > 1/255 " << ref.frac_over_1_255);
+      if (s.interp == Interp::nearest) {
+        CHECK(ref.frac_over_1_255 <= 0.01);
+      } else {
+        CHECK(ref.max_abs_error <= 1e-4);
+      }
       // Nearest reads one voxel's gradient with the stored path's operations: the same bits.
       // Trilinear interpolates differences before dividing by 2h: rounding only.
       if (s.interp == Interp::nearest) {

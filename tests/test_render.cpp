@@ -120,6 +120,13 @@ TEST_CASE("densities read from a 3-D image match the buffer path", "[device][ren
       CHECK(d.mean_abs_error <= 0.5 / 255.0);
       // Nearest reads the buffer path's voxel at integer coordinates: the same bits.
       if (s.interp == Interp::nearest) CHECK(same_bytes(a, b));
+      // And against the scalar reference directly.
+      const ImageDiff ref = compare_images(render_frame_reference(v, s, cam), b, glm::vec3(0.0f));
+      INFO("image fetch vs reference: max " << ref.max_abs_error << ", frac > 1/255 " << ref.frac_over_1_255);
+      if (s.interp == Interp::nearest)
+        CHECK(ref.frac_over_1_255 <= 0.01);
+      else
+        CHECK(ref.max_abs_error <= (ctx.device().type & CL_DEVICE_TYPE_GPU ? 4.0 / 255.0 : 1e-4));
       CHECK(d.max_abs_error <= (ctx.device().type & CL_DEVICE_TYPE_GPU ? 4.0 / 255.0 : 1e-4));
       // Skipping decides on the buffer's min/max either way: the image stays the same.
       s.empty_space_skipping = false;
