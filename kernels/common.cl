@@ -12,21 +12,16 @@
  * - Ray samples sit at t_start + k*dt, k = 0 .. floor((t_end - t_start)/dt), t_start = max(t_near, 0):
  *   the first sample is at the entry point (left end points, no midpoint offset). */
 
-/* Slab test. Axis-parallel rays (d == 0 on an axis) are handled explicitly instead of relying
- * on inf/NaN arithmetic, which fast-math builds may not honour. Returns 0 on a miss. */
+/* Slab test, all three axes at once. Axis-parallel rays (d == 0 on an axis) are handled
+ * explicitly: the quotients of such an axis are replaced, not trusted to be +-inf (fast-math
+ * builds may not honour inf/NaN arithmetic). Returns 0 on a miss. */
 inline int ray_box_intersect(float3 o, float3 d, float3 bmin, float3 bmax, float* t_near, float* t_far) {
-  float t0 = -INFINITY, t1 = INFINITY;
-  const float oo[3] = {o.x, o.y, o.z}, dd[3] = {d.x, d.y, d.z};
-  const float lo[3] = {bmin.x, bmin.y, bmin.z}, hi[3] = {bmax.x, bmax.y, bmax.z};
-  for (int a = 0; a < 3; ++a) {
-    if (dd[a] == 0.0f) {
-      if (oo[a] < lo[a] || oo[a] > hi[a]) return 0;
-    } else {
-      float ta = (lo[a] - oo[a]) / dd[a], tb = (hi[a] - oo[a]) / dd[a];
-      t0 = fmax(t0, fmin(ta, tb));
-      t1 = fmin(t1, fmax(ta, tb));
-    }
-  }
+  const int3 parallel = d == 0.0f;
+  if (any(parallel & (o < bmin | o > bmax))) return 0;
+  const float3 ta = (bmin - o) / d, tb = (bmax - o) / d;
+  const float3 lo = select(fmin(ta, tb), (float3)(-INFINITY), parallel);
+  const float3 hi = select(fmax(ta, tb), (float3)(INFINITY), parallel);
+  const float t0 = fmax(fmax(lo.x, lo.y), lo.z), t1 = fmin(fmin(hi.x, hi.y), hi.z);
   *t_near = t0;
   *t_far = t1;
   return t1 >= fmax(t0, 0.0f);
@@ -42,7 +37,9 @@ typedef struct VolCell {
 inline VolCell vol_cell(__constant VolumeDesc* v, float3 p) {
   const float3 u = (p - v->origin.xyz) * v->inv_spacing.xyz;
   const int3 n = v->dims.xyz;
-  const int3 c = clamp(convert_int3(floor(u)), (int3)(0), max(n - 2, (int3)(0)));
+  /* Truncation instead of floor: they differ only for negative u, which the clamp maps to 0
+   * either way, and floor is a libm-style sequence on some devices (15 instructions on PoCL). */
+  const int3 c = clamp(convert_int3(u), (int3)(0), max(n - 2, (int3)(0)));
   VolCell cell;
   cell.i0 = c.x;
   cell.j0 = c.y;
@@ -151,16 +148,21 @@ inline size_t vol_cell_nearest(__constant VolumeDesc* v, VolCell c) {
 
 inline size_t vol_nearest_index(__constant VolumeDesc* v, float3 p) { return vol_cell_nearest(v, vol_cell(v, p)); }
 
-/* x^n for a non-negative integer n by repeated squaring: no pow/pown in the sample loop. */
+/* x^n for an integer n in [0, 8191] (the host allows Phong exponents up to 4096) by repeated
+ * squaring: no pow/pown in the sample loop. Written out step by step because PoCL's pipeline
+ * keeps a loop on n (or on its bits) as a loop; straight-line, with n a compile-time constant
+ * (the exponents are defines), it folds into a few multiplications. */
+#define VR_POW_INT_STEP(bit) \
+  if ((n >> (bit)) & 1) result *= x; \
+  x *= x;
 inline float pow_int(float x, int n) {
   float result = 1.0f;
-  while (n > 0) {
-    if (n & 1) result *= x;
-    x *= x;
-    n >>= 1;
-  }
+  VR_POW_INT_STEP(0) VR_POW_INT_STEP(1) VR_POW_INT_STEP(2) VR_POW_INT_STEP(3) VR_POW_INT_STEP(4)
+  VR_POW_INT_STEP(5) VR_POW_INT_STEP(6) VR_POW_INT_STEP(7) VR_POW_INT_STEP(8) VR_POW_INT_STEP(9)
+  VR_POW_INT_STEP(10) VR_POW_INT_STEP(11) VR_POW_INT_STEP(12)
   return result;
 }
+#undef VR_POW_INT_STEP
 
 /* Beer-Lambert transmittance from p towards the light: shadow samples at p + j*step*L,
  * j = 1, 2, ... while inside the (clipped) box and before the light; T = prod exp(-kappa*rho_j*step),

@@ -164,7 +164,7 @@ inline float light_transmittance(__global const float* density, __global const f
 inline float macrocell_leap(__global const uchar* distance, __constant RenderParams* P, float3 u0, float3 du,
                             float3 inv_du, float tau, int* empty) {
   const int4 g = P->macro_dims;
-  const int3 c = clamp(convert_int3(floor(u0 + tau * du)), (int3)(0), g.xyz - 1);
+  const int3 c = clamp(convert_int3(u0 + tau * du), (int3)(0), g.xyz - 1); /* truncation: see vol_cell */
   const int D = distance[c.x + g.x * (c.y + g.y * c.z)];
   *empty = D > 0;
   const float r = (float)max(D - 1, 0);
@@ -179,6 +179,13 @@ inline float macrocell_leap(__global const uchar* distance, __constant RenderPar
   return tau_exit;
 }
 
+/* ceil(x) as an int for x in (-1, INT_MAX): conversion and a compare, where ceil itself is a
+ * libm-style sequence on some devices. */
+inline int ceil_to_int(float x) {
+  const int i = (int)x;
+  return (float)i < x ? i + 1 : i;
+}
+
 /* exp(-rho dt) of the report's classifier: from the per-dt table in lut[].x over rho in [0,1]
  * (linear interpolation, error below 1e-10 at dt = 0.005), exp() beyond it. No libm call in the
  * sample loop for densities in [0,1]. */
@@ -190,7 +197,7 @@ inline float report_extinction(__global const float4* lut, __constant RenderPara
 }
 
 /* The report's classifier (section 2.3): colour (not premultiplied) and opacity of one sample. */
-inline float4 classify_report(__global const float* density, __global const float* light_volume,
+static inline float4 classify_report(__global const float* density, __global const float* light_volume,
                               __global const float4* lut, __constant RenderParams* P, float3 p, float3 view_dir,
                               float rho, float3 g, uint* shadow_samples) {
   const float g_norm = fast_norm(g);
@@ -284,7 +291,7 @@ __kernel void render_image(__global const float* density, __global const float4*
 #endif
     /* Samples at t_start + (j + k) dt while inside: k = 0 .. floor((t_far - t_start)/dt - j). */
     const float span = (t_far - t_start) / P->dt - j;
-    const int count = span >= 0.0f ? (int)floor(span) + 1 : 0;
+    const int count = span >= 0.0f ? (int)span + 1 : 0;
 
 #if VR_MODE_BLEND == VR_BLEND_COMPOSITE
     /* Samples are visited in compositing order by their rank m: forward k = m, backward
@@ -315,8 +322,8 @@ __kernel void render_image(__global const float* density, __global const float4*
         const float tau_exit = macrocell_leap(macro_distance, P, u0, du, inv_du, (float)m * P->dt, &empty);
         /* The samples before the exit; at least sample m itself, which lies in the first cell
          * (up to rounding), so every step makes progress. */
-        const float e = ceil(tau_exit / P->dt);
-        m_end = e < (float)count ? max((int)e, m + 1) : count;
+        const float e = tau_exit / P->dt;
+        m_end = e < (float)count ? max(ceil_to_int(e), m + 1) : count;
         if (empty) {
           m = m_end;
           continue;
