@@ -55,24 +55,30 @@ inline size_t vol_cell_base(__constant VolumeDesc* v, VolCell c) {
   return (size_t)c.i0 + (size_t)v->dims.x * ((size_t)c.j0 + (size_t)v->dims.y * (size_t)c.k0);
 }
 
+/* a + t (b - a): the formula of mix(), written out so that the compiler may fuse it into one
+ * multiply-add (OpenCL C contracts expressions by default; PoCL's mix keeps three operations). */
+inline float lerp(float a, float b, float t) { return a + t * (b - a); }
+inline float3 lerp3(float3 a, float3 b, float t) { return a + t * (b - a); }
+inline float4 lerp4(float4 a, float4 b, float t) { return a + t * (b - a); }
+
 /* Trilinear interpolation in a cell found by vol_cell (the ray marcher finds it once per sample
  * for both the density and the gradient). */
 inline float vol_interpolate(__global const float* density, __constant VolumeDesc* v, VolCell c) {
   const size_t b = vol_cell_base(v, c);
-  const float x00 = mix(density[b], density[b + c.di], c.f.x);
-  const float x10 = mix(density[b + c.dj], density[b + c.dj + c.di], c.f.x);
-  const float x01 = mix(density[b + c.dk], density[b + c.dk + c.di], c.f.x);
-  const float x11 = mix(density[b + c.dk + c.dj], density[b + c.dk + c.dj + c.di], c.f.x);
-  return mix(mix(x00, x10, c.f.y), mix(x01, x11, c.f.y), c.f.z);
+  const float x00 = lerp(density[b], density[b + c.di], c.f.x);
+  const float x10 = lerp(density[b + c.dj], density[b + c.dj + c.di], c.f.x);
+  const float x01 = lerp(density[b + c.dk], density[b + c.dk + c.di], c.f.x);
+  const float x11 = lerp(density[b + c.dk + c.dj], density[b + c.dk + c.dj + c.di], c.f.x);
+  return lerp(lerp(x00, x10, c.f.y), lerp(x01, x11, c.f.y), c.f.z);
 }
 
 inline float4 vol_interpolate4(__global const float4* values, __constant VolumeDesc* v, VolCell c) {
   const size_t b = vol_cell_base(v, c);
-  const float4 x00 = mix(values[b], values[b + c.di], c.f.x);
-  const float4 x10 = mix(values[b + c.dj], values[b + c.dj + c.di], c.f.x);
-  const float4 x01 = mix(values[b + c.dk], values[b + c.dk + c.di], c.f.x);
-  const float4 x11 = mix(values[b + c.dk + c.dj], values[b + c.dk + c.dj + c.di], c.f.x);
-  return mix(mix(x00, x10, c.f.y), mix(x01, x11, c.f.y), c.f.z);
+  const float4 x00 = lerp4(values[b], values[b + c.di], c.f.x);
+  const float4 x10 = lerp4(values[b + c.dj], values[b + c.dj + c.di], c.f.x);
+  const float4 x01 = lerp4(values[b + c.dk], values[b + c.dk + c.di], c.f.x);
+  const float4 x11 = lerp4(values[b + c.dk + c.dj], values[b + c.dk + c.dj + c.di], c.f.x);
+  return lerp4(lerp4(x00, x10, c.f.y), lerp4(x01, x11, c.f.y), c.f.z);
 }
 
 inline float vol_sample_trilinear(__global const float* density, __constant VolumeDesc* v, float3 p) {
@@ -102,8 +108,8 @@ inline float3 vol_voxel_gradient(__global const float* density, __constant Volum
 /* Trilinear interpolation of 8 corners given as (lower x, upper x) pairs per (y, z) corner, x
  * first as everywhere. */
 inline float trilerp2(float2 y0z0, float2 y1z0, float2 y0z1, float2 y1z1, float3 f) {
-  return mix(mix(mix(y0z0.x, y0z0.y, f.x), mix(y1z0.x, y1z0.y, f.x), f.y),
-             mix(mix(y0z1.x, y0z1.y, f.x), mix(y1z1.x, y1z1.y, f.x), f.y), f.z);
+  return lerp(lerp(lerp(y0z0.x, y0z0.y, f.x), lerp(y1z0.x, y1z0.y, f.x), f.y),
+             lerp(lerp(y0z1.x, y0z1.y, f.x), lerp(y1z1.x, y1z1.y, f.x), f.y), f.z);
 }
 
 /* Trilinear interpolation of the voxel gradients over cell c, from the density alone. Interior
@@ -133,11 +139,11 @@ inline float3 vol_gradient_on_the_fly(__global const float* density, __constant 
   }
   const int i0 = c.i0, j0 = c.j0, k0 = c.k0;
   const int i1 = i0 + (c.di ? 1 : 0), j1 = j0 + (c.dj ? 1 : 0), k1 = k0 + (c.dk ? 1 : 0);
-  const float3 x00 = mix(vol_voxel_gradient(density, v, i0, j0, k0), vol_voxel_gradient(density, v, i1, j0, k0), c.f.x);
-  const float3 x10 = mix(vol_voxel_gradient(density, v, i0, j1, k0), vol_voxel_gradient(density, v, i1, j1, k0), c.f.x);
-  const float3 x01 = mix(vol_voxel_gradient(density, v, i0, j0, k1), vol_voxel_gradient(density, v, i1, j0, k1), c.f.x);
-  const float3 x11 = mix(vol_voxel_gradient(density, v, i0, j1, k1), vol_voxel_gradient(density, v, i1, j1, k1), c.f.x);
-  return mix(mix(x00, x10, c.f.y), mix(x01, x11, c.f.y), c.f.z);
+  const float3 x00 = lerp3(vol_voxel_gradient(density, v, i0, j0, k0), vol_voxel_gradient(density, v, i1, j0, k0), c.f.x);
+  const float3 x10 = lerp3(vol_voxel_gradient(density, v, i0, j1, k0), vol_voxel_gradient(density, v, i1, j1, k0), c.f.x);
+  const float3 x01 = lerp3(vol_voxel_gradient(density, v, i0, j0, k1), vol_voxel_gradient(density, v, i1, j0, k1), c.f.x);
+  const float3 x11 = lerp3(vol_voxel_gradient(density, v, i0, j1, k1), vol_voxel_gradient(density, v, i1, j1, k1), c.f.x);
+  return lerp3(lerp3(x00, x10, c.f.y), lerp3(x01, x11, c.f.y), c.f.z);
 }
 
 /* Index of the nearest of the cell's 8 corners. */

@@ -63,7 +63,7 @@ inline float4 tf_lookup(__global const float4* lut, int size, float density) {
   float x = density >= 0.0f ? fmin(density, 1.0f) : 0.0f;
   const float t = x * (float)(size - 1);
   const int i = min((int)t, size - 2);
-  return mix(lut[i], lut[i + 1], t - (float)i);
+  return lerp4(lut[i], lut[i + 1], t - (float)i);
 }
 
 /* Per-pixel jitter in [0,1) from an integer hash of (pixel, frame): the same bits on every
@@ -158,25 +158,45 @@ inline float light_transmittance(__global const float* density, __global const f
 /* Empty-space skipping. The host gives each macrocell its chessboard distance D to the nearest
  * occupied cell (0 = occupied), so the cube of cells within D-1 of an empty cell is empty and a
  * ray leaps to that cube's exit in one step (the "proximity clouds" idea); an occupied cell is
- * left at its own exit. The leap is a slab test in cell coordinates u = u0 + tau * du, where tau
- * is the distance along the marching direction from the first sample. Returns the tau where the
- * ray leaves the cube; *empty tells whether the cube is empty. */
-inline float macrocell_leap(__global const uchar* distance, __constant RenderParams* P, float3 u0, float3 du,
-                            float3 inv_du, float tau, int* empty) {
+ * left at its own exit. The leap is a slab test in cell coordinates u = u0 + m du, m counting
+ * samples along the walk from the first one, so the exit comes out in samples. */
+typedef struct MacrocellWalk {
+  float3 u0, du; /* cell coordinates of the first sample, and their change per sample */
+  float3 inv_du; /* 1/du, 0 on axes the walk is parallel to */
+  float3 ahead;  /* per axis: 1 where du > 0 (the upper face lies ahead), else 0 */
+  float3 side;   /* per axis: +1 where du > 0, else -1: the direction a cube grows ahead */
+  int3 parallel; /* per axis: -1 where du == 0 (no face bounds the walk), else 0 */
+} MacrocellWalk;
+
+inline MacrocellWalk macrocell_walk(__constant RenderParams* P, float3 first_sample, float3 sample_step) {
+  MacrocellWalk w;
+  const float3 cell_size = (float)max(P->macro_dims.w, 1) * P->volume.spacing.xyz;
+  w.u0 = (first_sample - P->volume.origin.xyz) / cell_size;
+  w.du = sample_step / cell_size;
+  w.parallel = w.du == 0.0f;
+  const int3 up = w.du > 0.0f;
+  w.inv_du = select(1.0f / w.du, (float3)(0.0f), w.parallel);
+  w.ahead = select((float3)(0.0f), (float3)(1.0f), up);
+  w.side = select((float3)(-1.0f), (float3)(1.0f), up);
+  return w;
+}
+
+/* Where the walk leaves the cube around sample m's cell, in samples (those from m on before it
+ * lie in the cube); *empty tells whether the cube is empty. */
+inline float macrocell_leap(__global const uchar* distance, __constant RenderParams* P, const MacrocellWalk* w, int m,
+                            int* empty) {
   const int4 g = P->macro_dims;
-  const int3 c = clamp(convert_int3(u0 + tau * du), (int3)(0), g.xyz - 1); /* truncation: see vol_cell */
+  /* Truncation, not floor: see vol_cell. */
+  const int3 c = clamp(convert_int3(w->u0 + (float)m * w->du), (int3)(0), g.xyz - 1);
   const int D = distance[c.x + g.x * (c.y + g.y * c.z)];
   *empty = D > 0;
   const float r = (float)max(D - 1, 0);
-  const float3 lo = convert_float3(c) - r, hi = convert_float3(c) + 1.0f + r;
-  /* The face ahead on each axis; axes the ray is parallel to (inv_du = 0) bound nothing. */
-  const float3 face = (float3)(du.x > 0.0f ? hi.x : lo.x, du.y > 0.0f ? hi.y : lo.y, du.z > 0.0f ? hi.z : lo.z);
-  const float3 tau_face = (face - u0) * inv_du;
-  float tau_exit = INFINITY;
-  if (du.x != 0.0f) tau_exit = fmin(tau_exit, tau_face.x);
-  if (du.y != 0.0f) tau_exit = fmin(tau_exit, tau_face.y);
-  if (du.z != 0.0f) tau_exit = fmin(tau_exit, tau_face.z);
-  return tau_exit;
+  /* The face ahead on each axis: c + 1 + r going up, c - r going down. */
+  const float3 face = convert_float3(c) + w->ahead + w->side * r;
+  const float3 m_face = select((face - w->u0) * w->inv_du, (float3)(INFINITY), w->parallel);
+  /* Plain compares: no NaN can arise here, and fmin's NaN rules cost three instructions each. */
+  const float m_xy = m_face.x < m_face.y ? m_face.x : m_face.y;
+  return m_xy < m_face.z ? m_xy : m_face.z;
 }
 
 /* ceil(x) as an int for x in (-1, INT_MAX): conversion and a compare, where ceil itself is a
@@ -193,7 +213,7 @@ inline float report_extinction(__global const float4* lut, __constant RenderPara
   if (rho > 1.0f) return exp(-rho * P->dt);
   const float t = rho * (float)(P->tf_size - 1);
   const int i = min((int)t, P->tf_size - 2);
-  return mix(lut[i].x, lut[i + 1].x, t - (float)i);
+  return lerp(lut[i].x, lut[i + 1].x, t - (float)i);
 }
 
 /* The report's classifier (section 2.3): colour (not premultiplied) and opacity of one sample. */
@@ -309,20 +329,15 @@ __kernel void render_image(__global const float* density, __global const float4*
     const float3 walk_dir = -d;
 #endif
     const int skipping = P->macro_dims.w > 0 && count > 0;
-    /* Cell coordinates along the walk: u0 at the first sample, du per unit of distance. */
-    const float3 cell_size = (float)max(P->macro_dims.w, 1) * P->volume.spacing.xyz;
-    const float3 u0 = (o + t_first * d - P->volume.origin.xyz) / cell_size, du = walk_dir / cell_size;
-    const float3 inv_du = (float3)(du.x != 0.0f ? 1.0f / du.x : 0.0f, du.y != 0.0f ? 1.0f / du.y : 0.0f,
-                                   du.z != 0.0f ? 1.0f / du.z : 0.0f);
+    const MacrocellWalk walk = macrocell_walk(P, o + t_first * d, walk_dir * P->dt);
     int m = 0, terminated = 0;
     while (m < count && !terminated) {
       int m_end = count;
       if (skipping) {
         int empty;
-        const float tau_exit = macrocell_leap(macro_distance, P, u0, du, inv_du, (float)m * P->dt, &empty);
+        const float e = macrocell_leap(macro_distance, P, &walk, m, &empty);
         /* The samples before the exit; at least sample m itself, which lies in the first cell
          * (up to rounding), so every step makes progress. */
-        const float e = tau_exit / P->dt;
         m_end = e < (float)count ? max(ceil_to_int(e), m + 1) : count;
         if (empty) {
           m = m_end;
