@@ -155,11 +155,12 @@ inline float light_transmittance(__global const float* density, __global const f
 #endif
 }
 
-/* Empty-space skipping. The host gives each macrocell its chessboard distance D to the nearest
- * occupied cell (0 = occupied), so the cube of cells within D-1 of an empty cell is empty and a
- * ray leaps to that cube's exit in one step (the "proximity clouds" idea); an occupied cell is
- * left at its own exit. The leap is a slab test in cell coordinates u = u0 + m du, m counting
- * samples along the walk from the first one, so the exit comes out in samples. */
+/* Empty-space skipping. The host gives each macrocell the radius r of a cube of cells around it
+ * that are all empty, or all occupied, like it (host/render/macrocells.h: code 1 + r for empty,
+ * 128 + r for occupied), so a ray crosses that cube in one step: leaping over it when empty (the
+ * "proximity clouds" idea), sampling it without further lookups when occupied. The step is a
+ * slab test in cell coordinates u = u0 + m du, m counting samples along the walk from the first
+ * one, so the cube's exit comes out in samples. */
 typedef struct MacrocellWalk {
   float3 u0, du; /* cell coordinates of the first sample, and their change per sample */
   float3 inv_du; /* 1/du, 0 on axes the walk is parallel to */
@@ -183,14 +184,14 @@ inline MacrocellWalk macrocell_walk(__constant RenderParams* P, float3 first_sam
 
 /* Where the walk leaves the cube around sample m's cell, in samples (those from m on before it
  * lie in the cube); *empty tells whether the cube is empty. */
-inline float macrocell_leap(__global const uchar* distance, __constant RenderParams* P, const MacrocellWalk* w, int m,
+inline float macrocell_leap(__global const uchar* leap_codes, __constant RenderParams* P, const MacrocellWalk* w, int m,
                             int* empty) {
   const int4 g = P->macro_dims;
   /* Truncation, not floor: see vol_cell. */
   const int3 c = clamp(convert_int3(w->u0 + (float)m * w->du), (int3)(0), g.xyz - 1);
-  const int D = distance[c.x + g.x * (c.y + g.y * c.z)];
-  *empty = D > 0;
-  const float r = (float)max(D - 1, 0);
+  const int code = leap_codes[c.x + g.x * (c.y + g.y * c.z)];
+  *empty = code < 128;
+  const float r = (float)(code < 128 ? code - 1 : code - 128);
   /* The face ahead on each axis: c + 1 + r going up, c - r going down. */
   const float3 face = convert_float3(c) + w->ahead + w->side * r;
   const float3 m_face = select((face - w->u0) * w->inv_du, (float3)(INFINITY), w->parallel);
@@ -273,7 +274,7 @@ inline float4 classify_value(__global const float4* lut, __constant RenderParams
 }
 
 __kernel void render_image(__global const float* density, __global const float4* gradient_density,
-                           __global const float4* lut, __global const uchar* macro_distance,
+                           __global const float4* lut, __global const uchar* macro_leap_codes,
                            __global const float* light_volume, __constant RenderParams* P, __global float4* image,
                            __global uint2* sample_counts
 #if VR_MODE_DENSITY == VR_DENSITY_IMAGE
@@ -335,7 +336,7 @@ __kernel void render_image(__global const float* density, __global const float4*
       int m_end = count;
       if (skipping) {
         int empty;
-        const float e = macrocell_leap(macro_distance, P, &walk, m, &empty);
+        const float e = macrocell_leap(macro_leap_codes, P, &walk, m, &empty);
         /* The samples before the exit; at least sample m itself, which lies in the first cell
          * (up to rounding), so every step makes progress. */
         m_end = e < (float)count ? max(ceil_to_int(e), m + 1) : count;

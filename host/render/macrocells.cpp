@@ -38,4 +38,16 @@ std::vector<std::uint8_t> macrocell_distances(const std::vector<std::uint8_t>& o
   return out;
 }
 
+std::vector<std::uint8_t> macrocell_leap_codes(const std::vector<std::uint8_t>& occupied, glm::ivec3 dims) {
+  std::vector<std::uint8_t> empty(occupied.size());
+  for (size_t i = 0; i < occupied.size(); ++i) empty[i] = occupied[i] ? 0 : 1;
+  const std::vector<std::uint8_t> to_occupied = macrocell_distances(occupied, dims);
+  const std::vector<std::uint8_t> to_empty = macrocell_distances(empty, dims);
+  std::vector<std::uint8_t> codes(occupied.size());
+  for (size_t i = 0; i < codes.size(); ++i)
+    codes[i] = occupied[i] ? std::uint8_t(kOccupiedLeapCode + std::min(to_empty[i] - 1, 127))
+                           : std::uint8_t(std::min(int(to_occupied[i]), 127));
+  return codes;
+}
+
 }  // namespace vr

@@ -86,22 +86,22 @@ Image DeviceRenderer::render(const DeviceVolume& volume, const RenderSettings& s
   const bool skipping = settings.empty_space_skipping && settings.blend == Blend::composite;
   const glm::ivec3 cells = volume.macrocell_grid();
   params.macro_dims = {{cells.x, cells.y, cells.z, skipping ? kMacrocellSize : 0}};
-  // The distances depend on the volume, the classifier and its table only: rebuilt on the host
+  // The leap codes depend on the volume, the classifier and its table only: rebuilt on the host
   // (a transform over every macrocell) only when one of them changes.
   const bool tf = settings.classifier == Classifier::tf;
-  if (!distance_buffer_.get() || distances_skipping_ != skipping || distances_volume_ != volume.serial() ||
-      distances_tf_ != tf || (tf && distances_lut_ != lut)) {
-    const std::vector<cl_uchar> distances =
-        skipping ? macrocell_distances(macrocell_occupancy(volume, settings, lut), cells) : std::vector<cl_uchar>(1, 0);
-    distance_buffer_ = cl::Buffer(ctx_, distances.size(), CL_MEM_READ_ONLY, "macrocell distances");
-    distance_buffer_.write(ctx_, distances.data(), distances.size(), &ev);
+  if (!leap_code_buffer_.get() || leap_codes_skipping_ != skipping || leap_codes_volume_ != volume.serial() ||
+      leap_codes_tf_ != tf || (tf && leap_codes_lut_ != lut)) {
+    const std::vector<cl_uchar> codes =
+        skipping ? macrocell_leap_codes(macrocell_occupancy(volume, settings, lut), cells) : std::vector<cl_uchar>(1, 0);
+    leap_code_buffer_ = cl::Buffer(ctx_, codes.size(), CL_MEM_READ_ONLY, "macrocell leap codes");
+    leap_code_buffer_.write(ctx_, codes.data(), codes.size(), &ev);
     times_.upload_ms += timed(ev);
-    distances_skipping_ = skipping;
-    distances_volume_ = volume.serial();
-    distances_tf_ = tf;
-    distances_lut_ = tf ? lut : std::vector<glm::vec4>{};
+    leap_codes_skipping_ = skipping;
+    leap_codes_volume_ = volume.serial();
+    leap_codes_tf_ = tf;
+    leap_codes_lut_ = tf ? lut : std::vector<glm::vec4>{};
   }
-  const cl::Buffer& distance_buffer = distance_buffer_;
+  const cl::Buffer& leap_code_buffer = leap_code_buffer_;
 
   const float dummy_light = 1.0f;
   cl::Buffer dummy_light_buffer;
@@ -128,7 +128,7 @@ Image DeviceRenderer::render(const DeviceVolume& volume, const RenderSettings& s
   // On the fly, the gradient argument is unused: any valid buffer will do.
   kernel.set_arg(1, volume.gradient_storage() == GradientStorage::stored ? volume.gradient_density() : volume.density());
   kernel.set_arg(2, lut_buffer);
-  kernel.set_arg(3, distance_buffer);
+  kernel.set_arg(3, leap_code_buffer);
   kernel.set_arg(4, *light);
   kernel.set_arg(5, params_buffer);
   kernel.set_arg(6, image_buffer);

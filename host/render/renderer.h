@@ -54,11 +54,11 @@ class DeviceRenderer {
   std::unique_ptr<CompiledModes> light_builder_;
   cl::Buffer light_volume_;
   std::string light_volume_key_;
-  // Macrocell distances of the last render and what they were made from.
-  cl::Buffer distance_buffer_;
-  unsigned long long distances_volume_ = 0;
-  bool distances_skipping_ = false, distances_tf_ = false;
-  std::vector<glm::vec4> distances_lut_;
+  // Macrocell leap codes of the last render and what they were made from.
+  cl::Buffer leap_code_buffer_;
+  unsigned long long leap_codes_volume_ = 0;
+  bool leap_codes_skipping_ = false, leap_codes_tf_ = false;
+  std::vector<glm::vec4> leap_codes_lut_;
   int tile_ = 256;
   std::array<size_t, 2> local_{8, 8};
   int progress_threshold_ = 16;
