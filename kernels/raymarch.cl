@@ -359,6 +359,7 @@ __kernel void render_image(__global const float* density, __global const float4*
         const VolCell cell = vol_cell(&P->volume, p);
         const float rho = cell_density(VR_KERNEL_DENSITY, P, cell);
 #if VR_MODE_CLASSIFIER == VR_CLASSIFIER_TF
+        if (rho < P->tf_zero_below) continue; /* zero opacity without the lookup */
         const float4 tf = tf_lookup(lut, P->tf_size, rho);
         if (!(tf.w > 0.0f)) continue;
         float a = tf.w;

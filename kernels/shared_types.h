@@ -116,7 +116,10 @@ typedef struct RenderParams {
   vr_int shading_flags;  /* VR_SHADE_* */
   vr_int tf_size;        /* entries of the transfer-function lookup table */
   vr_int frame_index;    /* seeds the jitter hash */
-  vr_int pad0, pad1; /* (the Phong exponents are program defines, VR_SHININESS/VR_SPECULAR_POWER) */
+  /* tf classifier: densities below this have zero opacity (the table's leading zeros), so the
+   * sample loop skips their table lookup; -inf when there is no such range. */
+  vr_float tf_zero_below;
+  vr_int pad1; /* (the Phong exponents are program defines, VR_SHININESS/VR_SPECULAR_POWER) */
   /* Empty-space skipping: macrocell grid dims; w = cell edge in voxel steps (0 = no skipping).
    * Cell c spans voxel coordinates [c*w, (c+1)*w]; its min/max covers voxels
    * [max(c*w-1, 0), min((c+1)*w+1, n-1)] on each axis, both ends included. */

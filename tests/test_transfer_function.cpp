@@ -11,6 +11,7 @@
 #include <string>
 
 #include "render/colormaps.h"
+#include "render/settings.h"
 #include "render/transfer_function.h"
 #include "util/error.h"
 
@@ -623,4 +624,43 @@ TEST_CASE("lut_max_alpha bounds lut_sample exactly, and can exceed max_alpha of 
   CHECK(lut_max_alpha(lut, 0.45f, 0.3f) == Approx(0.9f));
   CHECK(lut_max_alpha(lut, 0.0f, 1.0f) == 1.0f);
   CHECK(lut_max_alpha(lut, kNaN, 0.0f) == 0.0f);
+}
+
+// The kernel skips the table lookup below tf_zero_below: every density there must look up zero
+// opacity exactly (tf_lookup's rule, written out here), and the bound must stay within two entries
+// of the first density that does not.
+TEST_CASE("tf_zero_below: zero opacity below it, and tight", "[tf]") {
+  auto lookup_alpha = [](const std::vector<glm::vec4>& lut, float density) {
+    const float x = density >= 0.0f ? std::min(density, 1.0f) : 0.0f;
+    const float t = x * float(lut.size() - 1);
+    const int i = std::min(int(t), int(lut.size()) - 2);
+    return lut[size_t(i)].w + (t - float(i)) * (lut[size_t(i) + 1].w - lut[size_t(i)].w);
+  };
+  for (int size : {2, 3, 16, 256, 1024}) {
+    for (int zeros : {0, 1, 2, 3, 7, 100, 1023, 1024}) {
+      if (zeros > size) continue;
+      std::vector<glm::vec4> lut(size_t(size), glm::vec4(0.2f, 0.3f, 0.4f, 0.5f));
+      for (int i = 0; i < zeros; ++i) lut[size_t(i)].w = 0.0f;
+      const float below = tf_zero_below(lut);
+      INFO("size " << size << ", leading zeros " << zeros << ", bound " << below);
+      if (zeros == size) {
+        CHECK(below == std::numeric_limits<float>::infinity());
+        continue;
+      }
+      if (zeros < 2) {
+        CHECK(below == -std::numeric_limits<float>::infinity());
+        continue;
+      }
+      int violations = 0;
+      for (int k = 0; k <= 4000; ++k) {
+        const float density = below * float(k) / 4000.0f;
+        if (density < below && lookup_alpha(lut, density) != 0.0f) ++violations;
+      }
+      CHECK(violations == 0);
+      CHECK(lookup_alpha(lut, std::nextafter(below, 0.0f)) == 0.0f);
+      // The first non-zero opacity starts at (zeros - 1)/(size - 1): at most 1.5 entries away.
+      CHECK(float(zeros - 1) / float(size - 1) - below <= 1.5f / float(size - 1) + 1e-6f);
+      CHECK(lookup_alpha(lut, float(zeros - 1) / float(size - 1) + 0.5f / float(size - 1)) > 0.0f);
+    }
+  }
 }

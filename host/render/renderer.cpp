@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <limits>
 
 #include "render/macrocells.h"
 #include "util/interrupt.h"
@@ -81,6 +82,7 @@ Image DeviceRenderer::render(const DeviceVolume& volume, const RenderSettings& s
   auto timed = cl::event_milliseconds;
   cl_event ev = nullptr;
   const std::vector<glm::vec4> lut = make_device_lut(settings);
+  params.tf_zero_below = settings.classifier == Classifier::tf ? tf_zero_below(lut) : -std::numeric_limits<float>::infinity();
 
   // Empty-space skipping applies to compositing only (projections need every sample).
   const bool skipping = settings.empty_space_skipping && settings.blend == Blend::composite;

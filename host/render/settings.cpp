@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "util/error.h"
@@ -59,6 +60,15 @@ std::vector<glm::vec4> make_device_lut(const RenderSettings& s) {
   if (s.blend == Blend::composite)
     for (auto& e : lut) e.w = corrected_opacity(e.w, s.dt, s.opacity_unit_distance);
   return lut;
+}
+
+float tf_zero_below(const std::vector<glm::vec4>& lut) {
+  size_t zeros = 0;
+  while (zeros < lut.size() && lut[zeros].w == 0.0f) ++zeros;
+  if (zeros == lut.size()) return std::numeric_limits<float>::infinity();
+  // Entries i and i+1 both zero for i <= zeros-2, i = (int)(x (size-1)): x < (zeros-1.5)/(size-1).
+  if (zeros < 2) return -std::numeric_limits<float>::infinity();
+  return float((double(zeros) - 1.5) / double(lut.size() - 1));
 }
 
 glm::ivec3 macrocell_dims(glm::ivec3 n) { return glm::max((n - 1 + kMacrocellSize - 1) / kMacrocellSize, glm::ivec3(1)); }

@@ -105,6 +105,11 @@ float corrected_opacity(float alpha, float dt, float unit_distance);
 // report's classifier exp(-density dt) in .x.
 std::vector<glm::vec4> make_device_lut(const RenderSettings& settings);
 
+// A density below which the table's lookup (kernels/raymarch.cl, tf_lookup) gives zero opacity
+// exactly: both entries it mixes lie in the table's run of leading zero opacities, with half an
+// entry of margin for rounding; -inf when that run is shorter than two entries.
+float tf_zero_below(const std::vector<glm::vec4>& lut);
+
 // Macrocell edge in voxel steps for empty-space skipping. With distance leaps (raymarch.cl)
 // 8 measured best: kernel instructions at 256x256 (scripts/kernel_instructions.sh) on the VTK
 // peer scene 170/168/188 M for 4/8/16, default plume 110/117/136 M; 4 makes the host's
