@@ -105,23 +105,30 @@ Image DeviceRenderer::render(const DeviceVolume& volume, const RenderSettings& s
   }
   const cl::Buffer& leap_code_buffer = leap_code_buffer_;
 
-  const float dummy_light = 1.0f;
-  cl::Buffer dummy_light_buffer;
+  // Reuses a per-frame buffer when it has the size asked for.
+  auto sized = [this](cl::Buffer& buffer, size_t bytes, cl_mem_flags flags, const char* what) -> cl::Buffer& {
+    if (!buffer.get() || buffer.bytes() != bytes) buffer = cl::Buffer(ctx_, bytes, flags, what);
+    return buffer;
+  };
   const cl::Buffer* light = nullptr;
   if (settings.shadows == Shadows::volume) {
     light = &light_volume(volume, params);
   } else {
-    dummy_light_buffer = cl::Buffer(ctx_, sizeof(float), CL_MEM_READ_ONLY, "light volume");
-    dummy_light_buffer.write(ctx_, &dummy_light, sizeof(float));
-    light = &dummy_light_buffer;
+    if (!dummy_light_buffer_.get()) {
+      const float dummy_light = 1.0f;
+      dummy_light_buffer_ = cl::Buffer(ctx_, sizeof(float), CL_MEM_READ_ONLY, "light volume");
+      dummy_light_buffer_.write(ctx_, &dummy_light, sizeof(float));
+    }
+    light = &dummy_light_buffer_;
   }
 
-  cl::Buffer params_buffer(ctx_, sizeof(params), CL_MEM_READ_ONLY, "render parameters");
+  const cl::Buffer& params_buffer = sized(params_buffer_, sizeof(params), CL_MEM_READ_ONLY, "render parameters");
   params_buffer.write(ctx_, &params, sizeof(params), &ev);
   times_.upload_ms += timed(ev);
-  cl::Buffer image_buffer(ctx_, pixels * sizeof(cl_float4), CL_MEM_WRITE_ONLY, "image");
-  cl::Buffer count_buffer(ctx_, pixels * sizeof(cl_uint2), CL_MEM_WRITE_ONLY, "sample counts");
-  cl::Buffer lut_buffer(ctx_, lut.size() * sizeof(cl_float4), CL_MEM_READ_ONLY, "transfer-function table");
+  const cl::Buffer& image_buffer = sized(image_buffer_, pixels * sizeof(cl_float4), CL_MEM_WRITE_ONLY, "image");
+  const cl::Buffer& count_buffer = sized(count_buffer_, pixels * sizeof(cl_uint2), CL_MEM_WRITE_ONLY, "sample counts");
+  const cl::Buffer& lut_buffer =
+      sized(lut_buffer_, lut.size() * sizeof(cl_float4), CL_MEM_READ_ONLY, "transfer-function table");
   lut_buffer.write(ctx_, lut.data(), lut.size() * sizeof(cl_float4), &ev);
   times_.upload_ms += timed(ev);
 
@@ -156,10 +163,10 @@ Image DeviceRenderer::render(const DeviceVolume& volume, const RenderSettings& s
   Image img(W, H);
   image_buffer.read(ctx_, img.pixels.data(), pixels * sizeof(cl_float4), &ev);
   times_.readback_ms += timed(ev);
-  std::vector<cl_uint2> counts(pixels);
-  count_buffer.read(ctx_, counts.data(), pixels * sizeof(cl_uint2), &ev);
+  counts_.resize(pixels);
+  count_buffer.read(ctx_, counts_.data(), pixels * sizeof(cl_uint2), &ev);
   times_.readback_ms += timed(ev);
-  for (const auto& c : counts) {
+  for (const auto& c : counts_) {
     times_.primary_samples += c.s[0];
     times_.shadow_samples += c.s[1];
   }

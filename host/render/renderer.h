@@ -59,6 +59,10 @@ class DeviceRenderer {
   unsigned long long leap_codes_volume_ = 0;
   bool leap_codes_skipping_ = false, leap_codes_tf_ = false;
   std::vector<glm::vec4> leap_codes_lut_;
+  // Per-frame buffers, kept from frame to frame (reallocated when their size changes): fresh
+  // allocations each frame cost page faults in the kernel and the readback.
+  cl::Buffer params_buffer_, image_buffer_, count_buffer_, lut_buffer_, dummy_light_buffer_;
+  std::vector<cl_uint2> counts_;
   int tile_ = 256;
   std::array<size_t, 2> local_{8, 8};
   int progress_threshold_ = 16;
