@@ -34,8 +34,8 @@ typedef struct VolCell {
   float3 f;       /* weights of the upper corners */
 } VolCell;
 
-inline VolCell vol_cell(__constant VolumeDesc* v, float3 p) {
-  const float3 u = (p - v->origin.xyz) * v->inv_spacing.xyz;
+/* The cell at voxel coordinates u. */
+inline VolCell vol_cell_at(__constant VolumeDesc* v, float3 u) {
   const int3 n = v->dims.xyz;
   /* Truncation instead of floor: they differ only for negative u, which the clamp maps to 0
    * either way, and floor is a libm-style sequence on some devices (15 instructions on PoCL). */
@@ -49,6 +49,10 @@ inline VolCell vol_cell(__constant VolumeDesc* v, float3 p) {
   cell.dj = n.y > 1 ? n.x : 0;
   cell.dk = n.z > 1 ? n.x * n.y : 0;
   return cell;
+}
+
+inline VolCell vol_cell(__constant VolumeDesc* v, float3 p) {
+  return vol_cell_at(v, (p - v->origin.xyz) * v->inv_spacing.xyz);
 }
 
 inline size_t vol_cell_base(__constant VolumeDesc* v, VolCell c) {

@@ -331,6 +331,7 @@ __kernel void render_image(__global const float* density, __global const float4*
 #endif
     const int skipping = P->macro_dims.w > 0 && count > 0;
     const MacrocellWalk walk = macrocell_walk(P, o + t_first * d, walk_dir * P->dt);
+    const float3 u_origin = (o - P->volume.origin.xyz) * P->volume.inv_spacing.xyz, u_dir = d * P->volume.inv_spacing.xyz;
     int m = 0, terminated = 0;
     while (m < count && !terminated) {
       int m_end = count;
@@ -352,16 +353,17 @@ __kernel void render_image(__global const float* density, __global const float4*
         const int k = count - 1 - m;
 #endif
         const float t = t_start + ((float)k + j) * P->dt;
-        const float3 p = o + t * d;
         ++primary_samples;
         /* Classify from density first: a sample that contributes nothing (zero density for the
-         * report's classifier, zero opacity for a TF) never fetches its gradient. */
-        const VolCell cell = vol_cell(&P->volume, p);
+         * report's classifier, zero opacity for a TF) never fetches its gradient. The cell comes
+         * from the ray in voxel coordinates (one multiply-add); p is needed for shading only. */
+        const VolCell cell = vol_cell_at(&P->volume, u_origin + t * u_dir);
         const float rho = cell_density(VR_KERNEL_DENSITY, P, cell);
 #if VR_MODE_CLASSIFIER == VR_CLASSIFIER_TF
         if (rho < P->tf_zero_below) continue; /* zero opacity without the lookup */
         const float4 tf = tf_lookup(lut, P->tf_size, rho);
         if (!(tf.w > 0.0f)) continue;
+        const float3 p = o + t * d;
         float a = tf.w;
         float3 rgb = tf.xyz;
         if (P->shading_flags & (VR_SHADE_LIGHTING | VR_SHADE_GRADIENT_OPACITY)) {
@@ -376,6 +378,7 @@ __kernel void render_image(__global const float* density, __global const float4*
         const float4 src = (float4)(rgb * a, a); /* premultiplied */
 #else
         if (!(rho > 0.0f)) continue;
+        const float3 p = o + t * d;
         const float4 src = classify_report(density, light_volume, lut, P, p, d, rho,
                                            cell_gradient(density, gradient_density, P, cell), &shadow_samples);
 #endif
