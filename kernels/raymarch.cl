@@ -32,6 +32,9 @@
 #ifndef VR_MODE_DENSITY
 #define VR_MODE_DENSITY VR_DENSITY_BUFFER
 #endif
+#ifndef VR_LIGHT_AT_EYE
+#define VR_LIGHT_AT_EYE 0
+#endif
 #ifndef VR_MODE_GRADIENTS
 #define VR_MODE_GRADIENTS VR_GRADIENTS_STORED
 #endif
@@ -217,6 +220,21 @@ inline float report_extinction(__global const float4* lut, __constant RenderPara
   return lerp(lut[i].x, lut[i + 1].x, t - (float)i);
 }
 
+/* The cosines of Phong shading for unit normal N at p: N.L and R.V, with L the unit vector
+ * towards the light, V = -view_dir and R = 2 (N.L) N - L. With the light at the eye
+ * (VR_LIGHT_AT_EYE: a headlight with a perspective camera) p lies on a ray from the light, so
+ * L = V and R.V = 2 (N.V)^2 - 1: no normalisation per sample. */
+inline float2 phong_cosines(__constant RenderParams* P, float3 p, float3 view_dir, float3 N) {
+#if VR_LIGHT_AT_EYE
+  const float n_dot_l = -dot(N, view_dir);
+  return (float2)(n_dot_l, 2.0f * n_dot_l * n_dot_l - 1.0f);
+#else
+  const float3 L = fast_unit(P->light_position.xyz - p);
+  const float n_dot_l = dot(N, L);
+  return (float2)(n_dot_l, dot(2.0f * n_dot_l * N - L, -view_dir));
+#endif
+}
+
 /* The report's classifier (section 2.3): colour (not premultiplied) and opacity of one sample. */
 static inline float4 classify_report(__global const float* density, __global const float* light_volume,
                               __global const float4* lut, __constant RenderParams* P, float3 p, float3 view_dir,
@@ -229,12 +247,9 @@ static inline float4 classify_report(__global const float* density, __global con
   float3 phong = (float3)(P->ambient);
   if (g_norm > VR_MIN_GRADIENT_NORM) {
     const float3 N = g / g_norm; /* the report's normal: the gradient itself */
-    const float3 L = fast_unit(P->light_position.xyz - p);
-    const float3 V = -view_dir;
-    const float n_dot_l = dot(N, L);
-    const float3 R = 2.0f * n_dot_l * N - L;
-    const float diffuse = fmax(n_dot_l, 0.0f);
-    const float specular = pow_int(fmax(dot(R, V), 0.0f), VR_SHININESS);
+    const float2 nl_rv = phong_cosines(P, p, view_dir, N);
+    const float diffuse = fmax(nl_rv.x, 0.0f);
+    const float specular = pow_int(fmax(nl_rv.y, 0.0f), VR_SHININESS);
     const float T = light_transmittance(density, light_volume, P, p, shadow_samples);
     phong += T * P->light_color.xyz * (diffuse * base + (float3)(specular));
   }
@@ -254,11 +269,9 @@ inline float3 shade_surface(__constant RenderParams* P, float3 p, float3 view_di
     float3 N = -g / g_norm;
     const float3 V = -view_dir;
     if ((P->shading_flags & VR_SHADE_TWO_SIDED) && dot(N, V) < 0.0f) N = -N;
-    const float3 L = fast_unit(P->light_position.xyz - p);
-    const float n_dot_l = dot(N, L);
-    const float3 R = 2.0f * n_dot_l * N - L;
-    const float diffuse = P->diffuse * fmax(n_dot_l, 0.0f);
-    const float specular = n_dot_l > 0.0f ? P->specular * pow_int(fmax(dot(R, V), 0.0f), VR_SPECULAR_POWER) : 0.0f;
+    const float2 nl_rv = phong_cosines(P, p, view_dir, N);
+    const float diffuse = P->diffuse * fmax(nl_rv.x, 0.0f);
+    const float specular = nl_rv.x > 0.0f ? P->specular * pow_int(fmax(nl_rv.y, 0.0f), VR_SPECULAR_POWER) : 0.0f;
     colour += T * P->light_color.xyz * (diffuse * base + (float3)(specular));
   }
   return colour;

@@ -56,6 +56,12 @@ TEST_CASE("device matches reference for the tf classifier and every blend mode",
       {"tf shadows backward nearest",
        [](RenderSettings& s) { s.shadows = Shadows::rays; s.composite = Composite::backward; s.interp = Interp::nearest; }},
       {"tf headlight jitter", [](RenderSettings& s) { s.headlight = true; s.jitter = true; s.frame_index = 3; }},
+      // A perspective headlight compiles L = -view direction (VR_LIGHT_AT_EYE); orthographic
+      // rays start off the light, so they keep the per-sample light vector.
+      {"tf headlight orthographic",
+       [](RenderSettings& s) { s.headlight = true; s.camera.projection = Projection::orthographic; }},
+      {"report classifier headlight", [](RenderSettings& s) { s.classifier = Classifier::report; s.headlight = true; }},
+      {"isosurface tf headlight", [](RenderSettings& s) { s.blend = Blend::isosurface; s.iso_value = 0.45f; s.headlight = true; }},
       {"tf orthographic orbit clipped",
        [](RenderSettings& s) {
          s.camera.projection = Projection::orthographic;

@@ -91,6 +91,9 @@ std::vector<std::pair<std::string, std::string>> mode_defines(const RenderSettin
           {"VR_MODE_GRADIENTS",
            num(gradients == GradientStorage::on_the_fly ? VR_GRADIENTS_ON_THE_FLY : VR_GRADIENTS_STORED)},
           {"VR_MODE_DENSITY", num(fetch == DensityFetch::image ? VR_DENSITY_IMAGE : VR_DENSITY_BUFFER)},
+          // The light at the eye of a perspective camera: shading takes L = -view direction.
+          {"VR_LIGHT_AT_EYE",
+           num(c.projection == Projection::perspective && light_position(s, c) == c.position ? 1 : 0)},
           {"VR_SHININESS", num(s.shininess)},
           {"VR_SPECULAR_POWER", num(s.specular_power)}};
 }
