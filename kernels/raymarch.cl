@@ -48,10 +48,9 @@
 #define VR_SPECULAR_POWER 10
 #endif
 
-/* Norm and unit vector without the overflow guards of length()/normalize(): gradients and
- * light vectors of a volume are far from the float range's ends, and these run per sample. */
+/* Norm without the overflow guards of length(): gradients of a volume are far from the float
+ * range's ends, and this runs per sample. */
 inline float fast_norm(float3 v) { return sqrt(dot(v, v)); }
-inline float3 fast_unit(float3 v) { return v * rsqrt(dot(v, v)); }
 
 /* The report's jet colormap of density (MATLAB-style piecewise-linear jet). */
 inline float3 jet_colormap(float x) {
@@ -177,7 +176,10 @@ inline MacrocellWalk macrocell_walk(__constant RenderParams* P, float3 first_sam
   const float3 cell_size = (float)max(P->macro_dims.w, 1) * P->volume.spacing.xyz;
   w.u0 = (first_sample - P->volume.origin.xyz) / cell_size;
   w.du = sample_step / cell_size;
-  w.parallel = w.du == 0.0f;
+  /* An axis with |du| so small that 1/du could overflow counts as parallel too (a ray that
+   * crosses fewer than 1e-30 cells a sample never leaves its cell on that axis), so no
+   * 0 * inf (NaN) reaches the minima. */
+  w.parallel = fabs(w.du) < 1e-30f;
   const int3 up = w.du > 0.0f;
   w.inv_du = select(1.0f / w.du, (float3)(0.0f), w.parallel);
   w.ahead = select((float3)(0.0f), (float3)(1.0f), up);
@@ -198,7 +200,8 @@ inline float macrocell_leap(__global const uchar* leap_codes, __constant RenderP
   /* The face ahead on each axis: c + 1 + r going up, c - r going down. */
   const float3 face = convert_float3(c) + w->ahead + w->side * r;
   const float3 m_face = select((face - w->u0) * w->inv_du, (float3)(INFINITY), w->parallel);
-  /* Plain compares: no NaN can arise here, and fmin's NaN rules cost three instructions each. */
+  /* Plain compares: no NaN arises here (see parallel), and fmin's NaN rules cost three
+   * instructions each. */
   const float m_xy = m_face.x < m_face.y ? m_face.x : m_face.y;
   return m_xy < m_face.z ? m_xy : m_face.z;
 }
@@ -221,7 +224,7 @@ inline float report_extinction(__global const float4* lut, __constant RenderPara
 }
 
 /* The cosines of Phong shading for unit normal N at p: N.L and R.V, with L the unit vector
- * towards the light, V = -view_dir and R = 2 (N.L) N - L. With the light at the eye
+ * towards the light (-view_dir for a sample at the light), V = -view_dir and R = 2 (N.L) N - L. With the light at the eye
  * (VR_LIGHT_AT_EYE: a headlight with a perspective camera) p lies on a ray from the light, so
  * L = V and R.V = 2 (N.V)^2 - 1: no normalisation per sample. */
 inline float2 phong_cosines(__constant RenderParams* P, float3 p, float3 view_dir, float3 N) {
@@ -229,7 +232,10 @@ inline float2 phong_cosines(__constant RenderParams* P, float3 p, float3 view_di
   const float n_dot_l = -dot(N, view_dir);
   return (float2)(n_dot_l, 2.0f * n_dot_l * n_dot_l - 1.0f);
 #else
-  const float3 L = fast_unit(P->light_position.xyz - p);
+  /* A sample at the light itself is lit along the view ray (no 0/0). */
+  const float3 to_light = P->light_position.xyz - p;
+  const float length2 = dot(to_light, to_light);
+  const float3 L = length2 > 0.0f ? to_light * rsqrt(length2) : -view_dir;
   const float n_dot_l = dot(N, L);
   return (float2)(n_dot_l, dot(2.0f * n_dot_l * N - L, -view_dir));
 #endif

@@ -3,6 +3,7 @@
 // forward vs backward, determinism across runs, tiles and work-group shapes.
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include <catch2/catch.hpp>
 
@@ -397,4 +398,21 @@ TEST_CASE("the light volume approximates shadow rays", "[device][render]") {
   INFO("light volume vs shadow rays: max " << d.max_abs_error << " mean " << d.mean_abs_error);
   CHECK(d.mean_abs_error <= 0.5 / 255.0);
   CHECK(d.max_abs_error <= 8.0 / 255.0);
+}
+
+TEST_CASE("image comparison counts NaN and infinite pixels as the largest error", "[render]") {
+  Image a(4, 2), b(4, 2);
+  for (auto& p : a.pixels) p = glm::vec4(0.25f, 0.5f, 0.75f, 1.0f);
+  b.pixels = a.pixels;
+  CHECK(compare_images(a, b, glm::vec3(0.0f)).max_abs_error == 0.0);
+  b.pixels[3].y = std::nanf("");
+  ImageDiff d = compare_images(a, b, glm::vec3(0.0f));
+  CHECK(std::isinf(d.max_abs_error));
+  CHECK(d.frac_over_1_255 == Approx(1.0 / 8.0));
+  CHECK_FALSE(within(d, Tolerance{1.0, 0.5}));
+  b.pixels[3].y = 0.5f;
+  a.pixels[5].w = std::numeric_limits<float>::infinity();
+  d = compare_images(a, b, glm::vec3(0.0f));
+  CHECK(std::isinf(d.max_abs_error));
+  CHECK(d.frac_over_1_255 == Approx(1.0 / 8.0));
 }

@@ -62,6 +62,10 @@ TEST_CASE("device matches reference for the tf classifier and every blend mode",
        [](RenderSettings& s) { s.headlight = true; s.camera.projection = Projection::orthographic; }},
       {"report classifier headlight", [](RenderSettings& s) { s.classifier = Classifier::report; s.headlight = true; }},
       {"isosurface tf headlight", [](RenderSettings& s) { s.blend = Blend::isosurface; s.iso_value = 0.45f; s.headlight = true; }},
+      // The camera inside the box: the first sample lies at the headlight itself.
+      {"tf headlight camera inside", [](RenderSettings& s) { s.headlight = true; s.camera.distance = 0.1f; }},
+      {"report classifier headlight camera inside",
+       [](RenderSettings& s) { s.classifier = Classifier::report; s.headlight = true; s.camera.distance = 0.1f; }},
       {"tf orthographic orbit clipped",
        [](RenderSettings& s) {
          s.camera.projection = Projection::orthographic;

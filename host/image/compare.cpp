@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "util/error.h"
 
@@ -25,6 +26,11 @@ ImageDiff compare_images(const Image& a, const Image& b, glm::vec3 background) {
       m = std::max(m, e);
       sum += e;
     }
+    // A NaN or infinite pixel on either side is as wrong as a pixel can be (the clamp and the
+    // maxima above would otherwise let a NaN pass as no error).
+    const glm::vec4 pa = a.pixels[i], pb = b.pixels[i];
+    for (int c = 0; c < 4; ++c)
+      if (!std::isfinite(pa[c]) || !std::isfinite(pb[c])) m = std::numeric_limits<float>::infinity();
     d.per_pixel[i] = m;
     d.max_abs_error = std::max(d.max_abs_error, double(m));
     over += m > 1.0f / 255.0f;

@@ -203,13 +203,21 @@ float light_transmittance(const SampledVolume& v, const RenderSettings& s, glm::
   return 1.0f;
 }
 
+// Unit vector from p towards the light. A sample at the light itself (the first sample of a
+// headlight camera inside the volume) is lit along the view ray, as every sample of a headlight is.
+glm::vec3 towards_light(glm::vec3 light, glm::vec3 p, glm::vec3 view_dir) {
+  const glm::vec3 v = light - p;
+  const float length = glm::length(v);
+  return length > 0.0f ? v / length : -view_dir;
+}
+
 glm::vec4 classify_report(const SampledVolume& v, const RenderSettings& s, glm::vec3 p, glm::vec3 view_dir,
                           glm::vec3 light, float density, glm::vec3 gradient) {
   const float gn = glm::length(gradient);
   const float enhancement = v.max_gradient_norm > 0.0f ? 1.0f + s.gradient_boost * gn / v.max_gradient_norm : 1.0f;
   glm::vec3 phong(s.ambient);
   if (gn > VR_MIN_GRADIENT_NORM) {
-    const glm::vec3 N = gradient / gn, L = glm::normalize(light - p), V = -view_dir;
+    const glm::vec3 N = gradient / gn, L = towards_light(light, p, view_dir), V = -view_dir;
     const float ndl = glm::dot(N, L);
     const glm::vec3 R = 2.0f * ndl * N - L;
     const float T = light_transmittance(v, s, p, light);
@@ -257,7 +265,7 @@ glm::vec3 shade_surface(const RenderSettings& s, glm::vec3 p, glm::vec3 view_dir
   const glm::vec3 V = -view_dir;
   glm::vec3 N = -gradient / gn;  // VTK: the normal is the negative gradient
   if (s.two_sided && glm::dot(N, V) < 0.0f) N = -N;
-  const glm::vec3 L = glm::normalize(light - p);
+  const glm::vec3 L = towards_light(light, p, view_dir);
   const float ndl = glm::dot(N, L);
   if (ndl <= 0.0f) return colour;  // facing away from the light: no diffuse, no specular
   const glm::vec3 R = 2.0f * ndl * N - L;

@@ -144,6 +144,8 @@ gpu::RenderParams make_render_params(const RenderSettings& s, const Camera& c, c
   p.shading_flags = (s.shading ? VR_SHADE_LIGHTING : 0) | (s.two_sided ? VR_SHADE_TWO_SIDED : 0) |
                     (s.gradient_opacity ? VR_SHADE_GRADIENT_OPACITY : 0);
   p.tf_size = s.lut_size;
+  // Skips no sample until the renderer sets it from the table (tf_zero_below).
+  p.tf_zero_below = -std::numeric_limits<float>::infinity();
   p.frame_index = s.frame_index;
   return p;
 }
