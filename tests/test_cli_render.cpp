@@ -14,7 +14,11 @@ using vr::test::run_volrender;
 
 namespace {
 std::string tmp(const std::string& name) { return "/tmp/vr_cli_render_" + std::to_string(::getpid()) + "_" + name; }
-bool exists(const std::string& path) { return std::fopen(path.c_str(), "rb") != nullptr; }
+bool exists(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (f) std::fclose(f);
+  return f != nullptr;
+}
 }  // namespace
 
 TEST_CASE("render writes PNG and PFM on the reference backend", "[cli]") {
@@ -65,6 +69,7 @@ TEST_CASE("compare prints the documented keys and passes on the default scene se
   for (const char* mode : {"--interp trilinear", "--interp nearest --shadows rays --composite backward"}) {
     INFO(mode);
     const auto r = run_volrender(std::string("compare --procedural plume:32 --width 64 --height 48 ") + mode + " --diff " + diff);
+    INFO("stderr: " << r.err);  // a sanitizer report at exit shows up here
     CHECK(r.exit_code == 0);
     for (const char* key : {"max_abs_error: ", "mean_abs_error: ", "frac_over_1_255: ", "within_tolerance: yes"})
       CHECK(r.out.find(key) != std::string::npos);
