@@ -224,9 +224,10 @@ inline float report_extinction(__global const float4* lut, __constant RenderPara
 }
 
 /* The cosines of Phong shading for unit normal N at p: N.L and R.V, with L the unit vector
- * towards the light (-view_dir for a sample at the light), V = -view_dir and R = 2 (N.L) N - L. With the light at the eye
- * (VR_LIGHT_AT_EYE: a headlight with a perspective camera) p lies on a ray from the light, so
- * L = V and R.V = 2 (N.V)^2 - 1: no normalisation per sample. */
+ * towards the light (-view_dir for a sample at the light), V = -view_dir and
+ * R = 2 (N.L) N - L. With the light at the eye (VR_LIGHT_AT_EYE: a headlight with a perspective
+ * camera) p lies on a ray from the light, so L = V and R.V = 2 (N.V)^2 - 1: no normalisation
+ * per sample. */
 inline float2 phong_cosines(__constant RenderParams* P, float3 p, float3 view_dir, float3 N) {
 #if VR_LIGHT_AT_EYE
   const float n_dot_l = -dot(N, view_dir);
@@ -241,10 +242,11 @@ inline float2 phong_cosines(__constant RenderParams* P, float3 p, float3 view_di
 #endif
 }
 
-/* The report's classifier (section 2.3): colour (not premultiplied) and opacity of one sample. */
+/* The report's classifier (section 2.3): colour (not premultiplied) and opacity of one sample.
+ * static, so that its one call site inlines it (PoCL kept an external function as a call). */
 static inline float4 classify_report(__global const float* density, __global const float* light_volume,
-                              __global const float4* lut, __constant RenderParams* P, float3 p, float3 view_dir,
-                              float rho, float3 g, uint* shadow_samples) {
+                                     __global const float4* lut, __constant RenderParams* P, float3 p,
+                                     float3 view_dir, float rho, float3 g, uint* shadow_samples) {
   const float g_norm = fast_norm(g);
   const float g_max = P->volume.max_gradient_norm;
   /* Gradient-norm enhancement; a volume with g_max = 0 gets none (no 0/0). */
