@@ -73,9 +73,12 @@ TEST_CASE("no OpenCL platform: exit 3 with how to install PoCL or use the refere
                     kNoPlatform);
   CHECK(r.exit_code == 0);
   CHECK(fs::exists(dir / "ref.png"));
-  // `devices` lists nothing and says what to install.
+  // `devices` fails the same way: nothing on stdout, one line saying what to install.
   r = run_volrender("devices", kNoPlatform);
-  CHECK((r.out + r.err).find("pocl-opencl-icd") != std::string::npos);
+  CHECK(r.exit_code == vr::kExitNoDevice);
+  CHECK(r.out.empty());
+  CHECK(line_count(r.err) == 1);
+  CHECK(r.err.find("pocl-opencl-icd") != std::string::npos);
 }
 
 TEST_CASE("a platform or device that does not exist: exit 3 with one line, no output", "[device][cli][failure]") {

@@ -9,11 +9,8 @@ namespace vr::app {
 void add_devices_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("devices", "List OpenCL platforms and devices");
   cmd->callback([] {
-    const auto devices = cl::list_devices();
-    if (devices.empty()) {
-      std::printf("no OpenCL platform with a device found (install pocl-opencl-icd, or use --backend reference)\n");
-      return;
-    }
+    // Nothing to list is an error like anywhere else (exit 3), so `volrender devices` can gate a script.
+    const auto devices = cl::list_devices_or_throw();
     int last_platform = -1;
     for (const auto& d : devices) {
       if (d.platform_index != last_platform) {

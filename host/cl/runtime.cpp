@@ -163,9 +163,14 @@ void DeviceSelector::fill_from_environment() {
     if (const char* e = std::getenv("VOLRENDER_DEVICE")) device = e;
 }
 
-DeviceInfo select_device(const DeviceSelector& sel) {
-  const auto all = list_devices();
+std::vector<DeviceInfo> list_devices_or_throw() {
+  auto all = list_devices();
   if (all.empty()) throw NoDeviceError(std::string("no OpenCL platform with a device found: ") + kNoPlatformHint);
+  return all;
+}
+
+DeviceInfo select_device(const DeviceSelector& sel) {
+  const auto all = list_devices_or_throw();
 
   // Filter by platform.
   std::vector<DeviceInfo> candidates;

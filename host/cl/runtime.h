@@ -65,6 +65,8 @@ struct DeviceInfo {
 
 // Every device of every platform (platforms without devices contribute nothing).
 std::vector<DeviceInfo> list_devices();
+// The same, but none at all throws NoDeviceError saying what to install.
+std::vector<DeviceInfo> list_devices_or_throw();
 
 // How the user picks a device. Empty strings mean "not given"; the environment variables
 // VOLRENDER_PLATFORM / VOLRENDER_DEVICE fill them in (see resolve_from_environment()).
