@@ -142,6 +142,48 @@ TEST_CASE("bad scene files exit 2 with one line", "[cli]") {
   std::remove(scene.c_str());
 }
 
+TEST_CASE("file-only options beside --procedural are refused, also from a scene; the command line's volume wins", "[cli]") {
+  for (const char* flags : {"--range 0,2", "--dims 8,8,8", "--dtype uint8", "--endian big", "--spacing 1,1,1",
+                            "--header-bytes 4", "--nan-as 0"}) {
+    INFO(flags);
+    const auto r = run_volrender(std::string("info --backend reference --procedural sphere:8 ") + flags);
+    CHECK(r.exit_code == 2);
+    CHECK(line_count(r.err) == 1);
+    CHECK(r.err.find(std::string(flags).substr(0, std::string(flags).find(' '))) != std::string::npos);
+  }
+  CHECK(run_volrender("info --backend reference --procedural sphere:8 --max-voxels 1000").exit_code == 0);
+  const std::string scene = tmp("exclusive_scene.json"), out = tmp("exclusive.png");
+  auto write = [&](const char* text) {
+    std::FILE* f = std::fopen(scene.c_str(), "wb");
+    std::fputs(text, f);
+    std::fclose(f);
+  };
+  const std::string render = "render --backend reference --width 8 --height 8 --scene " + scene + " --out " + out;
+  // Both in the scene: refused, naming the keys.
+  write("{\"procedural\": \"sphere:8\", \"range\": [0, 2]}");
+  auto r = run_volrender(render);
+  CHECK(r.exit_code == 2);
+  CHECK(line_count(r.err) == 1);
+  CHECK(r.err.find("'range' and 'procedural' exclude each other") != std::string::npos);
+  CHECK_FALSE(exists(out));
+  // --procedural on the command line replaces the scene's file and its --range (the file does not exist).
+  write("{\"volume\": \"/nonexistent/volume.nrrd\", \"range\": [0, 2]}");
+  r = run_volrender(render + " --procedural sphere:8");
+  CHECK(r.exit_code == 0);
+  CHECK(exists(out));
+  // Without the override the scene's file is read (and does not exist).
+  r = run_volrender(render);
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find("/nonexistent/volume.nrrd") != std::string::npos);
+  // A dumped procedural scene carries no file-only defaults (--endian), so it replays.
+  r = run_volrender("render --backend reference --procedural sphere:8 --width 8 --height 8 --out " + out +
+                    " --dump-scene " + scene);
+  REQUIRE(r.exit_code == 0);
+  CHECK(vr::test::read_text(scene).find("endian") == std::string::npos);
+  CHECK(run_volrender(render).exit_code == 0);
+  for (const auto& f : {scene, out}) std::remove(f.c_str());
+}
+
 TEST_CASE("a turntable writes one numbered image per frame", "[cli]") {
   const std::string base = tmp("turn.png");
   const auto r = run_volrender("render --backend reference --procedural sphere:10 --width 12 --height 12 --frames 3 --orbit 90 --out " + base);

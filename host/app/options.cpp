@@ -35,20 +35,26 @@ void add_volume_options(CLI::App& cmd, VolumeOptions& opt, bool required) {
   cmd.add_option("--world", opt.world, "world units: normalized (longest side 1) or physical (the file's units)")
       ->check(CLI::IsMember({"normalized", "physical"}))
       ->capture_default_str();
-  add_volume_file_options(cmd, opt);
+  // A file's layout and value mapping mean nothing to a procedural volume: say so rather than
+  // ignore them (--range on --procedural used to render unmapped values without a word).
+  for (CLI::Option* file_only : add_volume_file_options(cmd, opt)) file_only->excludes(proc);
   cmd.add_option("--seed", opt.seed, "seed of procedural volumes")->capture_default_str();
 }
 
-void add_volume_file_options(CLI::App& cmd, VolumeOptions& opt) {
-  cmd.add_option("--dims", opt.dims, "raw input: X,Y,Z")->delimiter(',')->expected(3);
-  cmd.add_option("--dtype", opt.dtype, "raw input: element type")
-      ->check(CLI::IsMember({"uint8", "int8", "uint16", "int16", "uint32", "int32", "float32", "float64"}));
-  cmd.add_option("--endian", opt.endian, "raw input: byte order")->check(CLI::IsMember({"little", "big"}))->capture_default_str();
-  cmd.add_option("--spacing", opt.spacing, "raw input: SX,SY,SZ")->delimiter(',')->expected(3);
-  cmd.add_option("--header-bytes", opt.header_bytes, "raw input: bytes to skip")->check(CLI::NonNegativeNumber);
-  cmd.add_option("--range", opt.range, "map values LO,HI to densities [0,1] (clamped)")->delimiter(',')->expected(2);
-  cmd.add_option("--nan-as", opt.nan_as, "replace NaN/Inf values by V instead of rejecting the file");
+std::vector<CLI::Option*> add_volume_file_options(CLI::App& cmd, VolumeOptions& opt) {
+  std::vector<CLI::Option*> file_only = {
+      cmd.add_option("--dims", opt.dims, "raw input: X,Y,Z")->delimiter(',')->expected(3),
+      cmd.add_option("--dtype", opt.dtype, "raw input: element type")
+          ->check(CLI::IsMember({"uint8", "int8", "uint16", "int16", "uint32", "int32", "float32", "float64"})),
+      cmd.add_option("--endian", opt.endian, "raw input: byte order")->check(CLI::IsMember({"little", "big"}))->capture_default_str(),
+      cmd.add_option("--spacing", opt.spacing, "raw input: SX,SY,SZ")->delimiter(',')->expected(3),
+      cmd.add_option("--header-bytes", opt.header_bytes, "raw input: bytes to skip")->check(CLI::NonNegativeNumber),
+      cmd.add_option("--range", opt.range, "map values LO,HI to densities [0,1] (clamped)")->delimiter(',')->expected(2),
+      cmd.add_option("--nan-as", opt.nan_as, "replace NaN/Inf values by V instead of rejecting the file"),
+  };
+  // Procedural volumes obey the voxel limit too.
   cmd.add_option("--max-voxels", opt.max_voxels, "refuse volumes with more voxels than this")->capture_default_str()->check(CLI::PositiveNumber);
+  return file_only;
 }
 
 LoadOptions VolumeOptions::load_options() const {

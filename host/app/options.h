@@ -44,6 +44,7 @@ void add_device_options(CLI::App& cmd, DeviceOptions& opt);
 // --volume or --procedural, --world, --seed, and the file options below.
 void add_volume_options(CLI::App& cmd, VolumeOptions& opt, bool required = false);
 // How a file is read and mapped: raw layout (--dims ...), --range, --nan-as, --max-voxels.
-void add_volume_file_options(CLI::App& cmd, VolumeOptions& opt);
+// Returns the options that apply to files only (all but --max-voxels).
+std::vector<CLI::Option*> add_volume_file_options(CLI::App& cmd, VolumeOptions& opt);
 
 }  // namespace vr::app

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <memory>
+#include <set>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -43,6 +44,13 @@ std::string from_json_value(const nlohmann::json& j, const std::string& key) {
   throw CLI::ConversionError("scene file: value of '" + key + "' must be a number, string, boolean or array of them");
 }
 
+// Whether an option that excludes this one was given (on the command line or by the scene).
+bool excluded_by_given(const CLI::Option& opt) {
+  for (const CLI::Option* other : opt.get_excludes())
+    if (other->count() > 0) return true;
+  return false;
+}
+
 class JsonSceneConfig final : public CLI::Config {
  public:
   std::string to_config(const CLI::App* app, bool default_also, bool, std::string) const override {
@@ -51,6 +59,7 @@ class JsonSceneConfig final : public CLI::Config {
       if (opt->get_lnames().empty()) continue;
       const std::string name = opt->get_lnames()[0];
       if (is_run_option(name)) continue;
+      if (excluded_by_given(*opt)) continue;  // e.g. --endian's default beside --procedural
       if (opt->get_type_size() == 0) {  // flag
         if (opt->count() > 0 || default_also) j[name] = opt->count() > 0;
         continue;
@@ -111,10 +120,23 @@ void apply_scene_file(CLI::App& cmd, const SceneFileOptions& options) {
     } catch (const CLI::Error& e) {
       throw InputError(options.scene_path + ": " + e.what());
     }
+    std::set<const CLI::Option*> from_command_line;
+    for (const CLI::Option* opt : cmd.get_options({}))
+      if (opt->count() > 0) from_command_line.insert(opt);
     for (const auto& item : items) {
       CLI::Option* opt = cmd.get_option_no_throw("--" + item.name);
       if (!opt || is_run_option(item.name)) throw InputError(options.scene_path + ": unknown key '" + item.name + "'");
-      if (opt->count() > 0) continue;  // the command line wins
+      // The command line wins, also over keys it excludes: --procedural there replaces the
+      // scene's volume file and that file's --range.
+      if (from_command_line.count(opt)) continue;
+      bool overridden = false;
+      for (const CLI::Option* other : opt->get_excludes()) {
+        if (from_command_line.count(other)) overridden = true;
+        else if (other->count() > 0)
+          throw InputError(options.scene_path + ": '" + item.name + "' and '" + other->get_lnames()[0] +
+                           "' exclude each other");
+      }
+      if (overridden) continue;
       try {
         opt->add_result(item.inputs);
         opt->run_callback();
