@@ -221,6 +221,7 @@ TEST_CASE("bench writes the documented JSON figures, consistent with each other"
   CHECK(j["samples_per_second"].get<double>() == Approx((primary + shadow) / (j["frame_ms_median"].get<double>() * 1e-3)));
   CHECK(j["reference_samples"]["primary"].get<double>() == Approx(primary).epsilon(0.001));
   CHECK(j["kernels"]["light_volume_ms"].get<double>() > 0.0);
+  CHECK(j["kernels"]["leap_codes_host_ms"].get<double>() > 0.0);  // made once, by the warm-up frame
   CHECK(j["scene"]["shadows"] == "volume");
   r = run_volrender("bench --procedural plume:32 --width 32 --height 24 --runs 1 --warmup 0 --no-reference --json " + bare);
   REQUIRE(r.exit_code == 0);

@@ -359,14 +359,21 @@ TEST_CASE("a renderer reused across transfer functions and volumes skips by the 
   wide.tf = std::make_shared<TransferFunction>(make_preset_transfer_function("magma", std::string_view("0:0,0.01:0.3,1:0.5")));
   DeviceRenderer reused(ctx);
   const std::pair<const DeviceVolume*, const RenderSettings*> sequence[] = {
-      {&dp, &narrow}, {&dp, &wide}, {&dp, &narrow}, {&dp, &report}, {&ds, &report}, {&ds, &wide}, {&dp, &wide}};
+      {&dp, &narrow}, {&dp, &wide}, {&dp, &narrow}, {&dp, &report}, {&ds, &report}, {&ds, &wide}, {&dp, &wide}, {&dp, &wide}};
   int step = 0;
+  const DeviceVolume* last_volume = nullptr;
+  const RenderSettings* last_settings = nullptr;
   for (const auto& [dv, s] : sequence) {
     const Volume& v = dv == &dp ? plume : sphere;
     const Camera cam = make_camera(s->camera, v, s->width, s->height);
     DeviceRenderer fresh(ctx);
     INFO("step " << step++);
     CHECK(same_bytes(reused.render(*dv, *s, cam), fresh.render(*dv, *s, cam)));
+    // Rebuilt (timed) exactly when the volume or the classification changed.
+    const bool changed = dv != last_volume || s != last_settings;
+    CHECK((reused.last_times().leap_codes_ms > 0.0) == changed);
+    last_volume = dv;
+    last_settings = s;
   }
 }
 

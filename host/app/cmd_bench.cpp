@@ -82,10 +82,11 @@ void add_bench_command(CLI::App& app) {
     DeviceRenderer renderer(ctx);
     renderer.set_progress_threshold(0);
     const auto t_compile = Clock::now();
-    double light_volume_ms = 0;  // built by the first frame, reused by the others
+    double light_volume_ms = 0, leap_codes_ms = 0;  // made by the first frame, reused by the others
     for (int i = 0; i < std::max(a->warmup, 1); ++i) {
       renderer.render(dv, s, cam);  // the first one compiles
       light_volume_ms += renderer.last_times().light_volume_ms;
+      leap_codes_ms += renderer.last_times().leap_codes_ms;
     }
     const double warmup_wall_ms = ms_since(t_compile);
 
@@ -151,6 +152,8 @@ void add_bench_command(CLI::App& app) {
     std::printf("  %-26s %10.2f\n", "macrocell min/max", dv.times().macrocell_ms);
     if (s.shadows == Shadows::volume) std::printf("  %-26s %10.2f\n", "light volume", light_volume_ms);
     std::printf("  %-26s %10.2f\n", "wall (incl. compile)", preprocess_wall_ms);
+    std::printf("%-28s %10s\n", "per classifier/TF change", "ms");
+    std::printf("  %-26s %10.2f\n", "leap codes (host wall)", leap_codes_ms);
     std::printf("%-28s %10s %10s %10s\n", "per frame", "median ms", "min ms", "max ms");
     std::printf("  %-26s %10.2f %10.2f %10.2f\n", "ray march kernel", k.median, k.min, k.max);
     std::printf("  %-26s %10.2f %10.2f %10.2f\n", "uploads (params, TF)", u.median, u.min, u.max);
@@ -181,7 +184,8 @@ void add_bench_command(CLI::App& app) {
                       {"uploads_ms_median", u.median},   {"readback_ms_median", r.median},
                       {"volume_upload_ms", dv.times().upload_ms}, {"gradient_ms", dv.times().gradient_ms},
                       {"max_norm_ms", dv.times().norm_ms}, {"macrocell_ms", dv.times().macrocell_ms},
-                      {"light_volume_ms", s.shadows == Shadows::volume ? nlohmann::json(light_volume_ms) : nlohmann::json(nullptr)}};
+                      {"light_volume_ms", s.shadows == Shadows::volume ? nlohmann::json(light_volume_ms) : nlohmann::json(nullptr)},
+                      {"leap_codes_host_ms", leap_codes_ms}};
       j["volume_device_bytes"] = dv.device_bytes();
       j["gradients"] = on_the_fly ? "on-the-fly" : "stored";
       j["density_fetch"] = image ? "image" : "buffer";

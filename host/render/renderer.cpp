@@ -2,6 +2,7 @@
 #include "render/renderer.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <limits>
 
@@ -93,8 +94,10 @@ Image DeviceRenderer::render(const DeviceVolume& volume, const RenderSettings& s
   const bool tf = settings.classifier == Classifier::tf;
   if (!leap_code_buffer_.get() || leap_codes_skipping_ != skipping || leap_codes_volume_ != volume.serial() ||
       leap_codes_tf_ != tf || (tf && leap_codes_lut_ != lut)) {
+    const auto t0 = std::chrono::steady_clock::now();
     const std::vector<cl_uchar> codes =
         skipping ? macrocell_leap_codes(macrocell_occupancy(volume, settings, lut), cells) : std::vector<cl_uchar>(1, 0);
+    times_.leap_codes_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     leap_code_buffer_ = cl::Buffer(ctx_, codes.size(), CL_MEM_READ_ONLY, "macrocell leap codes");
     leap_code_buffer_.write(ctx_, codes.data(), codes.size(), &ev);
     times_.upload_ms += timed(ev);

@@ -19,6 +19,9 @@ namespace vr {
 struct FrameTimes {
   double upload_ms = 0;    // device time of the parameter, TF table and occupancy writes
   double light_volume_ms = 0;  // building the light volume (0 when it was reused)
+  // Host wall time of the macrocell occupancy and leap codes (0 when reused: they change with
+  // the volume, the classifier and its table only, so this is the cost of a TF edit).
+  double leap_codes_ms = 0;
   double kernel_ms = 0;    // sum of the tile launches' device times
   double readback_ms = 0;  // device time of the image and sample-count reads
   int tiles = 0;
