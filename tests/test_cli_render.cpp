@@ -19,6 +19,14 @@ bool exists(const std::string& path) {
   if (f) std::fclose(f);
   return f != nullptr;
 }
+// A PNG's width from its IHDR chunk (big-endian at byte 16); 0 when unreadable.
+long png_width(const std::string& path) {
+  const std::string bytes = vr::test::read_text(path);
+  if (bytes.size() < 24) return 0;
+  long w = 0;
+  for (int i = 16; i < 20; ++i) w = w * 256 + static_cast<unsigned char>(bytes[size_t(i)]);
+  return w;
+}
 }  // namespace
 
 TEST_CASE("render writes PNG and PFM on the reference backend", "[cli]") {
@@ -98,6 +106,15 @@ TEST_CASE("diff and montage", "[cli]") {
   r = run_volrender("montage --out " + sheet + " " + pa + "=one " + pa + "=two");
   CHECK(r.exit_code == 0);
   CHECK(exists(sheet));
+  // Two tiles make two columns, whatever --columns allows (default 4): the sheet is as wide as
+  // one asked for with --columns 2, and narrower than a full row of four.
+  const std::string three = tmp("sheet3.png"), four = tmp("sheet4.png");
+  REQUIRE(run_volrender("montage --columns 2 --out " + three + " " + pa + "=a " + pa + "=b " + pa + "=c").exit_code == 0);
+  REQUIRE(run_volrender("montage --out " + four + " " + pa + "=a " + pa + "=b " + pa + "=c " + pa + "=d").exit_code == 0);
+  CHECK(png_width(sheet) == png_width(three));
+  CHECK(png_width(sheet) < png_width(four));
+  std::remove(three.c_str());
+  std::remove(four.c_str());
   r = run_volrender("montage --out " + sheet + " /nonexistent.png=x");
   CHECK(r.exit_code == 2);
   r = run_volrender("diff " + a + " /nonexistent.pfm");

@@ -65,6 +65,7 @@ void write_montage(const std::string& out, const std::vector<MontageTile>& tiles
     stbi_image_free(data);
     tile_h = std::max(tile_h, int(std::lround(double(h) * tile_size / w)));
   }
+  columns = std::min(columns, int(tiles.size()));  // no empty columns beside a short row
   const int rows = (int(tiles.size()) + columns - 1) / columns;
   const int cell_w = tile_size + kGap, cell_h = tile_h + kCaptionHeight + kGap;
   const int W = columns * cell_w + kGap, H = rows * cell_h + kGap;
