@@ -60,8 +60,12 @@ run)
   export POCL_CACHE_DIR=$bin/pocl-cache  # used only if the device is PoCL's
   status=0
   "$vr" devices | tee "$out/devices.txt" || status=1
-  # Catch2 2: every test tagged [device], on the default device (the first GPU).
-  (cd "$bin" && ./vr_tests "[device]" --reporter compact --durations yes) >"$out/tests.txt" 2>&1 || status=1
+  # Catch2 2: every test tagged [device], on the default device (the first GPU); the one that
+  # shrinks PoCL's device through POCL_MEMORY_LIMIT ([pocl]) only where PoCL is installed.
+  spec="[device]"
+  grep -q "Portable Computing Language" "$out/devices.txt" || spec="[device]~[pocl]"
+  echo "gpu_check: vr_tests \"$spec\""
+  (cd "$bin" && ./vr_tests "$spec" --reporter compact --durations yes) >"$out/tests.txt" 2>&1 || status=1
   tail -n 3 "$out/tests.txt"
 
   # One warm-up frame compiles the kernels; medians over 9 frames.

@@ -110,7 +110,8 @@ TEST_CASE("a platform or device that does not exist: exit 3 with one line, no ou
 // longer fits, and vr::cl::Buffer refuses it before asking the driver. Where gradients are
 // stored by request (slice, --gradients stored) that is exit 5; by default (auto) the renderer
 // computes them on the fly instead and the frame renders.
-TEST_CASE("a volume beyond the device's largest allocation: exit 5 before allocating, no output", "[device][cli][failure]") {
+// Tagged [pocl]: scripts/gpu_check.sh leaves it out on a machine whose only driver is a GPU's.
+TEST_CASE("a volume beyond the device's largest allocation: exit 5 before allocating, no output", "[device][cli][failure][pocl]") {
   const std::string env = "POCL_MEMORY_LIMIT=1 VOLRENDER_PLATFORM=pocl";
   const auto devices = run_volrender("devices", env);
   REQUIRE(devices.exit_code == 0);
