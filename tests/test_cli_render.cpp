@@ -1,7 +1,11 @@
 // Command-line behaviour of render, compare, diff, montage and bench's JSON: outputs, key lines, and every
 // usage/input error exits 2 with one line and leaves no output file.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
@@ -199,6 +203,89 @@ TEST_CASE("file-only options beside --procedural are refused, also from a scene;
   CHECK(vr::test::read_text(scene).find("endian") == std::string::npos);
   CHECK(run_volrender(render).exit_code == 0);
   for (const auto& f : {scene, out}) std::remove(f.c_str());
+}
+
+namespace {
+// An 8^3 float32 raw file: a radial bump, 1 at the centre voxel (4,4,4) and 0 at and beyond
+// radius 4, times `scale`.
+void write_bump(const std::string& path, float scale) {
+  std::vector<float> v;
+  for (int k = 0; k < 8; ++k)
+    for (int j = 0; j < 8; ++j)
+      for (int i = 0; i < 8; ++i) {
+        const float r = std::sqrt(float((i - 4) * (i - 4) + (j - 4) * (j - 4) + (k - 4) * (k - 4)));
+        v.push_back(scale * std::max(0.0f, 1.0f - r / 4.0f));
+      }
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  std::fwrite(v.data(), sizeof(float), v.size(), f);
+  std::fclose(f);
+}
+
+// --sequence A B renders frame i exactly as --volume file_i with the one window over all files.
+void check_sequence_matches_single_files(const std::string& backend) {
+  const std::string a = tmp("seq_a.raw"), b = tmp("seq_b.raw"), out = tmp("seq.pfm");
+  write_bump(a, 1.0f);
+  write_bump(b, 2.0f);
+  const std::string common = "render --backend " + backend + " --dims 8,8,8 --dtype float32 --width 16 --height 12 ";
+  auto r = run_volrender(common + "--sequence " + a + " " + b + " --out " + out);
+  REQUIRE(r.exit_code == 0);
+  const std::string f0 = tmp("seq_0000.pfm"), f1 = tmp("seq_0001.pfm"), single = tmp("seq_single.pfm");
+  // Values 0..1 and 0..2: one window [0, 2] for both.
+  for (const auto& [file, frame] : {std::pair{a, f0}, std::pair{b, f1}}) {
+    INFO(file);
+    REQUIRE(run_volrender(common + "--volume " + file + " --range 0,2 --out " + single).exit_code == 0);
+    CHECK(vr::test::read_text(frame) == vr::test::read_text(single));
+  }
+  // Mapped on its own (0..1 -> 0..1) the first file renders brighter: the window is what keeps
+  // a series from flickering.
+  REQUIRE(run_volrender(common + "--volume " + a + " --out " + single).exit_code == 0);
+  CHECK(vr::test::read_text(f0) != vr::test::read_text(single));
+  // --range wins over the files' own window.
+  REQUIRE(run_volrender(common + "--sequence " + a + " " + b + " --range 0,1 --out " + out).exit_code == 0);
+  REQUIRE(run_volrender(common + "--volume " + b + " --range 0,1 --out " + single).exit_code == 0);
+  CHECK(vr::test::read_text(f1) == vr::test::read_text(single));
+  for (const auto& f : {a, b, f0, f1, single}) std::remove(f.c_str());
+}
+}  // namespace
+
+TEST_CASE("a sequence renders each file as itself under one value window", "[cli]") {
+  check_sequence_matches_single_files("reference");
+}
+
+TEST_CASE("a sequence renders each file as itself under one value window on the device", "[device][cli]") {
+  check_sequence_matches_single_files("opencl");
+}
+
+TEST_CASE("a sequence checks every file before its first frame", "[cli]") {
+  const std::string a = tmp("chk_a.raw"), out = tmp("chk.png"), f0 = tmp("chk_0000.png");
+  write_bump(a, 1.0f);
+  const std::string render = "render --backend reference --width 8 --height 8 --out " + out + " ";
+  struct Case {
+    std::string args, expect;
+  };
+  const std::string bucky = VOLRENDER_SOURCE_DIR "/data/derived/bucky_32x32x32.a5.bin",
+                    carotid = VOLRENDER_SOURCE_DIR "/data/derived/carotid_76x49x45.a5.bin";
+  const Case cases[] = {
+      {"--sequence " + bucky + " " + carotid, "dims 76x49x45, not 32x32x32"},
+      {"--dims 8,8,8 --dtype float32 --sequence " + a + " /nonexistent/b.raw", "/nonexistent/b.raw"},
+      {"--sequence " + bucky + " --frames 3", "excludes"},
+      {"--sequence " + bucky + " --volume " + bucky, "excludes"},
+  };
+  for (const auto& c : cases) {
+    INFO(c.args);
+    const auto r = run_volrender(render + c.args);
+    CHECK(r.exit_code == 2);
+    CHECK(line_count(r.err) == 1);
+    CHECK(r.err.find(c.expect) != std::string::npos);
+    CHECK_FALSE(exists(f0));
+  }
+  // The report's .bin keeps its densities as stored, in a sequence too.
+  const std::string single = tmp("chk_single.png");
+  REQUIRE(run_volrender(render + "--sequence " + bucky + " " + bucky).exit_code == 0);
+  REQUIRE(run_volrender("render --backend reference --width 8 --height 8 --volume " + bucky + " --out " + single).exit_code == 0);
+  CHECK(vr::test::read_text(f0) == vr::test::read_text(single));
+  CHECK(vr::test::read_text(tmp("chk_0001.png")) == vr::test::read_text(single));
+  for (const auto& f : {a, f0, tmp("chk_0001.png"), single}) std::remove(f.c_str());
 }
 
 TEST_CASE("a turntable writes one numbered image per frame", "[cli]") {

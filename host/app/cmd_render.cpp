@@ -14,6 +14,7 @@
 #include "render/renderer.h"
 #include "util/error.h"
 #include "util/interrupt.h"
+#include "volume/load.h"
 
 namespace vr::app {
 namespace {
@@ -35,6 +36,7 @@ struct SceneArgs {
   SceneFileOptions scene;
   int frames = 0;
   float orbit = 360.0f;
+  std::vector<std::string> sequence;  // render: a time series, one frame per file
 };
 
 void add_scene_args(CLI::App& cmd, SceneArgs& a) {
@@ -54,48 +56,64 @@ std::string frame_path(const std::string& out, int frame) {
   return has_ext ? out.substr(0, dot) + number + out.substr(dot) : out + number;
 }
 
-// Renders one or more frames (a turntable when frames > 0) on the chosen backend, reusing the
-// preprocessed volume and the compiled kernels across frames.
-void render_frames(const SceneArgs& a, const Volume& v, RenderSettings s, const EncodeOptions& enc) {
-  const bool turntable = a.frames > 0;
-  const int count = turntable ? a.frames : 1;
+// Renders one or more frames (a turntable when frames > 0, a time series with --sequence) on the
+// chosen backend, reusing the compiled kernels across frames and the preprocessed volume across
+// a turntable's. `first` is the volume of frame 0 (of a sequence: its first file).
+void render_frames(const SceneArgs& a, const Volume& first, RenderSettings s, const EncodeOptions& enc) {
+  const bool turntable = a.frames > 0, sequence = !a.sequence.empty();
+  const bool numbered = turntable || sequence;
+  const int count = turntable ? a.frames : sequence ? int(a.sequence.size()) : 1;
   const float base_azimuth = s.camera.azimuth.value_or(0.0f);
   std::unique_ptr<cl::Context> ctx;
   std::unique_ptr<DeviceVolume> dv;
   std::unique_ptr<DeviceRenderer> renderer;
   std::vector<glm::vec4> gradients;
   float g_max = 0;
+  const Volume* v = &first;
+  Volume loaded;  // a sequence's current file after the first
+  auto prepare = [&] {
+    if (ctx) {
+      dv.reset();  // the previous file's device memory goes before the next one's
+      dv = std::make_unique<DeviceVolume>(*ctx, *v, s.gradients, s.density_fetch);
+    } else {
+      gradients = reference::central_difference_gradient(*v);
+      g_max = reference::max_gradient_norm(gradients);
+    }
+  };
   if (a.device.backend_kind() == Backend::opencl) {
     ctx = std::make_unique<cl::Context>(a.device.select());
-    dv = std::make_unique<DeviceVolume>(*ctx, v, s.gradients, s.density_fetch);
     renderer = std::make_unique<DeviceRenderer>(*ctx);
-  } else {
-    gradients = reference::central_difference_gradient(v);
-    g_max = reference::max_gradient_norm(gradients);
   }
+  prepare();
   for (int f = 0; f < count; ++f) {
     throw_if_interrupted();
     if (turntable) {
       s.camera.azimuth = base_azimuth + a.orbit * float(f) / float(count);
       s.frame_index = f;
     }
-    const Camera cam = make_camera(s.camera, v, s.width, s.height);
+    if (sequence && f > 0) {
+      // The window sequence_window() chose is in a.volume.range: every file maps the same way.
+      loaded = load_volume_file(a.sequence[size_t(f)], a.volume.load_options());
+      v = &loaded;
+      prepare();
+    }
+    const Camera cam = make_camera(s.camera, *v, s.width, s.height);
     Image img;
     if (renderer) {
       img = renderer->render(*dv, s, cam);
     } else {
-      const reference::SampledVolume sv{v, gradients, g_max};
+      const reference::SampledVolume sv{*v, gradients, g_max};
       img = reference::render(sv, s, cam);
     }
     throw_if_interrupted();
-    write_image(turntable ? frame_path(a.out, f) : a.out, img, enc);
-    if (turntable) {
+    write_image(numbered ? frame_path(a.out, f) : a.out, img, enc);
+    if (numbered) {
       const int width = 40, done = (f + 1) * width / count;
       std::fprintf(stderr, "\rframes [%s%s] %d/%d", std::string(size_t(done), '#').c_str(),
                    std::string(size_t(width - done), '.').c_str(), f + 1, count);
     }
   }
-  if (turntable) std::fprintf(stderr, "\n");
+  if (numbered) std::fprintf(stderr, "\n");
 }
 
 }  // namespace
@@ -107,9 +125,20 @@ void add_render_command(CLI::App& app) {
   cmd->add_option("--out", a->out, "output image (.png or .pfm); with --frames, NAME_0000.png ...")->required();
   cmd->add_option("--frames", a->frames, "turntable: render N frames orbiting the box centre")->check(CLI::Range(1, 100000));
   cmd->add_option("--orbit", a->orbit, "turntable: degrees turned over all frames")->capture_default_str();
+  cmd->add_option("--sequence", a->sequence,
+                  "time series: one frame per file, NAME_0000.png ... (all on one grid, mapped by one value window)")
+      ->excludes(cmd->get_option("--volume"))
+      ->excludes(cmd->get_option("--procedural"))
+      ->excludes(cmd->get_option("--frames"));
   cmd->callback([cmd, a] {
     install_interrupt_handler();
     apply_scene_file(*cmd, a->scene);
+    if (!a->sequence.empty()) {
+      // Every file is read and checked before the first frame; frame 0 is the first file.
+      const auto window = sequence_window(a->sequence, a->volume.load_options());
+      a->volume.volume_file = a->sequence.front();
+      a->volume.range = window ? std::vector<double>{(*window)[0], (*window)[1]} : std::vector<double>{};
+    }
     const Scene scene = load_scene(a->volume, a->render);
     render_frames(*a, scene.volume, scene.settings, a->render.encode_options());
   });

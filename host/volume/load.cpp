@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <limits>
 
 #include "util/error.h"
 #include "volume/formats.h"
@@ -241,6 +242,34 @@ Volume load_bin(const std::string& path, const LoadOptions& options) {
 
 Volume load_volume_file(const std::string& path, const LoadOptions& options) {
   return volume_from_grid(load_stored_grid(path, options), options);
+}
+
+std::optional<std::array<double, 2>> sequence_window(const std::vector<std::string>& paths, const LoadOptions& options) {
+  if (paths.empty()) throw InputError("--sequence: no files");
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  bool all_densities = true;
+  glm::ivec3 dims{0};
+  glm::dvec3 spacing{0.0}, origin{0.0};
+  for (size_t i = 0; i < paths.size(); ++i) {
+    const StoredGrid g = load_stored_grid(paths[i], options);
+    if (i == 0) {
+      dims = g.dims;
+      spacing = g.spacing;
+      origin = g.origin;
+    } else if (g.dims != dims || g.spacing != spacing || g.origin != origin) {
+      auto text = [](glm::ivec3 d) { return std::to_string(d.x) + "x" + std::to_string(d.y) + "x" + std::to_string(d.z); };
+      throw InputError(paths[i] + ": --sequence needs the first file's grid in every file: " +
+                       (g.dims != dims ? "dims " + text(g.dims) + ", not " + text(dims)
+                                       : "same dims but another spacing or origin") + " as in " + paths[0]);
+    }
+    const auto [a, b] = stored_range(g);
+    lo = std::min(lo, a);
+    hi = std::max(hi, b);
+    all_densities = all_densities && g.values_are_densities;
+  }
+  if (options.range) return options.range;
+  if (all_densities || !(hi > lo)) return std::nullopt;
+  return std::array<double, 2>{lo, hi};
 }
 
 }  // namespace vr

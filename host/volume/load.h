@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "volume/grid.h"
 #include "volume/volume.h"
@@ -42,6 +43,13 @@ StoredGrid load_stored_grid(const std::string& path, const LoadOptions& options)
 // stored for the report's .bin (grid.values_are_densities), else min..max -> [0,1]. Fills
 // `source` (mapping included) and places the volume in the world.
 Volume volume_from_grid(const StoredGrid& grid, const LoadOptions& options);
+
+// A time series rendered as one sequence of frames. Reads every file once first, so that a bad
+// one fails before any frame is written, and requires the first one's grid (dims, spacing and
+// origin) of all. Returns the window to load each of them with, so that the frames share one
+// mapping and a series does not flicker: options.range if given; none when every file holds
+// densities as stored (.bin); else the min..max over all files (none if they are all constant).
+std::optional<std::array<double, 2>> sequence_window(const std::vector<std::string>& paths, const LoadOptions& options);
 
 // The report's `.bin` layout: int32 nx,ny,nz; float32 Lx,Ly,Lz; nx*ny*nz float32 densities,
 // x fastest, little endian; spacing Lx/(nx-1) on every axis, as the report's loader does.
