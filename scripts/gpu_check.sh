@@ -29,8 +29,8 @@ bundle)
   cp "$bin/volrender" "$bin/vr_tests" "$bundle/bin/"
   # Only the libraries a bare machine may lack; libc and libstdc++ there are the system's own.
   for lib in libOpenCL.so.1 libnettle.so.8 libz.so.1; do
-    path=$(ldd "$bin/volrender" | awk -v l="$lib" '$1 == l { print $3 }')
-    [[ -n "$path" ]] || { echo "gpu_check: $lib not found by ldd" >&2; exit 1; }
+    path=$(ldd "$bin/volrender" "$bin/vr_tests" | awk -v l="$lib" '$1 == l && $3 != "not" { print $3; exit }')
+    [[ -n "$path" ]] || { echo "gpu_check: ldd finds no $lib for volrender / vr_tests" >&2; exit 1; }
     cp -L "$path" "$bundle/lib/"
   done
   du -sh "$bundle"
@@ -39,6 +39,7 @@ bundle)
 run)
   out=${2:-${OUT:-$root/gpu-out}}
   mkdir -p "$out"
+  rm -f "$out"/devices.txt "$out"/tests.txt "$out"/bench_*.json "$out"/bench_*.txt "$out"/summary.txt  # no stale figures
   [[ -x "$bundle/bin/volrender" ]] || { echo "gpu_check: no bundle; run 'scripts/gpu_check.sh bundle' first" >&2; exit 1; }
   ln -sfn "$root" "$src"
   mkdir -p "$bin"

@@ -11,7 +11,7 @@ passes=" ${VOLRENDER_PASSES:-release asan oclgrind fuzz} "
 "$root/scripts/build.sh"
 export POCL_CACHE_DIR=${POCL_CACHE_DIR:-$root/build/pocl-cache}
 echo "== OpenCL devices"
-"$root/build/volrender" devices
+"$root/build/volrender" devices || echo "(none: the device tests will fail)"
 
 failed=()
 summary=()

@@ -196,6 +196,21 @@ TEST_CASE("file-only options beside --procedural are refused, also from a scene;
   r = run_volrender(render);
   CHECK(r.exit_code == 2);
   CHECK(r.err.find("/nonexistent/volume.nrrd") != std::string::npos);
+  // A command-line --volume drops the scene's file options too: the same bytes as without the scene.
+  const std::string bucky = VOLRENDER_SOURCE_DIR "/data/derived/bucky_32x32x32.a5.bin", plain = tmp("exclusive_plain.png");
+  write("{\"volume\": \"/nonexistent/volume.raw\", \"range\": [0, 0.25], \"dims\": [4, 4, 4], \"dtype\": \"uint8\"}");
+  REQUIRE(run_volrender(render + " --volume " + bucky).exit_code == 0);
+  REQUIRE(run_volrender("render --backend reference --width 8 --height 8 --volume " + bucky + " --out " + plain).exit_code == 0);
+  CHECK(vr::test::read_text(out) == vr::test::read_text(plain));
+  std::remove(plain.c_str());
+  // A file option on the command line does not replace the scene's volume: it conflicts with it.
+  std::remove(out.c_str());
+  write("{\"procedural\": \"sphere:8\"}");
+  r = run_volrender(render + " --range 0,1");
+  CHECK(r.exit_code == 2);
+  CHECK(line_count(r.err) == 1);
+  CHECK(r.err.find("'procedural' excludes --range given on the command line") != std::string::npos);
+  CHECK_FALSE(exists(out));
   // A dumped procedural scene carries no file-only defaults (--endian), so it replays.
   r = run_volrender("render --backend reference --procedural sphere:8 --width 8 --height 8 --out " + out +
                     " --dump-scene " + scene);

@@ -93,6 +93,7 @@ void render_frames(const SceneArgs& a, const Volume& first, RenderSettings s, co
     }
     if (sequence && f > 0) {
       // The window sequence_window() chose is in a.volume.range: every file maps the same way.
+      loaded = Volume{};  // at most two volumes in memory: the first file's and this one
       loaded = load_volume_file(a.sequence[size_t(f)], a.volume.load_options());
       v = &loaded;
       prepare();

@@ -123,20 +123,33 @@ void apply_scene_file(CLI::App& cmd, const SceneFileOptions& options) {
     std::set<const CLI::Option*> from_command_line;
     for (const CLI::Option* opt : cmd.get_options({}))
       if (opt->count() > 0) from_command_line.insert(opt);
+    // A volume on the command line (--volume, --procedural, --sequence) replaces the scene's
+    // together with the options that describe the scene's file (raw layout, --range, --nan-as:
+    // those that exclude --procedural).
+    CLI::Option* procedural = cmd.get_option_no_throw("--procedural");
+    auto is_source = [](const CLI::Option* opt) {
+      if (opt->get_lnames().empty()) return false;  // a positional
+      const std::string& name = opt->get_lnames()[0];
+      return name == "volume" || name == "procedural" || name == "sequence";
+    };
+    auto is_volume_option = [&](const CLI::Option* opt) {
+      return is_source(opt) || (procedural && opt->get_excludes().count(procedural) > 0);
+    };
+    bool volume_from_command_line = false;
+    for (const CLI::Option* opt : from_command_line) volume_from_command_line |= is_source(opt);
     for (const auto& item : items) {
       CLI::Option* opt = cmd.get_option_no_throw("--" + item.name);
       if (!opt || is_run_option(item.name)) throw InputError(options.scene_path + ": unknown key '" + item.name + "'");
-      // The command line wins, also over keys it excludes: --procedural there replaces the
-      // scene's volume file and that file's --range.
-      if (from_command_line.count(opt)) continue;
-      bool overridden = false;
+      if (from_command_line.count(opt)) continue;  // the command line wins
+      if (volume_from_command_line && is_volume_option(opt)) continue;
       for (const CLI::Option* other : opt->get_excludes()) {
-        if (from_command_line.count(other)) overridden = true;
-        else if (other->count() > 0)
+        if (from_command_line.count(other))
+          throw InputError(options.scene_path + ": '" + item.name + "' excludes --" + other->get_lnames()[0] +
+                           " given on the command line");
+        if (other->count() > 0)
           throw InputError(options.scene_path + ": '" + item.name + "' and '" + other->get_lnames()[0] +
                            "' exclude each other");
       }
-      if (overridden) continue;
       try {
         opt->add_result(item.inputs);
         opt->run_callback();

@@ -10,6 +10,7 @@
 #include <limits>
 
 #include "util/error.h"
+#include "util/interrupt.h"
 #include "volume/formats.h"
 #include "volume/header_io.h"
 #include "volume/payload.h"
@@ -251,6 +252,7 @@ std::optional<std::array<double, 2>> sequence_window(const std::vector<std::stri
   glm::ivec3 dims{0};
   glm::dvec3 spacing{0.0}, origin{0.0};
   for (size_t i = 0; i < paths.size(); ++i) {
+    throw_if_interrupted();  // a long series is read here before any frame
     const StoredGrid g = load_stored_grid(paths[i], options);
     if (i == 0) {
       dims = g.dims;
