@@ -3,9 +3,19 @@
 // device tests FAIL with a message: opt out explicitly with `ctest -LE device`.
 #pragma once
 #include "cl/runtime.h"
+#include "render/settings.h"
 
 namespace vr::test {
 
 const cl::Context& device_context();
+
+// Default settings, but densities always from the buffer, interpolated in code as the reference
+// does: the device-vs-reference tests check the mathematics on every device. (`automatic` picks a
+// 3-D image on GPUs, whose filter may quantise weights to 8 bits; that path has its own test.)
+inline RenderSettings buffer_fetch_settings() {
+  RenderSettings s;
+  s.density_fetch = DensityFetch::buffer;
+  return s;
+}
 
 }  // namespace vr::test

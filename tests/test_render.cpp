@@ -32,7 +32,7 @@ Volume constant_volume(glm::ivec3 dims, float value) {
 }
 
 RenderSettings small(int w, int h) {
-  RenderSettings s;
+  RenderSettings s = test::buffer_fetch_settings();
   s.width = w;
   s.height = h;
   return s;

@@ -18,7 +18,7 @@ using namespace vr;
 namespace {
 
 RenderSettings tf_settings(int w, int h, const char* colormap = "viridis", const char* opacity = "0:0,0.3:0.05,1:0.6") {
-  RenderSettings s;
+  RenderSettings s = test::buffer_fetch_settings();
   s.width = w;
   s.height = h;
   s.classifier = Classifier::tf;
@@ -120,7 +120,7 @@ TEST_CASE("opacity correction keeps the image when the step halves", "[device][r
 
 TEST_CASE("MIP, MinIP and average equal the maximum, minimum and mean along each ray", "[render][tf]") {
   const Volume v = make_procedural("marschner-lobb:24", 1);
-  RenderSettings s;
+  RenderSettings s = test::buffer_fetch_settings();
   s.width = 16;
   s.height = 12;
   s.classifier = Classifier::tf;
@@ -208,7 +208,7 @@ TEST_CASE("clipping planes remove the volume beyond them", "[device][render]") {
       for (int i = 10; i < 16; ++i) v.density[v.index(i, j, k)] = 1.0f;
   v.source.file_spacing = glm::dvec3(1.0);
   place_in_world(v, WorldUnits::normalized);
-  RenderSettings s;
+  RenderSettings s = test::buffer_fetch_settings();
   s.width = s.height = 24;
   s.clips = {{0, 0.0f, 0.55f}};  // density starts at x = 9/15 = 0.6 (trilinear support from 0.5625)
   const Camera cam = make_camera(s.camera, v, s.width, s.height);
