@@ -83,14 +83,25 @@ TEST_CASE("compare prints the documented keys and passes on the default scene se
     const auto r = run_volrender(std::string("compare --procedural plume:32 --width 64 --height 48 ") + mode + " --diff " + diff);
     INFO("stderr: " << r.err);  // a sanitizer report at exit shows up here
     CHECK(r.exit_code == 0);
-    for (const char* key : {"max_abs_error: ", "mean_abs_error: ", "frac_over_1_255: ", "within_tolerance: yes"})
+    for (const char* key : {"density_fetch: ", "gradients: ", "max_abs_error: ", "mean_abs_error: ", "frac_over_1_255: ",
+                            "within_tolerance: yes"})
       CHECK(r.out.find(key) != std::string::npos);
     CHECK(exists(diff));
   }
   // An impossible tolerance fails with exit 1 and says so.
-  const auto r = run_volrender("compare --procedural plume:32 --width 32 --height 32 --interp nearest --tolerance 0,-1");
+  auto r = run_volrender("compare --procedural plume:32 --width 32 --height 32 --interp nearest --tolerance 0,-1");
   CHECK(r.exit_code == 1);
   CHECK(r.out.find("within_tolerance: no") != std::string::npos);
+  CHECK(line_count(r.err) == 1);
+  CHECK(r.err.find("3-D image") == std::string::npos);
+  // With densities from an image, the failure names the sampler and the way to take it out.
+  if (run_volrender("devices").out.find("image3d_max: none") == std::string::npos) {
+    r = run_volrender("compare --procedural plume:32 --width 32 --height 32 --density-fetch image --tolerance 0,-1");
+    CHECK(r.exit_code == 1);
+    CHECK(r.out.find("density_fetch: image") != std::string::npos);
+    CHECK(line_count(r.err) == 1);
+    CHECK(r.err.find("--density-fetch buffer") != std::string::npos);
+  }
   std::remove(diff.c_str());
 }
 

@@ -165,19 +165,28 @@ void add_compare_command(CLI::App& app) {
     const EncodeOptions enc = a->render.encode_options();
     const cl::DeviceInfo info = a->device.select();
     const cl::Context ctx(info);
-    const Image dev = render_frame_device(ctx, v, s, cam);
+    const DeviceVolume dv(ctx, v, s.gradients, s.density_fetch);
+    const Image dev = DeviceRenderer(ctx).render(dv, s, cam);
     const Image ref = render_frame_reference(v, s, cam);
+    const bool image_fetch = dv.density_fetch() == DensityFetch::image;
     throw_if_interrupted();
     const ImageDiff d = compare_images(ref, dev, enc.background);
     const Tolerance tol = tolerance->size() == 2 ? Tolerance{(*tolerance)[0], (*tolerance)[1]} : default_tolerance(s);
     if (!diff->empty()) write_diff_heatmap(*diff, d, 4.0 / 255.0);
     const bool ok = within(d, tol);
     std::printf("device: %s (%s)\n", info.name.c_str(), info.platform_name.c_str());
+    std::printf("density_fetch: %s\ngradients: %s\n", image_fetch ? "image" : "buffer",
+                dv.gradient_storage() == GradientStorage::stored ? "stored" : "on-the-fly");
     std::printf("max_abs_error: %.9g\nmean_abs_error: %.9g\nfrac_over_1_255: %.9g\n", d.max_abs_error, d.mean_abs_error,
                 d.frac_over_1_255);
     std::printf("tolerance_max_abs: %.9g\ntolerance_frac_over_1_255: %.9g\n", tol.max_abs, tol.max_frac_over);
     std::printf("within_tolerance: %s\n", ok ? "yes" : "no");
-    if (!ok) throw Error(kExitFailure, "device and reference images differ beyond the tolerance");
+    if (!ok)
+      throw Error(kExitFailure, std::string("device and reference images differ beyond the tolerance") +
+                                    (image_fetch ? " (densities came from a 3-D image, filtered by the device's sampler, "
+                                                   "which may quantise weights; --density-fetch buffer compares the "
+                                                   "interpolation in code)"
+                                                 : ""));
   });
 }
 
