@@ -1,5 +1,6 @@
 // Transfer functions, opacity correction, blend modes, jitter, projections, orbit cameras and
 // clipping: device against reference for each, plus analytic and property checks.
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -33,6 +34,8 @@ std::shared_ptr<TransferFunction> identity_tf() {
   tf->opacity = {{0.0f, 1.0f}, {1.0f, 1.0f}};
   return tf;
 }
+
+bool same_image(const Image& a, const Image& b) { return a.pixels == b.pixels; }
 
 ImageDiff device_vs_reference(const Volume& v, const RenderSettings& s) {
   const Camera cam = make_camera(s.camera, v, s.width, s.height);
@@ -97,6 +100,51 @@ TEST_CASE("device matches reference for the tf classifier and every blend mode",
         CHECK(d.frac_over_1_255 == 0.0);
       }
     }
+}
+
+TEST_CASE("a fixed gradient maximum (--gradient-max) replaces the volume's own on both backends", "[device][render][tf]") {
+  const Volume v = make_procedural("marschner-lobb:32", 1);
+  const float own = reference::max_gradient_norm(reference::central_difference_gradient(v));
+  REQUIRE(own > 0.0f);
+  const auto& ctx = test::device_context();
+  for (const bool report : {true, false}) {
+    INFO((report ? "report classifier, boost 2" : "tf, gradient opacity"));
+    RenderSettings s = tf_settings(40, 32);
+    if (report) {
+      s.classifier = Classifier::report;
+      s.gradient_boost = 2.0f;
+    } else {
+      s.gradient_opacity = true;
+    }
+    const Camera cam = make_camera(s.camera, v, s.width, s.height);
+    const Image dev_own = render_frame_device(ctx, v, s, cam), ref_own = render_frame_reference(v, s, cam);
+    // The volume's own maximum given explicitly: the same bytes as leaving it out.
+    s.gradient_max = own;
+    CHECK(same_image(render_frame_device(ctx, v, s, cam), dev_own));
+    CHECK(same_image(render_frame_reference(v, s, cam), ref_own));
+    // Three times larger: another image, and still the device's equal to the reference's.
+    s.gradient_max = 3.0f * own;
+    const Image dev3 = render_frame_device(ctx, v, s, cam);
+    CHECK(compare_images(dev_own, dev3, glm::vec3(0.0f)).max_abs_error > 1e-3);
+    const ImageDiff d = compare_images(render_frame_reference(v, s, cam), dev3, glm::vec3(0.0f));
+    INFO("device vs reference: max " << d.max_abs_error);
+    CHECK(d.max_abs_error <= 1.0 / 255.0);
+    // Closed form: gradient opacity scales every sample's opacity by |g| / 1e30 < 1e-27, so the
+    // image is the background to within that factor.
+    if (!report) {
+      s.gradient_max = 1e30f;
+      for (const Image& img : {render_frame_device(ctx, v, s, cam), render_frame_reference(v, s, cam)}) {
+        float largest = 0.0f;
+        for (const glm::vec4& p : img.pixels) largest = std::max({largest, p.x, p.y, p.z, p.w});
+        CHECK(largest <= 1e-25f);
+      }
+    }
+  }
+  RenderSettings bad = tf_settings(8, 8);
+  for (const float g : {-1.0f, std::nanf(""), INFINITY}) {
+    bad.gradient_max = g;
+    CHECK_THROWS_WITH(validate(bad, v), Catch::Contains("--gradient-max"));
+  }
 }
 
 TEST_CASE("opacity correction keeps the image when the step halves", "[device][render][tf]") {

@@ -72,6 +72,10 @@ void add_render_options(CLI::App& cmd, RenderOptions& o) {
   cmd.add_option("--shadow-dt", s.shadow_dt, "shadow-ray step, world units")->capture_default_str();
   cmd.add_option("--gain", s.gain, "classifier gain G")->capture_default_str();
   cmd.add_option("--gradient-boost", s.gradient_boost, "classifier gradient enhancement gamma")->capture_default_str();
+  cmd.add_option("--gradient-max", s.gradient_max,
+                 "gradient norm the boost and --gradient-opacity divide by (0: the volume's largest, see `info`; "
+                 "fix it for a --sequence)")
+      ->capture_default_str();
   cmd.add_option("--ambient", s.ambient, "ambient light (white)")->capture_default_str();
   cmd.add_option("--shininess", s.shininess, "integer Phong exponent")->capture_default_str();
   cmd.add_option("--kappa", s.kappa, "shadow extinction coefficient")->capture_default_str();

@@ -211,10 +211,17 @@ glm::vec3 towards_light(glm::vec3 light, glm::vec3 p, glm::vec3 view_dir) {
   return length > 0.0f ? v / length : -view_dir;
 }
 
+namespace {
+// What gradient norms are divided by: --gradient-max when given, else the volume's largest.
+float gradient_norm_scale(const SampledVolume& v, const RenderSettings& s) {
+  return s.gradient_max > 0.0f ? s.gradient_max : v.max_gradient_norm;
+}
+}  // namespace
+
 glm::vec4 classify_report(const SampledVolume& v, const RenderSettings& s, glm::vec3 p, glm::vec3 view_dir,
                           glm::vec3 light, float density, glm::vec3 gradient) {
-  const float gn = glm::length(gradient);
-  const float enhancement = v.max_gradient_norm > 0.0f ? 1.0f + s.gradient_boost * gn / v.max_gradient_norm : 1.0f;
+  const float gn = glm::length(gradient), g_max = gradient_norm_scale(v, s);
+  const float enhancement = g_max > 0.0f ? 1.0f + s.gradient_boost * gn / g_max : 1.0f;
   glm::vec3 phong(s.ambient);
   if (gn > VR_MIN_GRADIENT_NORM) {
     const glm::vec3 N = gradient / gn, L = towards_light(light, p, view_dir), V = -view_dir;
@@ -276,8 +283,10 @@ glm::vec3 shade_surface(const RenderSettings& s, glm::vec3 p, glm::vec3 view_dir
 glm::vec4 classify_tf(const SampledVolume& v, const RenderSettings& s, glm::vec3 p, glm::vec3 view_dir, glm::vec3 light,
                       float density, glm::vec3 gradient) {
   glm::vec4 c = tf_value(s, density);
-  if (s.gradient_opacity)
-    c.w *= v.max_gradient_norm > 0.0f ? std::min(glm::length(gradient) / v.max_gradient_norm, 1.0f) : 0.0f;
+  if (s.gradient_opacity) {
+    const float g_max = gradient_norm_scale(v, s);
+    c.w *= g_max > 0.0f ? std::min(glm::length(gradient) / g_max, 1.0f) : 0.0f;
+  }
   if (s.shading) {
     const float T = light_transmittance(v, s, p, light);
     c = glm::vec4(shade_surface(s, p, view_dir, light, glm::vec3(c), gradient, T), c.w);

@@ -22,6 +22,8 @@ void validate(const RenderSettings& s, const Volume& v) {
                      " samples per ray exceeds the limit of " + std::to_string(kMaxSamplesPerRay));
   if (s.shininess < 0 || s.shininess > 4096) throw InputError("--shininess must be an integer in [0, 4096]");
   if (!(s.kappa >= 0.0f)) throw InputError("--kappa must be non-negative");
+  if (!(s.gradient_max >= 0.0f) || !std::isfinite(s.gradient_max))
+    throw InputError("--gradient-max must be finite and non-negative (0: the volume's own largest gradient norm)");
   if (!(s.early_termination > 0.0f)) throw InputError("--early-termination must be in (0, 1]");
   for (float x : {s.gain, s.gradient_boost, s.ambient, s.diffuse, s.specular})
     if (!std::isfinite(x)) throw InputError("classifier constants must be finite");
@@ -106,6 +108,7 @@ glm::vec3 light_position(const RenderSettings& s, const Camera& c) {
 gpu::RenderParams make_render_params(const RenderSettings& s, const Camera& c, const gpu::VolumeDesc& volume) {
   gpu::RenderParams p{};
   p.volume = volume;
+  if (s.gradient_max > 0.0f) p.volume.max_gradient_norm = s.gradient_max;
   // Clipping: the descriptor's box, cut by the planes.
   glm::vec3 lo(volume.box_min.s[0], volume.box_min.s[1], volume.box_min.s[2]);
   glm::vec3 hi(volume.box_max.s[0], volume.box_max.s[1], volume.box_max.s[2]);

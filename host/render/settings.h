@@ -45,6 +45,9 @@ struct RenderSettings {
   // The report's classifier (section 2.3) and shadows (2.6).
   float gain = 5.0f;
   float gradient_boost = 0.05f;
+  // The gradient norm the boost and --gradient-opacity divide by: > 0 fixes it (one value for a
+  // whole time series, or to compare volumes); 0 uses the volume's own largest norm.
+  float gradient_max = 0.0f;
   float ambient = 0.05f;
   int shininess = 32;
   float kappa = 5.0f;
