@@ -53,6 +53,8 @@ run)
     mkdir -p "$bundle/vendors"
     echo "$icd" >"$bundle/vendors/nvidia.icd"
     export OCL_ICD_VENDORS=$bundle/vendors
+    # Its own dependencies (libcuda.so.1, ...) sit beside it, maybe outside the loader's paths.
+    export LD_LIBRARY_PATH=$LD_LIBRARY_PATH:$(dirname "$icd")
     echo "gpu_check: NVIDIA OpenCL library $icd"
   else
     echo "gpu_check: no libnvidia-opencl.so.1; using the system's OpenCL vendors"
