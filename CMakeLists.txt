@@ -42,17 +42,54 @@ add_custom_command(
   COMMENT "Embedding OpenCL kernels"
   VERBATIM)
 
-# vr_core: everything but main(), shared by the executable, the tests and the fuzzers.
-file(GLOB_RECURSE VR_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/*.cpp)
-list(FILTER VR_CORE_SOURCES EXCLUDE REGEX "/host/main\\.cpp$")
-add_library(vr_core STATIC ${VR_CORE_SOURCES} ${VR_EMBEDDED})
-target_include_directories(vr_core PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR})
-target_include_directories(vr_core SYSTEM PUBLIC ${STB_INCLUDE_DIR})
-target_link_libraries(vr_core PUBLIC OpenCL::OpenCL glm::glm CLI11::CLI11 nlohmann_json::nlohmann_json ZLIB::ZLIB PkgConfig::NETTLE)
-target_compile_options(vr_core PRIVATE ${VR_WARNINGS})
-target_compile_definitions(vr_core PUBLIC VOLRENDER_VERSION="${PROJECT_VERSION}" GLM_FORCE_XYZW_ONLY)
+# Libraries, each depending only on those below it (README "Code map"):
+#   vr_app (app/) -> vr_device (cl/, render/, embedded kernels) and vr_reference (reference/)
+#   -> vr_scene (scene/) -> vr_base (volume/, image/, util/).
+# vr_scene and vr_reference find a poisoned CL/ folder first on their include path, so a stray
+# OpenCL header there fails the build: the reference cannot share code with the device path
+# through the OpenCL layer. vr_core is all of it, for the executable, the tests and the fuzzers.
+function(vr_folder_sources out)
+  set(files)
+  foreach(folder ${ARGN})
+    file(GLOB found CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/${folder}/*.cpp)
+    list(APPEND files ${found})
+  endforeach()
+  set(${out} ${files} PARENT_SCOPE)
+endfunction()
+function(vr_library name)
+  add_library(${name} STATIC ${ARGN})
+  target_include_directories(${name} PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR})
+  target_compile_options(${name} PRIVATE ${VR_WARNINGS})
+  target_compile_definitions(${name} PUBLIC VOLRENDER_VERSION="${PROJECT_VERSION}" GLM_FORCE_XYZW_ONLY)
+endfunction()
 find_package(Threads REQUIRED)
-target_link_libraries(vr_core PUBLIC Threads::Threads)
+
+vr_folder_sources(VR_BASE_SOURCES volume image util)
+vr_library(vr_base ${VR_BASE_SOURCES})
+target_include_directories(vr_base SYSTEM PUBLIC ${STB_INCLUDE_DIR})
+target_link_libraries(vr_base PUBLIC glm::glm nlohmann_json::nlohmann_json ZLIB::ZLIB Threads::Threads)
+
+set(VR_NO_OPENCL_INCLUDE ${CMAKE_SOURCE_DIR}/host/build_checks/no_opencl)
+vr_folder_sources(VR_SCENE_SOURCES scene)
+vr_library(vr_scene ${VR_SCENE_SOURCES})
+target_include_directories(vr_scene BEFORE PRIVATE ${VR_NO_OPENCL_INCLUDE})
+target_link_libraries(vr_scene PUBLIC vr_base)
+
+vr_folder_sources(VR_REFERENCE_SOURCES reference)
+vr_library(vr_reference ${VR_REFERENCE_SOURCES})
+target_include_directories(vr_reference BEFORE PRIVATE ${VR_NO_OPENCL_INCLUDE})
+target_link_libraries(vr_reference PUBLIC vr_scene)
+
+vr_folder_sources(VR_DEVICE_SOURCES cl render)
+vr_library(vr_device ${VR_DEVICE_SOURCES} ${VR_EMBEDDED})
+target_link_libraries(vr_device PUBLIC vr_scene OpenCL::OpenCL PkgConfig::NETTLE)
+
+vr_folder_sources(VR_APP_SOURCES app)
+vr_library(vr_app ${VR_APP_SOURCES})
+target_link_libraries(vr_app PUBLIC vr_device vr_reference CLI11::CLI11)
+
+add_library(vr_core INTERFACE)
+target_link_libraries(vr_core INTERFACE vr_app)
 
 add_executable(volrender host/main.cpp)
 target_link_libraries(volrender PRIVATE vr_core)

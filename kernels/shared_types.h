@@ -14,7 +14,7 @@ typedef int4 vr_int4;
 #define VR_NAMESPACE_BEGIN
 #define VR_NAMESPACE_END
 #else
-#include <CL/cl_platform.h>
+#include <cstdint>
 #define VR_NAMESPACE_BEGIN \
   namespace vr {           \
   namespace gpu {
@@ -25,10 +25,18 @@ typedef int4 vr_int4;
 
 VR_NAMESPACE_BEGIN
 #ifndef __OPENCL_VERSION__
-typedef cl_float vr_float;
-typedef cl_int vr_int;
-typedef cl_float4 vr_float4;
-typedef cl_int4 vr_int4;
+/* Standard C++ types of the device's sizes and alignments (OpenCL C: float and int are 32-bit,
+ * float4/int4 16-byte aligned), so the scene and the reference build without OpenCL headers. */
+typedef float vr_float;
+typedef int32_t vr_int;
+typedef struct alignas(16) {
+  float s[4];
+} vr_float4;
+typedef struct alignas(16) {
+  int32_t s[4];
+} vr_int4;
+static_assert(sizeof(vr_float4) == 16 && alignof(vr_float4) == 16, "float4 layout");
+static_assert(sizeof(vr_int4) == 16 && alignof(vr_int4) == 16, "int4 layout");
 #endif
 
 /* Interpolation, compositing and shadow modes (RenderParams.interp/composite/shadows). */
@@ -57,6 +65,9 @@ typedef cl_int4 vr_int4;
 #define VR_SHADE_LIGHTING 1         /* ambient/diffuse/specular; off: the TF colour alone */
 #define VR_SHADE_TWO_SIDED 2        /* flip normals that face away from the viewer (VTK default) */
 #define VR_SHADE_GRADIENT_OPACITY 4 /* scale opacity by |g| / g_max */
+
+/* Macrocell edge in voxel steps for empty-space skipping (measurements: render/params.h). */
+#define VR_MACROCELL_SIZE 8
 
 /* Bisection steps that refine an isosurface hit between two samples. */
 #define VR_ISO_REFINE_STEPS 8

@@ -3,7 +3,7 @@
 // device tests FAIL with a message: opt out explicitly with `ctest -LE device`.
 #pragma once
 #include "cl/runtime.h"
-#include "render/settings.h"
+#include "scene/settings.h"
 
 namespace vr::test {
 

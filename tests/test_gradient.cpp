@@ -13,7 +13,7 @@
 #include "render/device_volume.h"
 #include "render/frame.h"
 #include "render/renderer.h"
-#include "render/transfer_function.h"
+#include "scene/transfer_function.h"
 #include "volume/load.h"
 #include "volume/procedural.h"
 

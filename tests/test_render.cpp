@@ -8,13 +8,14 @@
 #include <catch2/catch.hpp>
 
 #include "device_fixture.h"
+#include "render/params.h"
 #include "image/compare.h"
 #include "reference/gradient.h"
 #include "reference/raymarch.h"
 #include "render/device_volume.h"
 #include "render/frame.h"
 #include "render/renderer.h"
-#include "render/transfer_function.h"
+#include "scene/transfer_function.h"
 #include "volume/load.h"
 #include "volume/procedural.h"
 

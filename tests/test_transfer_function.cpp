@@ -10,9 +10,11 @@
 #include <random>
 #include <string>
 
-#include "render/colormaps.h"
-#include "render/settings.h"
-#include "render/transfer_function.h"
+#include "reference/raymarch.h"
+#include "render/lut.h"
+#include "scene/colormaps.h"
+#include "scene/settings.h"
+#include "scene/transfer_function.h"
 #include "util/error.h"
 
 using namespace vr;
@@ -239,8 +241,8 @@ TEST_CASE("equal densities make a step; at the step the later point wins", "[tf]
   CHECK(tf.alpha(0.5f) == 0.9f);
   CHECK(tf.alpha(0.51f) == 0.9f);
   CHECK(tf.alpha(0.0f) == 0.1f);
-  CHECK(max_alpha(tf, 0.0f, 0.5f) == 0.9f);
-  CHECK(max_alpha(tf, 0.0f, 0.4f) == 0.1f);
+  CHECK(reference::max_alpha(tf, 0.0f, 0.5f) == 0.9f);
+  CHECK(reference::max_alpha(tf, 0.0f, 0.4f) == 0.1f);
 }
 
 TEST_CASE("a single control point is a constant; an empty list evaluates to zero", "[tf]") {
@@ -251,7 +253,7 @@ TEST_CASE("a single control point is a constant; an empty list evaluates to zero
   }
   const TransferFunction empty;
   CHECK(empty.evaluate(0.5f) == glm::vec4(0.0f));
-  CHECK(max_alpha(empty, 0.0f, 1.0f) == 0.0f);
+  CHECK(reference::max_alpha(empty, 0.0f, 1.0f) == 0.0f);
 }
 
 TEST_CASE("sRGB colours interpolate as display values, then decode to linear", "[tf]") {
@@ -464,7 +466,7 @@ TEST_CASE("the example TF files and the test files load", "[tf]") {
   CHECK(pv.alpha(0.5f) == Approx(0.25f));
   const TransferFunction bump = load_transfer_function(root + "/tests/data/tf/ours_colormap.json");
   CHECK(bump.alpha(0.5f) == Approx(0.8f));
-  CHECK(max_alpha(bump, 0.0f, 0.45f) == Approx(0.4f));
+  CHECK(reference::max_alpha(bump, 0.0f, 0.45f) == Approx(0.4f));
 
   const std::string bad = root + "/tests/data/tf/bad_unsorted.json";
   CHECK_THROWS_WITH(load_transfer_function(bad), StartsWith(bad + ": opacity[2]: density 0.3 is less than"));
@@ -564,16 +566,16 @@ float dense_max(const std::function<float(float)>& f, float lo, float hi, int sa
 
 TEST_CASE("max_alpha: interior peaks, clamped ends, swapped and NaN bounds", "[tf]") {
   const TransferFunction hat = parse(R"({"colors": [[0, 0, 0, 0]], "opacity": [[0.3, 0.1], [0.5, 0.9], [0.7, 0.2]]})");
-  CHECK(max_alpha(hat, 0.0f, 1.0f) == 0.9f);
-  CHECK(max_alpha(hat, 0.45f, 0.55f) == 0.9f);           // peak inside
-  CHECK(max_alpha(hat, 0.0f, 0.2f) == 0.1f);             // constant before the first point
-  CHECK(max_alpha(hat, 0.8f, 1.0f) == 0.2f);             // constant after the last
-  CHECK(max_alpha(hat, 0.4f, 0.4f) == Approx(0.5f));     // a point interval: the value there
-  CHECK(max_alpha(hat, 0.6f, 0.4f) == max_alpha(hat, 0.4f, 0.6f));
-  CHECK(max_alpha(hat, -5.0f, 0.3f) == 0.1f);
-  CHECK(max_alpha(hat, 0.6f, 9.0f) == Approx(0.55f));
-  CHECK(max_alpha(hat, kNaN, 0.1f) == 0.1f);             // NaN -> 0
-  CHECK(max_alpha(hat, 0.5f, 0.5f) == 0.9f);
+  CHECK(reference::max_alpha(hat, 0.0f, 1.0f) == 0.9f);
+  CHECK(reference::max_alpha(hat, 0.45f, 0.55f) == 0.9f);           // peak inside
+  CHECK(reference::max_alpha(hat, 0.0f, 0.2f) == 0.1f);             // constant before the first point
+  CHECK(reference::max_alpha(hat, 0.8f, 1.0f) == 0.2f);             // constant after the last
+  CHECK(reference::max_alpha(hat, 0.4f, 0.4f) == Approx(0.5f));     // a point interval: the value there
+  CHECK(reference::max_alpha(hat, 0.6f, 0.4f) == reference::max_alpha(hat, 0.4f, 0.6f));
+  CHECK(reference::max_alpha(hat, -5.0f, 0.3f) == 0.1f);
+  CHECK(reference::max_alpha(hat, 0.6f, 9.0f) == Approx(0.55f));
+  CHECK(reference::max_alpha(hat, kNaN, 0.1f) == 0.1f);             // NaN -> 0
+  CHECK(reference::max_alpha(hat, 0.5f, 0.5f) == 0.9f);
 }
 
 TEST_CASE("max_alpha is exact and conservative against dense sampling", "[tf]") {
@@ -584,7 +586,7 @@ TEST_CASE("max_alpha is exact and conservative against dense sampling", "[tf]") 
     if (trial % 4 == 0 && tf.opacity.size() > 1) tf.opacity[1].density = tf.opacity[0].density;  // a step
     float lo = unit(rng), hi = unit(rng);
     if (lo > hi) std::swap(lo, hi);
-    const float bound = max_alpha(tf, lo, hi);
+    const float bound = reference::max_alpha(tf, lo, hi);
     // Dense samples plus the control points themselves: the exact maximum, up to the left side of
     // a step, which is only approached.
     float sampled = dense_max([&](float x) { return tf.alpha(x); }, lo, hi, 4000);
@@ -619,7 +621,7 @@ TEST_CASE("lut_max_alpha bounds lut_sample exactly, and can exceed max_alpha of 
   // A narrow spike at 0.5 and a 3-entry LUT: the LUT leaks the spike into [0.3, 0.45].
   const TransferFunction spike = parse(R"({"colors": [[0, 0, 0, 0]], "opacity": [[0.49, 0], [0.5, 1], [0.51, 0]]})");
   const auto lut = bake_lut(spike, 3);
-  CHECK(max_alpha(spike, 0.3f, 0.45f) == 0.0f);
+  CHECK(reference::max_alpha(spike, 0.3f, 0.45f) == 0.0f);
   CHECK(lut_max_alpha(lut, 0.3f, 0.45f) == Approx(0.9f));
   CHECK(lut_max_alpha(lut, 0.45f, 0.3f) == Approx(0.9f));
   CHECK(lut_max_alpha(lut, 0.0f, 1.0f) == 1.0f);

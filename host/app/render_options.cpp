@@ -4,7 +4,7 @@
 #include <cctype>
 #include <stdexcept>
 
-#include "render/colormaps.h"
+#include "scene/colormaps.h"
 #include "util/error.h"
 
 namespace vr::app {

@@ -8,7 +8,7 @@
 
 #include "app/options.h"
 #include "image/image.h"
-#include "render/settings.h"
+#include "scene/settings.h"
 
 namespace vr::app {
 

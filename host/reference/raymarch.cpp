@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "kernels/shared_types.h"
+
 namespace vr::reference {
 namespace {
 
@@ -49,21 +51,58 @@ bool inside(glm::vec3 lo, glm::vec3 hi, glm::vec3 q) {
   return q.x >= lo.x && q.y >= lo.y && q.z >= lo.z && q.x <= hi.x && q.y <= hi.y && q.z <= hi.z;
 }
 
+// The volume's box cut by every --clip slab (README "Cameras, clipping, jitter").
 void clipped(const SampledVolume& v, const RenderSettings& s, glm::vec3& lo, glm::vec3& hi) {
   lo = v.volume.box_min();
   hi = v.volume.box_max();
-  clip_box(s.clips, lo, hi);
+  for (const ClipRange& c : s.clips) {
+    if (c.min > lo[c.axis]) lo[c.axis] = c.min;
+    if (c.max < hi[c.axis]) hi[c.axis] = c.max;
+  }
 }
 
-// The macrocell holding p (edge kMacrocellSize voxel steps), clamped into the grid.
+// Macrocells per axis: cells of VR_MACROCELL_SIZE voxel steps cover the n - 1 steps of an axis,
+// at least one cell.
+glm::ivec3 macrocell_count(glm::ivec3 dims) {
+  glm::ivec3 cells;
+  for (int a = 0; a < 3; ++a) {
+    const int steps = dims[a] - 1;
+    cells[a] = std::max(1, steps / VR_MACROCELL_SIZE + (steps % VR_MACROCELL_SIZE != 0 ? 1 : 0));
+  }
+  return cells;
+}
+
+// The macrocell holding p, clamped into the grid.
 size_t macrocell_index(const Volume& vol, glm::vec3 p) {
-  const glm::ivec3 cells = macrocell_dims(vol.dims);
+  const glm::ivec3 cells = macrocell_count(vol.dims);
   glm::ivec3 c;
   for (int a = 0; a < 3; ++a) {
     const float u = vol.dims[a] > 1 ? (p[a] - vol.origin[a]) / vol.spacing[a] : 0.0f;
-    c[a] = std::min(std::max(int(std::floor(u / float(kMacrocellSize))), 0), cells[a] - 1);
+    c[a] = std::min(std::max(int(std::floor(u / float(VR_MACROCELL_SIZE))), 0), cells[a] - 1);
   }
   return size_t(c.x) + size_t(cells.x) * (size_t(c.y) + size_t(cells.y) * size_t(c.z));
+}
+
+// One piecewise-linear TF curve at x in [0,1] (docs/transfer-functions.md): constant before the
+// first and after the last point; between points, the lerp of the last point at or left of x and
+// the next one, so at a step (two points at one density) the later point wins.
+template <typename Point, typename Value>
+Value tf_curve(const std::vector<Point>& points, float x, Value Point::*value) {
+  if (points.empty()) return Value(0.0f);
+  if (x < points.front().density) return points.front().*value;
+  size_t i = 0;
+  while (i + 1 < points.size() && points[i + 1].density <= x) ++i;
+  if (i + 1 == points.size()) return points.back().*value;
+  const Point& a = points[i];
+  const Point& b = points[i + 1];
+  const float t = (x - a.density) / (b.density - a.density);
+  return a.*value + t * (b.*value - a.*value);
+}
+
+float unit_density(float density) { return density >= 0.0f ? std::min(density, 1.0f) : 0.0f; }  // NaN -> 0
+
+float tf_alpha(const TransferFunction& tf, float density) {
+  return tf_curve(tf.opacity, unit_density(density), &OpacityPoint::alpha);
 }
 
 float trilinear_scalar(const Volume& grid, glm::vec3 p) {
@@ -78,9 +117,10 @@ glm::vec3 sample_gradient(const SampledVolume& v, const RenderSettings& s, glm::
   return glm::vec3(s.interp == Interp::nearest ? sample_nearest(v, p) : sample_trilinear_gradient(v, p));
 }
 
-// Exact TF value (no lookup table), with the step's opacity correction when compositing.
+// Exact TF value from its control points (no lookup table), with the step's opacity correction
+// when compositing.
 glm::vec4 tf_value(const RenderSettings& s, float density) {
-  glm::vec4 c = s.tf->evaluate(density);
+  glm::vec4 c = tf_evaluate(*s.tf, density);
   if (s.blend == Blend::composite) c.w = 1.0f - std::pow(1.0f - c.w, s.dt / s.opacity_unit_distance);
   return c;
 }
@@ -90,6 +130,29 @@ glm::vec4 classify_value(const RenderSettings& s, float v) {
 }
 
 }  // namespace
+
+glm::vec4 tf_evaluate(const TransferFunction& tf, float density) {
+  const float x = unit_density(density);
+  return {tf_curve(tf.colors, x, &ColorPoint::rgb), tf_curve(tf.opacity, x, &OpacityPoint::alpha)};
+}
+
+float max_alpha(const TransferFunction& tf, float lo, float hi) {
+  lo = unit_density(lo);
+  hi = unit_density(hi);
+  if (lo > hi) std::swap(lo, hi);
+  // A piecewise-linear curve peaks at an end or at a control point; a point in (lo, hi] counts
+  // with its own alpha, which at a step also takes in the step's left side.
+  float peak = std::max(tf_alpha(tf, lo), tf_alpha(tf, hi));
+  for (const OpacityPoint& q : tf.opacity)
+    if (q.density > lo && q.density <= hi) peak = std::max(peak, q.alpha);
+  return peak;
+}
+
+glm::vec3 light_position(const RenderSettings& s, const Camera& camera) {
+  if (s.headlight) return camera.position;
+  if (s.light_position) return *s.light_position;
+  return camera.position + s.light_offset;
+}
 
 bool ray_box_intersect(glm::vec3 o, glm::vec3 d, glm::vec3 box_min, glm::vec3 box_max, float& t_near, float& t_far) {
   t_near = -INFINITY;
@@ -111,9 +174,9 @@ bool ray_box_intersect(glm::vec3 o, glm::vec3 d, glm::vec3 box_min, glm::vec3 bo
 float sample_trilinear(const SampledVolume& v, glm::vec3 p) { return trilinear_scalar(v.volume, p); }
 
 std::vector<bool> empty_macrocells(const Volume& vol, const RenderSettings& s) {
-  const glm::ivec3 cells = macrocell_dims(vol.dims);
+  const glm::ivec3 cells = macrocell_count(vol.dims);
   std::vector<bool> empty(size_t(cells.x) * size_t(cells.y) * size_t(cells.z));
-  const int B = kMacrocellSize;
+  const int B = VR_MACROCELL_SIZE;
   for (int cz = 0; cz < cells.z; ++cz)
     for (int cy = 0; cy < cells.y; ++cy)
       for (int cx = 0; cx < cells.x; ++cx) {
@@ -134,7 +197,8 @@ Volume light_volume(const SampledVolume& sampled, const RenderSettings& s, glm::
   SampledVolume v = sampled;
   v.counts = nullptr;  // building the grid is not part of the frame's samples
   Volume grid;
-  grid.dims = light_grid_dims(s, v.volume.dims);
+  // The volume's dims, each capped at --light-volume-size.
+  for (int a = 0; a < 3; ++a) grid.dims[a] = std::min(v.volume.dims[a], s.light_volume_max_dim);
   grid.origin = v.volume.box_min();
   for (int a = 0; a < 3; ++a) grid.spacing[a] = grid.dims[a] > 1 ? v.volume.box_size()[a] / float(grid.dims[a] - 1) : 0.0f;
   grid.density.resize(grid.voxel_count());
@@ -249,17 +313,20 @@ float jitter_offset(uint32_t px, uint32_t py, uint32_t frame) {
 }
 
 void primary_ray(const Camera& camera, int px, int py, glm::vec3& o, glm::vec3& d) {
-  const CameraBasis b = camera_basis(camera);
+  // README "Camera": f = normalize(C - P), r = normalize(f x U), u = r x f.
+  const glm::vec3 forward = glm::normalize(camera.look_at - camera.position);
+  const glm::vec3 right = glm::normalize(glm::cross(forward, camera.up));
+  const glm::vec3 up = glm::cross(right, forward);
   const float aspect = float(camera.width) / float(camera.height);
   const float x = (2.0f * (float(px) + 0.5f) / float(camera.width) - 1.0f) * aspect;
   const float y = 1.0f - 2.0f * (float(py) + 0.5f) / float(camera.height);
   if (camera.projection == Projection::orthographic) {
-    o = camera.position + camera.ortho_half_height * x * b.right + camera.ortho_half_height * y * b.up;
-    d = b.forward;
+    o = camera.position + camera.ortho_half_height * x * right + camera.ortho_half_height * y * up;
+    d = forward;
   } else {
     const float tan_half = std::tan(glm::radians(camera.fov_degrees) * 0.5f);
     o = camera.position;
-    d = glm::normalize(b.forward + x * tan_half * b.right + y * tan_half * b.up);
+    d = glm::normalize(forward + x * tan_half * right + y * tan_half * up);
   }
 }
 
@@ -370,7 +437,7 @@ glm::vec4 march_ray(const SampledVolume& v, const RenderSettings& s, glm::vec3 o
     const glm::vec4 gd = s.interp == Interp::nearest ? sample_nearest(v, p) : sample_trilinear_gradient(v, p);
     const float density = gd.w;
     if (s.classifier == Classifier::tf) {
-      if (!(s.tf->alpha(density) > 0.0f)) return false;
+      if (!(tf_alpha(*s.tf, density) > 0.0f)) return false;
       const glm::vec4 c = classify_tf(v, s, p, d, light, density, glm::vec3(gd));
       out = {glm::vec3(c) * c.w, c.w};
       return true;

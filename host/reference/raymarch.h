@@ -1,6 +1,16 @@
 // Scalar C++ reference of the report's renderer (sections 2.2-2.6), one ray at a time on one
 // thread. Written independently of kernels/raymarch.cl and kernels/common.cl (same function
 // names, same conventions, different code), so comparing the two catches real bugs.
+//
+// What it shares with the device path, and why: the scene (scene/: settings, camera placement,
+// TF control points, validation), the volume (volume/) and the image type (image/) are the
+// inputs both sides render; kernels/shared_types.h gives it only the written specification's
+// constants (the gradient threshold, the isosurface refinement steps, the macrocell edge). It
+// derives everything else itself from the scene and README's conventions: camera rays, the
+// light position, the clipped box, TF values from the control points (never the device's
+// table), the macrocell grid and the light grid. It includes nothing from render/ or cl/ and
+// builds without the OpenCL headers (CMakeLists.txt enforces it), so a bug in the device path's
+// host code (render/params.cpp, render/lut.cpp) cannot hide in code both sides call.
 #pragma once
 #include <cstdint>
 #include <vector>
@@ -8,7 +18,7 @@
 #include <glm/glm.hpp>
 
 #include "image/image.h"
-#include "render/settings.h"
+#include "scene/settings.h"
 #include "volume/volume.h"
 
 namespace vr::reference {
@@ -53,6 +63,15 @@ float shadow_transmittance(const SampledVolume& v, const RenderSettings& s, glm:
 
 // The light reaching p: a shadow ray, a light-volume lookup, or 1 without shadows.
 float light_transmittance(const SampledVolume& v, const RenderSettings& s, glm::vec3 p, glm::vec3 light);
+
+// The TF's straight colour and opacity at a density, from its control points.
+glm::vec4 tf_evaluate(const TransferFunction& tf, float density);
+
+// The largest TF opacity over densities [lo, hi] (clamped to [0,1], swapped if lo > hi).
+float max_alpha(const TransferFunction& tf, float lo, float hi);
+
+// The light's world position for a camera: the camera (headlight), --light, or camera + offset.
+glm::vec3 light_position(const RenderSettings& s, const Camera& camera);
 
 // The jitter hash: an offset in [0,1) per pixel and frame.
 float jitter_offset(uint32_t px, uint32_t py, uint32_t frame);

@@ -5,7 +5,8 @@
 #include <atomic>
 #include <stdexcept>
 
-#include "render/settings.h"
+#include "render/params.h"
+#include "scene/settings.h"
 
 namespace vr {
 namespace {

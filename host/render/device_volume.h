@@ -6,7 +6,7 @@
 
 #include "cl/runtime.h"
 #include "kernels/shared_types.h"
-#include "render/settings.h"
+#include "scene/settings.h"
 #include "volume/volume.h"
 
 namespace vr {

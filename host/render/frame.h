@@ -5,7 +5,7 @@
 
 #include "cl/runtime.h"
 #include "image/image.h"
-#include "render/settings.h"
+#include "scene/settings.h"
 #include "volume/volume.h"
 
 namespace vr {

@@ -6,7 +6,9 @@
 #include <cstdio>
 #include <limits>
 
+#include "render/lut.h"
 #include "render/macrocells.h"
+#include "render/params.h"
 #include "util/interrupt.h"
 
 namespace vr {

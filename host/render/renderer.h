@@ -12,7 +12,7 @@
 #include "cl/runtime.h"
 #include "image/image.h"
 #include "render/device_volume.h"
-#include "render/settings.h"
+#include "scene/settings.h"
 
 namespace vr {
 

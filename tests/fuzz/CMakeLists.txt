@@ -1,13 +1,15 @@
 # libFuzzer targets, one per parser (configured by scripts/fuzz.sh; see docs/reliability.md):
 #   cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DVOLRENDER_FUZZ=ON -DVOLRENDER_TESTS=OFF
-# vr_core is instrumented for coverage (fuzzer-no-link) and built with ASan+UBSan here, so a bug
+# vr_core's libraries are instrumented for coverage (fuzzer-no-link) and built with ASan+UBSan here, so a bug
 # inside a loader is found and reported where it happens.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "VOLRENDER_FUZZ needs clang's libFuzzer: configure with -DCMAKE_CXX_COMPILER=clang++")
 endif()
 
 set(VR_FUZZ_SANITIZE -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
-target_compile_options(vr_core PRIVATE -fsanitize=fuzzer-no-link ${VR_FUZZ_SANITIZE})
+foreach(lib vr_base vr_scene vr_reference vr_device vr_app)
+  target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link ${VR_FUZZ_SANITIZE})
+endforeach()
 # Whatever links vr_core (volrender too) needs the sanitizer runtimes.
 target_link_options(vr_core INTERFACE -fsanitize=address,undefined)
 

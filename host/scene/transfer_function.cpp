@@ -1,7 +1,7 @@
 // Transfer-function evaluation, the builders (JSON schemas, presets, opacity-point strings)
 // with their input validation, LUT baking and the opacity bounds. Every user-facing failure is
 // a one-line vr::InputError that names the file or option first.
-#include "render/transfer_function.h"
+#include "scene/transfer_function.h"
 
 #include <algorithm>
 #include <charconv>
@@ -404,51 +404,6 @@ void validate(const TransferFunction& tf, std::string_view origin) {
       fail(origin, "opacity point " + std::to_string(i) + " has a value outside [0,1]");
   check_sorted(tf.colors, origin, "colour points");
   check_sorted(tf.opacity, origin, "opacity points");
-}
-
-// ---- The device lookup table and the opacity bounds
-
-std::vector<glm::vec4> bake_lut(const TransferFunction& tf, int size) {
-  if (size < kMinLutSize || size > kMaxLutSize)
-    throw InputError("transfer-function LUT size " + std::to_string(size) + " is outside [" +
-                     std::to_string(kMinLutSize) + ", " + std::to_string(kMaxLutSize) + "]");
-  std::vector<glm::vec4> lut(static_cast<std::size_t>(size));
-  for (int i = 0; i < size; ++i)
-    lut[std::size_t(i)] = tf.evaluate(static_cast<float>(static_cast<double>(i) / static_cast<double>(size - 1)));
-  return lut;
-}
-
-glm::vec4 lut_sample(const std::vector<glm::vec4>& lut, float density) noexcept {
-  if (lut.size() < 2) return lut.empty() ? glm::vec4(0.0f) : lut.front();
-  const float t = clamp_unit(density) * static_cast<float>(lut.size() - 1);
-  const std::size_t i = std::min(static_cast<std::size_t>(t), lut.size() - 2);
-  const float f = t - static_cast<float>(i);
-  return lut[i] + f * (lut[i + 1] - lut[i]);
-}
-
-float max_alpha(const TransferFunction& tf, float lo, float hi) noexcept {
-  if (tf.opacity.empty()) return 0.0f;
-  lo = clamp_unit(lo), hi = clamp_unit(hi);
-  if (lo > hi) std::swap(lo, hi);
-  float peak = std::max(tf.alpha(lo), tf.alpha(hi));
-  // Control points in (lo, hi]: at hi this takes in the left side of a step there as well.
-  auto p = std::upper_bound(tf.opacity.begin(), tf.opacity.end(), lo,
-                            [](float d, const OpacityPoint& q) { return d < q.density; });
-  for (; p != tf.opacity.end() && p->density <= hi; ++p) peak = std::max(peak, p->alpha);
-  return peak;
-}
-
-float lut_max_alpha(const std::vector<glm::vec4>& lut, float lo, float hi) noexcept {
-  if (lut.size() < 2) return lut.empty() ? 0.0f : lut.front().w;
-  lo = clamp_unit(lo), hi = clamp_unit(hi);
-  if (lo > hi) std::swap(lo, hi);
-  float peak = std::max(lut_sample(lut, lo).w, lut_sample(lut, hi).w);
-  // Entries whose t lies in [t(lo), t(hi)], with t computed exactly as lut_sample does.
-  const float scale = static_cast<float>(lut.size() - 1);
-  const auto first = static_cast<std::size_t>(std::ceil(lo * scale));
-  const auto last = std::min(static_cast<std::size_t>(std::floor(hi * scale)), lut.size() - 1);
-  for (std::size_t i = first; i <= last; ++i) peak = std::max(peak, lut[i].w);
-  return peak;
 }
 
 }  // namespace vr

@@ -1,7 +1,6 @@
 // The 1D transfer function of `--classifier tf`: colour and opacity over mapped density [0,1],
 // built from a JSON file (`--tf`, our schema or ParaView's colour-map export) or from a preset
-// (`--colormap` + `--opacity-points`), plus the baked lookup table the device samples and the
-// interval opacity bound for empty-space skipping. Schema and rules: docs/transfer-functions.md.
+// (`--colormap` + `--opacity-points`), (the table the device samples from it: render/lut.h). Schema and rules: docs/transfer-functions.md.
 #pragma once
 #include <optional>
 #include <string>
@@ -11,7 +10,7 @@
 #include <glm/glm.hpp>
 #include <nlohmann/json_fwd.hpp>
 
-#include "render/colormaps.h"
+#include "scene/colormaps.h"
 
 namespace vr {
 
@@ -82,42 +81,8 @@ void validate(const TransferFunction& tf, std::string_view origin);
 // colormap keeps its look after the image is encoded again.
 float srgb_to_linear(float encoded) noexcept;
 
-// --- The device lookup table.
-//
-// bake_lut returns `size` RGBA entries (straight colour, same layout as cl_float4), entry i =
-// tf.evaluate(i / (size - 1.0)). Every consumer (kernel, scalar reference, lut_sample below)
-// samples it with this rule, written here once:
-//
-//   x = density;  if (!(x >= 0)) x = 0;  if (x > 1) x = 1;   // clamp; NaN -> 0
-//   t = x * (size - 1);
-//   i = min((int)t, size - 2);                               // floor, since t >= 0
-//   f = t - i;
-//   return lut[i] + f * (lut[i + 1] - lut[i]);               // OpenCL mix(lut[i], lut[i+1], f)
-//
-// Entry i sits at density i/(size-1), not at the texel centre (i+0.5)/size that an OpenCL
-// image with CLK_FILTER_LINEAR uses (which on typical GPUs also quantises f, often to 8 bits):
-// a kernel that samples an image must use coordinate (t + 0.5)/size and accept that difference.
+// Sizes of the device's TF lookup table (--lut-size; the table itself: render/lut.h).
 inline constexpr int kMinLutSize = 2, kMaxLutSize = 65536;
 inline constexpr int kDefaultLutSize = 1024;
-
-// Throws InputError if size is outside [kMinLutSize, kMaxLutSize].
-std::vector<glm::vec4> bake_lut(const TransferFunction& tf, int size);
-
-// The rule above, on the host (lut.size() >= 2).
-glm::vec4 lut_sample(const std::vector<glm::vec4>& lut, float density) noexcept;
-
-// --- Opacity bounds over a density interval, for empty-space skipping. lo and hi are clamped
-// --- to [0,1] (NaN -> 0) and swapped if lo > hi.
-
-// The exact maximum of tf.alpha over [lo, hi]: a piecewise-linear function peaks at an end of
-// the interval or at a control point inside it. At a step it counts both sides (the supremum).
-float max_alpha(const TransferFunction& tf, float lo, float hi) noexcept;
-
-// The exact maximum of lut_sample(lut, x).a over x in [lo, hi], found in the rule's own scaled
-// coordinate t = x * (size - 1), so float rounding of t cannot drop an entry (only the final
-// interpolation may round, by an ulp, as it does in the kernel too). Use this one when the
-// renderer samples the baked LUT: between entries the LUT can exceed max_alpha(tf, lo, hi)
-// (an entry just outside [lo, hi] leaks in through the interpolation).
-float lut_max_alpha(const std::vector<glm::vec4>& lut, float lo, float hi) noexcept;
 
 }  // namespace vr

@@ -1,5 +1,8 @@
 // Render settings: everything besides the volume and the camera that decides an image, in world
-// units. One struct for both backends, so device and reference render the same scene.
+// units. One struct for both backends, so device and reference render the same scene. The scene
+// layer describes a rendering and validates it; what either backend derives from it (rays, the
+// TF table, the clip box, the light position) each backend derives itself (render/params.h for
+// the device, host/reference/ for the reference).
 #pragma once
 #include <memory>
 #include <optional>
@@ -7,8 +10,8 @@
 
 #include <glm/glm.hpp>
 
-#include "render/camera.h"
-#include "render/transfer_function.h"
+#include "scene/camera.h"
+#include "scene/transfer_function.h"
 
 namespace vr {
 
@@ -93,45 +96,5 @@ constexpr long long kMaxSamplesPerRay = 1 << 20;
 
 // Throws InputError for invalid values (non-positive sizes or steps, too many samples, ...).
 void validate(const RenderSettings& settings, const Volume& volume);
-
-// World position of the light for a camera.
-glm::vec3 light_position(const RenderSettings& settings, const Camera& camera);
-
-// Cuts a box by the clipping planes (the result may be empty: min > max on some axis).
-void clip_box(const std::vector<ClipRange>& clips, glm::vec3& box_min, glm::vec3& box_max);
-
-// The opacity of a TF value after correction for the step: 1 - (1 - a)^(dt / unit distance).
-float corrected_opacity(float alpha, float dt, float unit_distance);
-
-// The device lookup table, lut_size entries over density [0,1]: for the tf classifier the TF,
-// its opacity corrected for dt when compositing (projections use the TF's own opacity); for the
-// report's classifier exp(-density dt) in .x.
-std::vector<glm::vec4> make_device_lut(const RenderSettings& settings);
-
-// A density below which the table's lookup (kernels/raymarch.cl, tf_lookup) gives zero opacity
-// exactly: both entries it mixes lie in the table's run of leading zero opacities, with half an
-// entry of margin for rounding; -inf when that run is shorter than two entries.
-float tf_zero_below(const std::vector<glm::vec4>& lut);
-
-// Macrocell edge in voxel steps for empty-space skipping. With distance leaps (raymarch.cl)
-// 8 measured best: kernel instructions at 256x256 (scripts/kernel_instructions.sh) on the VTK
-// peer scene 170/168/188 M for 4/8/16, default plume 110/117/136 M; 4 makes the host's
-// distance transform 8x larger for no gain.
-constexpr int kMacrocellSize = 8;
-
-// Macrocell grid dims for a volume (at least 1 per axis).
-glm::ivec3 macrocell_dims(glm::ivec3 volume_dims);
-
-// Dims of the light transmittance grid for a volume.
-glm::ivec3 light_grid_dims(const RenderSettings& settings, glm::ivec3 volume_dims);
-
-// The program defines of a scene: the VR_MODE_* switches of raymarch.cl and the integer Phong
-// exponents (compiled in so the power unrolls).
-// `gradients` and `fetch` are the volume's resolved layout (never automatic).
-std::vector<std::pair<std::string, std::string>> mode_defines(const RenderSettings& settings, const Camera& camera,
-                                                              GradientStorage gradients, DensityFetch fetch);
-
-// The kernel parameter block for a scene.
-gpu::RenderParams make_render_params(const RenderSettings& settings, const Camera& camera, const gpu::VolumeDesc& volume);
 
 }  // namespace vr

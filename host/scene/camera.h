@@ -9,7 +9,6 @@
 
 #include <glm/glm.hpp>
 
-#include "kernels/shared_types.h"
 #include "volume/volume.h"
 
 namespace vr {
@@ -48,15 +47,7 @@ struct CameraSpec {
 // view direction, fov outside (0, 180), orbit combined with an explicit position).
 Camera make_camera(const CameraSpec& spec, const Volume& volume, int width, int height);
 
-// Orthonormal basis (forward, right, up) of the convention above.
-struct CameraBasis {
-  glm::vec3 forward, right, up;
-};
-CameraBasis camera_basis(const Camera& camera);
-
 // The distance at which the box's bounding sphere fits the view.
 float fitted_distance(const Volume& volume, float fov_degrees, int width, int height);
-
-gpu::CameraDesc make_camera_desc(const Camera& camera);
 
 }  // namespace vr

@@ -1,42 +1,33 @@
-// Validation of render settings and the kernel parameter block.
-#include "render/settings.h"
+// The device path's derived data (render/params.h).
+#include "render/params.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
 
-#include "util/error.h"
-
 namespace vr {
 
-void validate(const RenderSettings& s, const Volume& v) {
-  if (s.width < 1 || s.height < 1 || s.width > kMaxImageSide || s.height > kMaxImageSide)
-    throw InputError("image size " + std::to_string(s.width) + "x" + std::to_string(s.height) + " must be within 1.." +
-                     std::to_string(kMaxImageSide) + " per side");
-  if (!(s.dt > 0.0f) || !std::isfinite(s.dt)) throw InputError("--dt must be positive");
-  if (!(s.shadow_dt > 0.0f) || !std::isfinite(s.shadow_dt)) throw InputError("--shadow-dt must be positive");
-  const double diagonal = glm::length(glm::dvec3(v.box_size()));
-  if (diagonal / s.dt > double(kMaxSamplesPerRay) || diagonal / s.shadow_dt > double(kMaxSamplesPerRay))
-    throw InputError("step too small: " + std::to_string(std::llround(diagonal / std::min(s.dt, s.shadow_dt))) +
-                     " samples per ray exceeds the limit of " + std::to_string(kMaxSamplesPerRay));
-  if (s.shininess < 0 || s.shininess > 4096) throw InputError("--shininess must be an integer in [0, 4096]");
-  if (!(s.kappa >= 0.0f)) throw InputError("--kappa must be non-negative");
-  if (!(s.gradient_max >= 0.0f) || !std::isfinite(s.gradient_max))
-    throw InputError("--gradient-max must be finite and non-negative (0: the volume's own largest gradient norm)");
-  if (!(s.early_termination > 0.0f)) throw InputError("--early-termination must be in (0, 1]");
-  for (float x : {s.gain, s.gradient_boost, s.ambient, s.diffuse, s.specular})
-    if (!std::isfinite(x)) throw InputError("classifier constants must be finite");
-  if (s.specular_power < 0 || s.specular_power > 4096) throw InputError("--specular-power must be an integer in [0, 4096]");
-  if (!(s.opacity_unit_distance > 0.0f) || !std::isfinite(s.opacity_unit_distance))
-    throw InputError("--opacity-unit-distance must be positive");
-  if (s.lut_size < kMinLutSize || s.lut_size > kMaxLutSize) throw InputError("--lut-size out of range");
-  if (s.classifier == Classifier::tf && !s.tf) throw InputError("--classifier tf needs a transfer function");
-  if (!std::isfinite(s.iso_value)) throw InputError("--iso must be finite");
-  if (s.frame_index < 0) throw InputError("frame index must be non-negative");
-  if (s.light_volume_max_dim < 2 || s.light_volume_max_dim > 1024) throw InputError("--light-volume-size must be in [2, 1024]");
-  for (const auto& c : s.clips)
-    if (c.axis < 0 || c.axis > 2 || !(c.min <= c.max)) throw InputError("--clip needs AXIS:MIN:MAX with MIN <= MAX");
+CameraBasis camera_basis(const Camera& c) {
+  CameraBasis b;
+  b.forward = glm::normalize(c.look_at - c.position);
+  b.right = glm::normalize(glm::cross(b.forward, c.up));
+  b.up = glm::cross(b.right, b.forward);
+  return b;
+}
+
+gpu::CameraDesc make_camera_desc(const Camera& c) {
+  const CameraBasis b = camera_basis(c);
+  gpu::CameraDesc d{};
+  d.position = {{c.position.x, c.position.y, c.position.z, 0.0f}};
+  d.forward = {{b.forward.x, b.forward.y, b.forward.z, 0.0f}};
+  d.right = {{b.right.x, b.right.y, b.right.z, 0.0f}};
+  d.up = {{b.up.x, b.up.y, b.up.z, 0.0f}};
+  d.tan_half_fov = std::tan(0.5f * glm::radians(c.fov_degrees));
+  d.aspect = float(c.width) / float(c.height);
+  d.width = c.width;
+  d.height = c.height;
+  return d;
 }
 
 void clip_box(const std::vector<ClipRange>& clips, glm::vec3& lo, glm::vec3& hi) {
@@ -44,33 +35,6 @@ void clip_box(const std::vector<ClipRange>& clips, glm::vec3& lo, glm::vec3& hi)
     lo[c.axis] = std::max(lo[c.axis], c.min);
     hi[c.axis] = std::min(hi[c.axis], c.max);
   }
-}
-
-float corrected_opacity(float alpha, float dt, float unit_distance) {
-  return 1.0f - std::pow(1.0f - std::min(std::max(alpha, 0.0f), 1.0f), dt / unit_distance);
-}
-
-std::vector<glm::vec4> make_device_lut(const RenderSettings& s) {
-  if (s.classifier == Classifier::report) {
-    // The report's exp(-rho dt) over rho in [0,1], so the kernel calls no exp per sample.
-    std::vector<glm::vec4> table(size_t(s.lut_size), glm::vec4(0.0f));
-    for (int i = 0; i < s.lut_size; ++i)
-      table[size_t(i)].x = float(std::exp(-double(i) / double(s.lut_size - 1) * double(s.dt)));
-    return table;
-  }
-  std::vector<glm::vec4> lut = bake_lut(*s.tf, s.lut_size);
-  if (s.blend == Blend::composite)
-    for (auto& e : lut) e.w = corrected_opacity(e.w, s.dt, s.opacity_unit_distance);
-  return lut;
-}
-
-float tf_zero_below(const std::vector<glm::vec4>& lut) {
-  size_t zeros = 0;
-  while (zeros < lut.size() && lut[zeros].w == 0.0f) ++zeros;
-  if (zeros == lut.size()) return std::numeric_limits<float>::infinity();
-  // Entries i and i+1 both zero for i <= zeros-2, i = (int)(x (size-1)): x < (zeros-1.5)/(size-1).
-  if (zeros < 2) return -std::numeric_limits<float>::infinity();
-  return float((double(zeros) - 1.5) / double(lut.size() - 1));
 }
 
 glm::ivec3 macrocell_dims(glm::ivec3 n) { return glm::max((n - 1 + kMacrocellSize - 1) / kMacrocellSize, glm::ivec3(1)); }

@@ -1,19 +1,11 @@
 // Camera placement and validation.
-#include "render/camera.h"
+#include "scene/camera.h"
 
 #include <cmath>
 
 #include "util/error.h"
 
 namespace vr {
-
-CameraBasis camera_basis(const Camera& c) {
-  CameraBasis b;
-  b.forward = glm::normalize(c.look_at - c.position);
-  b.right = glm::normalize(glm::cross(b.forward, c.up));
-  b.up = glm::cross(b.right, b.forward);
-  return b;
-}
 
 namespace {
 
@@ -71,20 +63,6 @@ Camera make_camera(const CameraSpec& spec, const Volume& volume, int width, int 
   c.ortho_half_height = spec.ortho_height ? 0.5f * *spec.ortho_height
                                           : glm::length(view) * std::tan(0.5f * glm::radians(spec.fov_degrees));
   return c;
-}
-
-gpu::CameraDesc make_camera_desc(const Camera& c) {
-  const CameraBasis b = camera_basis(c);
-  gpu::CameraDesc d{};
-  d.position = {{c.position.x, c.position.y, c.position.z, 0.0f}};
-  d.forward = {{b.forward.x, b.forward.y, b.forward.z, 0.0f}};
-  d.right = {{b.right.x, b.right.y, b.right.z, 0.0f}};
-  d.up = {{b.up.x, b.up.y, b.up.z, 0.0f}};
-  d.tan_half_fov = std::tan(0.5f * glm::radians(c.fov_degrees));
-  d.aspect = float(c.width) / float(c.height);
-  d.width = c.width;
-  d.height = c.height;
-  return d;
 }
 
 }  // namespace vr

@@ -1,6 +1,6 @@
 // Colormap lookup and evaluation; the published tables themselves are in the generated
 // colormap_tables.cpp.
-#include "render/colormaps.h"
+#include "scene/colormaps.h"
 
 #include <algorithm>
 #include <cmath>
