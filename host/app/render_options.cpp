@@ -48,24 +48,24 @@ void add_render_options(CLI::App& cmd, RenderOptions& o) {
   RenderSettings& s = o.settings;
   cmd.add_option("--width", s.width, "image width")->capture_default_str();
   cmd.add_option("--height", s.height, "image height")->capture_default_str();
-  cmd.add_option("--interp", o.interp, "interpolation")->check(CLI::IsMember({"nearest", "trilinear"}))->capture_default_str();
+  cmd.add_option("--interp", o.interp, "interpolation")->check(CLI::IsMember(mode_names<Interp>()))->capture_default_str();
   cmd.add_option("--composite", o.composite, "compositing order")
-      ->check(CLI::IsMember({"forward", "backward"}))
+      ->check(CLI::IsMember(mode_names<Composite>()))
       ->capture_default_str();
   cmd.add_option("--shadows", o.shadows, "volumetric shadows: none, rays (a shadow ray per shaded sample) or volume (a precomputed light volume)")
-      ->check(CLI::IsMember({"none", "rays", "volume"}))
+      ->check(CLI::IsMember(mode_names<Shadows>()))
       ->capture_default_str();
   cmd.add_option("--light-volume-size", s.light_volume_max_dim, "--shadows volume: light grid dims, capped at this per axis")
       ->capture_default_str();
   cmd.add_option("--gradients", o.gradients,
                  "shading gradients on the device: stored (20 bytes a voxel), on-the-fly (from the density, 4 bytes a "
                  "voxel) or auto (stored when it fits the device)")
-      ->check(CLI::IsMember({"auto", "stored", "on-the-fly"}))
+      ->check(CLI::IsMember(mode_names<GradientStorage>()))
       ->capture_default_str();
   cmd.add_option("--density-fetch", o.density_fetch,
                  "primary-ray densities from the float buffer (interpolated in code) or a 3-D image (the device's "
                  "sampler); auto: an image on GPUs, the buffer elsewhere")
-      ->check(CLI::IsMember({"auto", "buffer", "image"}))
+      ->check(CLI::IsMember(mode_names<DensityFetch>()))
       ->capture_default_str();
   cmd.add_flag("--no-empty-space-skipping", o.no_skipping, "march every sample (for timing; the image is the same)");
   cmd.add_option("--dt", s.dt, "ray step, world units")->capture_default_str();
@@ -95,7 +95,7 @@ void add_render_options(CLI::App& cmd, RenderOptions& o) {
   cmd.add_option("--fov", s.camera.fov_degrees, "vertical field of view, degrees")->capture_default_str();
   cmd.add_flag("--report-camera", s.camera.report_camera, "the report's camera: box centre - 2.5*(0,0,Lz)");
   cmd.add_option("--projection", o.projection, "camera projection")
-      ->check(CLI::IsMember({"perspective", "orthographic"}))
+      ->check(CLI::IsMember(mode_names<Projection>()))
       ->capture_default_str();
   cmd.add_option("--ortho-height", o.ortho_height, "orthographic view height (default: the perspective view's at the look-at point)");
   cmd.add_option("--azimuth", o.azimuth, "orbit: degrees about the view-up through the box centre (vtkCamera::Azimuth)");
@@ -104,7 +104,7 @@ void add_render_options(CLI::App& cmd, RenderOptions& o) {
   cmd.add_option("--clip", o.clips, "keep AXIS:MIN:MAX (x|y|z, world units); repeatable");
 
   cmd.add_option("--classifier", o.classifier, "report (the report's formula) or tf (1D transfer function)")
-      ->check(CLI::IsMember({"report", "tf"}))
+      ->check(CLI::IsMember(mode_names<Classifier>()))
       ->capture_default_str();
   cmd.add_option("--tf", o.tf_file, "transfer-function JSON (our schema or a ParaView colour-map export); implies --classifier tf");
   cmd.add_option("--colormap", o.colormap, "preset colours: " + colormap_names_joined("|") + "; implies --classifier tf");
@@ -121,7 +121,7 @@ void add_render_options(CLI::App& cmd, RenderOptions& o) {
   cmd.add_flag("--no-shading", o.no_shading, "tf/isosurface: the TF colour without lighting");
   cmd.add_flag("--gradient-opacity", s.gradient_opacity, "tf: scale opacity by |gradient| / max |gradient|");
   cmd.add_option("--blend", o.blend, "composite, mip, minip, average or isosurface")
-      ->check(CLI::IsMember({"composite", "mip", "minip", "average", "isosurface"}))
+      ->check(CLI::IsMember(mode_names<Blend>()))
       ->capture_default_str();
   cmd.add_option("--iso", s.iso_value, "isosurface density (mapped units)")->capture_default_str();
   cmd.add_flag("--jitter", s.jitter, "per-pixel start offset in [0,dt) from a hash of pixel and frame");
@@ -132,16 +132,12 @@ void add_render_options(CLI::App& cmd, RenderOptions& o) {
 
 RenderSettings RenderOptions::resolve() const {
   RenderSettings s = settings;
-  s.interp = interp == "nearest" ? Interp::nearest : Interp::trilinear;
-  s.composite = composite == "backward" ? Composite::backward : Composite::forward;
-  s.shadows = shadows == "rays" ? Shadows::rays : shadows == "volume" ? Shadows::volume : Shadows::none;
+  s.interp = parse_mode<Interp>(interp);
+  s.composite = parse_mode<Composite>(composite);
+  s.shadows = parse_mode<Shadows>(shadows);
   s.empty_space_skipping = !no_skipping;
-  s.gradients = gradients == "stored"       ? GradientStorage::stored
-                : gradients == "on-the-fly" ? GradientStorage::on_the_fly
-                                            : GradientStorage::automatic;
-  s.density_fetch = density_fetch == "buffer"  ? DensityFetch::buffer
-                    : density_fetch == "image" ? DensityFetch::image
-                                               : DensityFetch::automatic;
+  s.gradients = parse_mode<GradientStorage>(gradients);
+  s.density_fetch = parse_mode<DensityFetch>(density_fetch);
   if (!light.empty()) s.light_position = to_vec3(light);
   if (!light_offset.empty()) s.light_offset = to_vec3(light_offset);
   if (!light_color.empty()) s.light_color = to_vec3(light_color);
@@ -149,7 +145,7 @@ RenderSettings RenderOptions::resolve() const {
   if (!look_at.empty()) s.camera.look_at = to_vec3(look_at);
   if (!up.empty()) s.camera.up = to_vec3(up);
   if (s.camera.report_camera && s.camera.position) throw InputError("--report-camera and --camera-pos exclude each other");
-  s.camera.projection = projection == "orthographic" ? Projection::orthographic : Projection::perspective;
+  s.camera.projection = parse_mode<Projection>(projection);
   s.camera.ortho_height = ortho_height;
   s.camera.azimuth = azimuth;
   s.camera.elevation = elevation;
@@ -157,10 +153,7 @@ RenderSettings RenderOptions::resolve() const {
   for (const auto& text : clips) s.clips.push_back(parse_clip(text));
   s.shading = !no_shading;
   s.two_sided = !one_sided;
-  const Blend blends[] = {Blend::composite, Blend::mip, Blend::minip, Blend::average, Blend::isosurface};
-  const char* blend_names[] = {"composite", "mip", "minip", "average", "isosurface"};
-  for (int i = 0; i < 5; ++i)
-    if (blend == blend_names[i]) s.blend = blends[i];
+  s.blend = parse_mode<Blend>(blend);
   // A TF source selects the tf classifier; --classifier tf alone uses viridis with the default ramp.
   if (classifier == "tf" || !tf_file.empty() || !colormap.empty()) {
     s.classifier = Classifier::tf;

@@ -44,19 +44,15 @@ glm::ivec3 light_grid_dims(const RenderSettings& s, glm::ivec3 n) { return glm::
 std::vector<std::pair<std::string, std::string>> mode_defines(const RenderSettings& s, const Camera& c,
                                                               GradientStorage gradients, DensityFetch fetch) {
   auto num = [](int v) { return std::to_string(v); };
-  return {{"VR_MODE_INTERP", num(s.interp == Interp::trilinear ? VR_INTERP_TRILINEAR : VR_INTERP_NEAREST)},
-          {"VR_MODE_COMPOSITE", num(s.composite == Composite::forward ? VR_COMPOSITE_FORWARD : VR_COMPOSITE_BACKWARD)},
-          {"VR_MODE_SHADOWS", num(s.shadows == Shadows::rays     ? VR_SHADOWS_RAYS
-                                  : s.shadows == Shadows::volume ? VR_SHADOWS_VOLUME
-                                                                 : VR_SHADOWS_NONE)},
-          {"VR_MODE_CLASSIFIER", num(s.classifier == Classifier::tf ? VR_CLASSIFIER_TF : VR_CLASSIFIER_REPORT)},
-          {"VR_MODE_BLEND", num(int(s.blend))},
-          {"VR_MODE_PROJECTION",
-           num(c.projection == Projection::orthographic ? VR_PROJECTION_ORTHOGRAPHIC : VR_PROJECTION_PERSPECTIVE)},
+  return {{"VR_MODE_INTERP", num(mode_define(s.interp))},
+          {"VR_MODE_COMPOSITE", num(mode_define(s.composite))},
+          {"VR_MODE_SHADOWS", num(mode_define(s.shadows))},
+          {"VR_MODE_CLASSIFIER", num(mode_define(s.classifier))},
+          {"VR_MODE_BLEND", num(mode_define(s.blend))},
+          {"VR_MODE_PROJECTION", num(mode_define(c.projection))},
           {"VR_MODE_JITTER", num(s.jitter ? 1 : 0)},
-          {"VR_MODE_GRADIENTS",
-           num(gradients == GradientStorage::on_the_fly ? VR_GRADIENTS_ON_THE_FLY : VR_GRADIENTS_STORED)},
-          {"VR_MODE_DENSITY", num(fetch == DensityFetch::image ? VR_DENSITY_IMAGE : VR_DENSITY_BUFFER)},
+          {"VR_MODE_GRADIENTS", num(mode_define(gradients))},
+          {"VR_MODE_DENSITY", num(mode_define(fetch))},
           // The light at the eye of a perspective camera: shading takes L = -view direction.
           {"VR_LIGHT_AT_EYE",
            num(c.projection == Projection::perspective && light_position(s, c) == c.position ? 1 : 0)},

@@ -9,11 +9,10 @@
 
 #include <glm/glm.hpp>
 
+#include "scene/modes.h"
 #include "volume/volume.h"
 
 namespace vr {
-
-enum class Projection { perspective, orthographic };
 
 struct Camera {
   glm::vec3 position{0.0f}, look_at{0.0f, 0.0f, 1.0f}, up{0.0f, 1.0f, 0.0f};

@@ -11,26 +11,10 @@
 #include <glm/glm.hpp>
 
 #include "scene/camera.h"
+#include "scene/modes.h"
 #include "scene/transfer_function.h"
 
 namespace vr {
-
-enum class Interp { nearest, trilinear };
-enum class Composite { forward, backward };
-enum class Shadows { none, rays, volume };
-enum class Classifier { report, tf };
-enum class Blend { composite, mip, minip, average, isosurface };
-// Where shading gradients come from on the device: stored per voxel (float gradient packed with
-// the density, 20 bytes a voxel with the density buffer), or computed from the density at each
-// shaded sample (4 bytes a voxel: a 512^3 volume in 512 MiB). `automatic` stores them when that
-// fits the device (see resolve_gradient_storage).
-enum class GradientStorage { automatic, stored, on_the_fly };
-// Where primary-ray densities are read from: the float buffer with trilinear interpolation in
-// code, or a 3-D image through the device's sampler (texture filtering on GPUs; 8-bit filter
-// weights on many of them). `automatic`: an image on GPUs that support CL_R/CL_FLOAT 3-D images,
-// the buffer elsewhere (on PoCL's CPU device images are emulated and slower: `volrender bench
-// --density-fetch image` measures it).
-enum class DensityFetch { automatic, buffer, image };
 
 // A clipping plane pair: keep world coordinates in [min, max] along one axis.
 struct ClipRange {
