@@ -5,6 +5,9 @@
 
 #include <catch2/catch.hpp>
 
+#include "reference/backend.h"
+#include "render/device_backend.h"
+
 namespace vr::test {
 
 const cl::Context& device_context() {
@@ -26,6 +29,18 @@ const cl::Context& device_context() {
                                                     << "\nInstall PoCL (scripts/setup.sh) or opt out explicitly "
                                                        "with `ctest -LE device`.");
   return *ctx;
+}
+
+Image render_device(const cl::Context& ctx, const Volume& volume, const RenderSettings& settings, const Camera& camera) {
+  DeviceBackend backend(ctx);
+  backend.prepare(volume, settings);
+  return backend.render(settings, camera).rgba;
+}
+
+Image render_reference(const Volume& volume, const RenderSettings& settings, const Camera& camera) {
+  reference::ReferenceBackend backend;
+  backend.prepare(volume, settings);
+  return backend.render(settings, camera).rgba;
 }
 
 }  // namespace vr::test

@@ -3,7 +3,9 @@
 // device tests FAIL with a message: opt out explicitly with `ctest -LE device`.
 #pragma once
 #include "cl/runtime.h"
+#include "image/image.h"
 #include "scene/settings.h"
+#include "volume/volume.h"
 
 namespace vr::test {
 
@@ -17,5 +19,9 @@ inline RenderSettings buffer_fetch_settings() {
   s.density_fetch = DensityFetch::buffer;
   return s;
 }
+
+// One frame through the Backend seam, the volume prepared for it alone (validates the settings).
+Image render_device(const cl::Context& ctx, const Volume& volume, const RenderSettings& settings, const Camera& camera);
+Image render_reference(const Volume& volume, const RenderSettings& settings, const Camera& camera);
 
 }  // namespace vr::test

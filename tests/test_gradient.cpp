@@ -11,7 +11,6 @@
 #include "reference/gradient.h"
 #include "image/compare.h"
 #include "render/device_volume.h"
-#include "render/frame.h"
 #include "render/renderer.h"
 #include "scene/transfer_function.h"
 #include "volume/load.h"
@@ -224,10 +223,11 @@ TEST_CASE("gradients computed on the fly match stored gradients", "[device][grad
       for (const auto& px : b.pixels) max_alpha = std::fmax(max_alpha, px.w);
       if (mode >= 2) CHECK(max_alpha > 0.01f);  // the TF modes render something (the report classifier stays faint on these)
       // And against the scalar reference directly, with the renderer's tolerances.
-      const ImageDiff ref = compare_images(render_frame_reference(v, s, cam), b, glm::vec3(0.0f));
+      const ImageDiff ref = compare_images(test::render_reference(v, s, cam), b);
       INFO("on the fly vs reference: max " << ref.max_abs_error << ", frac > 1/255 " << ref.frac_over_1_255);
       if (s.interp == Interp::nearest) {
-        CHECK(ref.frac_over_1_255 <= 0.01);
+        CHECK(ref.frac_over_1_255 <= kNearestMaxFracOver);
+        CHECK(ref.mean_abs_error <= kNearestMaxMean);
       } else {
         CHECK(ref.max_abs_error <= 1e-4);
       }

@@ -13,7 +13,6 @@
 #include "reference/gradient.h"
 #include "reference/raymarch.h"
 #include "render/device_volume.h"
-#include "render/frame.h"
 #include "render/renderer.h"
 #include "scene/transfer_function.h"
 #include "volume/load.h"
@@ -40,10 +39,10 @@ RenderSettings small(int w, int h) {
 }
 
 Image render_ref(const Volume& v, const RenderSettings& s) {
-  return render_frame_reference(v, s, make_camera(s.camera, v, s.width, s.height));
+  return test::render_reference(v, s, make_camera(s.camera, v, s.width, s.height));
 }
 Image render_dev(const Volume& v, const RenderSettings& s) {
-  return render_frame_device(test::device_context(), v, s, make_camera(s.camera, v, s.width, s.height));
+  return test::render_device(test::device_context(), v, s, make_camera(s.camera, v, s.width, s.height));
 }
 
 double max_linear_difference(const Image& a, const Image& b) {
@@ -72,7 +71,7 @@ TEST_CASE("device matches reference for every interpolator, compositor and shado
           s.composite = comp;
           s.shadows = sh;
           s.light_offset = {5.0f, 0.0f, 0.0f};
-          const ImageDiff d = compare_images(render_ref(v, s), render_dev(v, s), glm::vec3(0.0f));
+          const ImageDiff d = compare_images(render_ref(v, s), render_dev(v, s));
           INFO(v.source.name << (interp == Interp::nearest ? " nearest" : " trilinear")
                              << (comp == Composite::forward ? " forward" : " backward")
                              << (sh == Shadows::rays ? " shadow rays" : sh == Shadows::volume ? " light volume" : "")
@@ -83,7 +82,8 @@ TEST_CASE("device matches reference for every interpolator, compositor and shado
             CHECK(d.max_abs_error <= 1e-4);
           } else {
             // A sample exactly between two voxels may round to either: bound the affected pixels.
-            CHECK(d.frac_over_1_255 <= 0.01);
+            CHECK(d.frac_over_1_255 <= kNearestMaxFracOver);
+        CHECK(d.mean_abs_error <= kNearestMaxMean);
           }
         }
 }
@@ -115,7 +115,7 @@ TEST_CASE("densities read from a 3-D image match the buffer path", "[device][ren
       const Camera cam = make_camera(s.camera, v, s.width, s.height);
       DeviceRenderer r(ctx);
       const Image a = r.render(buffer, s, cam), b = r.render(image, s, cam);
-      const ImageDiff d = compare_images(a, b, glm::vec3(0.0f));
+      const ImageDiff d = compare_images(a, b);
       INFO(v.source.name << " mode " << mode << ": max " << d.max_abs_error << " mean " << d.mean_abs_error);
       // Hardware filters may quantise the weights (8 bits on many GPUs): a small mean error,
       // bounded per pixel by the render tolerance. CPU devices filter in float: rounding only.
@@ -123,12 +123,14 @@ TEST_CASE("densities read from a 3-D image match the buffer path", "[device][ren
       // Nearest reads the buffer path's voxel at integer coordinates: the same bits.
       if (s.interp == Interp::nearest) CHECK(same_bytes(a, b));
       // And against the scalar reference directly.
-      const ImageDiff ref = compare_images(render_frame_reference(v, s, cam), b, glm::vec3(0.0f));
+      const ImageDiff ref = compare_images(test::render_reference(v, s, cam), b);
       INFO("image fetch vs reference: max " << ref.max_abs_error << ", frac > 1/255 " << ref.frac_over_1_255);
-      if (s.interp == Interp::nearest)
-        CHECK(ref.frac_over_1_255 <= 0.01);
-      else
+      if (s.interp == Interp::nearest) {
+        CHECK(ref.frac_over_1_255 <= kNearestMaxFracOver);
+        CHECK(ref.mean_abs_error <= kNearestMaxMean);
+      } else {
         CHECK(ref.max_abs_error <= (ctx.device().type & CL_DEVICE_TYPE_GPU ? 4.0 / 255.0 : 1e-4));
+      }
       CHECK(d.max_abs_error <= (ctx.device().type & CL_DEVICE_TYPE_GPU ? 4.0 / 255.0 : 1e-4));
       // Skipping decides on the buffer's min/max either way: the image stays the same.
       s.empty_space_skipping = false;
@@ -173,8 +175,8 @@ TEST_CASE("a constant-density box has opacity 1 - exp(-density dt K)", "[device]
   RenderSettings s = small(21, 21);
   s.dt = 0.013f;
   const Camera cam = make_camera(s.camera, v, s.width, s.height);
-  const Image ref = render_frame_reference(v, s, cam);
-  const Image dev = render_frame_device(test::device_context(), v, s, cam);
+  const Image ref = test::render_reference(v, s, cam);
+  const Image dev = test::render_device(test::device_context(), v, s, cam);
   const CameraBasis b = camera_basis(cam);
   const float tan_half = std::tan(glm::radians(cam.fov_degrees) * 0.5f);
   int checked = 0;
@@ -262,7 +264,7 @@ TEST_CASE("a camera inside the volume renders the same on both backends", "[devi
   s.camera.position = glm::vec3(0.5f, 0.5f, 0.3f);
   s.camera.fov_degrees = 90.0f;
   const Image ref = render_ref(v, s), dev = render_dev(v, s);
-  CHECK(compare_images(ref, dev, glm::vec3(0.0f)).max_abs_error <= 1e-4);
+  CHECK(compare_images(ref, dev).max_abs_error <= 1e-4);
   double total = 0;
   for (const auto& p : ref.pixels) total += p.w;
   CHECK(total > 1.0);
@@ -333,7 +335,7 @@ TEST_CASE("empty-space skipping leaves the image unchanged to the bit", "[device
       s.empty_space_skipping = true;
       const Image skipped = r.render(dv, s, cam);
       const auto skipped_samples = r.last_times().primary_samples;
-      const Image skipped_ref = render_frame_reference(v, s, cam);
+      const Image skipped_ref = test::render_reference(v, s, cam);
       s.empty_space_skipping = false;
       const Image full = r.render(dv, s, cam);
       const auto all_samples = r.last_times().primary_samples;
@@ -341,7 +343,7 @@ TEST_CASE("empty-space skipping leaves the image unchanged to the bit", "[device
                                   << " view " << view << ": samples "
                                   << skipped_samples << " of " << all_samples);
       CHECK(same_bytes(skipped, full));
-      CHECK(same_bytes(skipped_ref, render_frame_reference(v, s, cam)));
+      CHECK(same_bytes(skipped_ref, test::render_reference(v, s, cam)));
       // The plume is mostly empty space; the TF's zero-opacity band below 0.2 empties more cells.
       CHECK(skipped_samples < (tf ? all_samples / 2 : all_samples * 9 / 10));
     }
@@ -387,11 +389,11 @@ TEST_CASE("early ray termination changes a premultiplied image by at most 1 - th
   const Image full = render_dev(v, s);
   s.early_termination = 0.99f;
   const Image early = render_dev(v, s), early_ref = render_ref(v, s);
-  const ImageDiff d = compare_images(full, early, glm::vec3(0.0f));
+  const ImageDiff d = compare_images(full, early);
   INFO("max " << d.max_abs_error);
   CHECK(d.max_abs_error <= 0.01 + 1e-5);
   CHECK(d.max_abs_error > 0.0);  // it did stop early somewhere
-  CHECK(compare_images(early_ref, early, glm::vec3(0.0f)).max_abs_error <= 1e-4);
+  CHECK(compare_images(early_ref, early).max_abs_error <= 1e-4);
 }
 
 TEST_CASE("the light volume approximates shadow rays", "[device][render]") {
@@ -402,7 +404,7 @@ TEST_CASE("the light volume approximates shadow rays", "[device][render]") {
   const Image rays = render_dev(v, s);
   s.shadows = Shadows::volume;
   const Image grid = render_dev(v, s);
-  const ImageDiff d = compare_images(rays, grid, glm::vec3(0.0f));
+  const ImageDiff d = compare_images(rays, grid);
   INFO("light volume vs shadow rays: max " << d.max_abs_error << " mean " << d.mean_abs_error);
   CHECK(d.mean_abs_error <= 0.5 / 255.0);
   CHECK(d.max_abs_error <= 8.0 / 255.0);
@@ -412,15 +414,15 @@ TEST_CASE("image comparison counts NaN and infinite pixels as the largest error"
   Image a(4, 2), b(4, 2);
   for (auto& p : a.pixels) p = glm::vec4(0.25f, 0.5f, 0.75f, 1.0f);
   b.pixels = a.pixels;
-  CHECK(compare_images(a, b, glm::vec3(0.0f)).max_abs_error == 0.0);
+  CHECK(compare_images(a, b).max_abs_error == 0.0);
   b.pixels[3].y = std::nanf("");
-  ImageDiff d = compare_images(a, b, glm::vec3(0.0f));
+  ImageDiff d = compare_images(a, b);
   CHECK(std::isinf(d.max_abs_error));
   CHECK(d.frac_over_1_255 == Approx(1.0 / 8.0));
   CHECK_FALSE(within(d, Tolerance{1.0, 0.5}));
   b.pixels[3].y = 0.5f;
   a.pixels[5].w = std::numeric_limits<float>::infinity();
-  d = compare_images(a, b, glm::vec3(0.0f));
+  d = compare_images(a, b);
   CHECK(std::isinf(d.max_abs_error));
   CHECK(d.frac_over_1_255 == Approx(1.0 / 8.0));
 }

@@ -10,7 +10,6 @@
 #include "image/compare.h"
 #include "reference/gradient.h"
 #include "reference/raymarch.h"
-#include "render/frame.h"
 #include "volume/load.h"
 #include "volume/procedural.h"
 
@@ -39,8 +38,7 @@ bool same_image(const Image& a, const Image& b) { return a.pixels == b.pixels; }
 
 ImageDiff device_vs_reference(const Volume& v, const RenderSettings& s) {
   const Camera cam = make_camera(s.camera, v, s.width, s.height);
-  return compare_images(render_frame_reference(v, s, cam), render_frame_device(test::device_context(), v, s, cam),
-                        glm::vec3(0.0f));
+  return compare_images(test::render_reference(v, s, cam), test::render_device(test::device_context(), v, s, cam));
 }
 
 }  // namespace
@@ -93,7 +91,8 @@ TEST_CASE("device matches reference for the tf classifier and every blend mode",
       const ImageDiff d = device_vs_reference(v, s);
       INFO(v.source.name << ": " << c.name << ": max " << d.max_abs_error << " frac>1/255 " << d.frac_over_1_255);
       if (s.interp == Interp::nearest) {
-        CHECK(d.frac_over_1_255 <= 0.01);
+        CHECK(d.frac_over_1_255 <= kNearestMaxFracOver);
+        CHECK(d.mean_abs_error <= kNearestMaxMean);
       } else {
         // The device reads the TF from a 4096-entry table, the reference evaluates it exactly.
         CHECK(d.max_abs_error <= 1.0 / 255.0);
@@ -117,23 +116,23 @@ TEST_CASE("a fixed gradient maximum (--gradient-max) replaces the volume's own o
       s.gradient_opacity = true;
     }
     const Camera cam = make_camera(s.camera, v, s.width, s.height);
-    const Image dev_own = render_frame_device(ctx, v, s, cam), ref_own = render_frame_reference(v, s, cam);
+    const Image dev_own = test::render_device(ctx, v, s, cam), ref_own = test::render_reference(v, s, cam);
     // The volume's own maximum given explicitly: the same bytes as leaving it out.
     s.gradient_max = own;
-    CHECK(same_image(render_frame_device(ctx, v, s, cam), dev_own));
-    CHECK(same_image(render_frame_reference(v, s, cam), ref_own));
+    CHECK(same_image(test::render_device(ctx, v, s, cam), dev_own));
+    CHECK(same_image(test::render_reference(v, s, cam), ref_own));
     // Three times larger: another image, and still the device's equal to the reference's.
     s.gradient_max = 3.0f * own;
-    const Image dev3 = render_frame_device(ctx, v, s, cam);
-    CHECK(compare_images(dev_own, dev3, glm::vec3(0.0f)).max_abs_error > 1e-3);
-    const ImageDiff d = compare_images(render_frame_reference(v, s, cam), dev3, glm::vec3(0.0f));
+    const Image dev3 = test::render_device(ctx, v, s, cam);
+    CHECK(compare_images(dev_own, dev3).max_abs_error > 1e-3);
+    const ImageDiff d = compare_images(test::render_reference(v, s, cam), dev3);
     INFO("device vs reference: max " << d.max_abs_error);
     CHECK(d.max_abs_error <= 1.0 / 255.0);
     // Closed form: gradient opacity scales every sample's opacity by |g| / 1e30 < 1e-27, so the
     // image is the background to within that factor.
     if (!report) {
       s.gradient_max = 1e30f;
-      for (const Image& img : {render_frame_device(ctx, v, s, cam), render_frame_reference(v, s, cam)}) {
+      for (const Image& img : {test::render_device(ctx, v, s, cam), test::render_reference(v, s, cam)}) {
         float largest = 0.0f;
         for (const glm::vec4& p : img.pixels) largest = std::max({largest, p.x, p.y, p.z, p.w});
         CHECK(largest <= 1e-25f);
@@ -152,18 +151,18 @@ TEST_CASE("opacity correction keeps the image when the step halves", "[device][r
   RenderSettings s = tf_settings(48, 48, "plasma", "0:0,0.2:0,0.5:0.1,1:0.4");
   s.opacity_unit_distance = 0.01f;
   const Camera cam = make_camera(s.camera, v, s.width, s.height);
-  const Image a = render_frame_device(test::device_context(), v, s, cam);
+  const Image a = test::render_device(test::device_context(), v, s, cam);
   s.dt = 0.0025f;
-  const Image b = render_frame_device(test::device_context(), v, s, cam);
-  const ImageDiff d = compare_images(a, b, glm::vec3(0.0f));
+  const Image b = test::render_device(test::device_context(), v, s, cam);
+  const ImageDiff d = compare_images(a, b);
   INFO("dt 0.005 vs 0.0025: max " << d.max_abs_error << " mean " << d.mean_abs_error);
   // What remains is the sampling (quadrature) error of the two step sizes, not the opacity scale.
   CHECK(d.max_abs_error <= 0.02);
   CHECK(d.mean_abs_error <= 0.002);
   // Without correction the image would change visibly: the same TF with U = dt per render.
   s.opacity_unit_distance = s.dt;
-  const Image c = render_frame_device(test::device_context(), v, s, cam);
-  CHECK(compare_images(a, c, glm::vec3(0.0f)).max_abs_error > 0.05);
+  const Image c = test::render_device(test::device_context(), v, s, cam);
+  CHECK(compare_images(a, c).max_abs_error > 0.05);
 }
 
 TEST_CASE("MIP, MinIP and average equal the maximum, minimum and mean along each ray", "[render][tf]") {
@@ -260,10 +259,10 @@ TEST_CASE("clipping planes remove the volume beyond them", "[device][render]") {
   s.width = s.height = 24;
   s.clips = {{0, 0.0f, 0.55f}};  // density starts at x = 9/15 = 0.6 (trilinear support from 0.5625)
   const Camera cam = make_camera(s.camera, v, s.width, s.height);
-  for (const Image& img : {render_frame_reference(v, s, cam), render_frame_device(test::device_context(), v, s, cam)})
+  for (const Image& img : {test::render_reference(v, s, cam), test::render_device(test::device_context(), v, s, cam)})
     for (const auto& p : img.pixels) REQUIRE(p == glm::vec4(0.0f));
   s.clips = {{0, 0.5f, 1.0f}};
-  const Image kept = render_frame_device(test::device_context(), v, s, cam);
+  const Image kept = test::render_device(test::device_context(), v, s, cam);
   double total = 0;
   for (const auto& p : kept.pixels) total += p.w;
   CHECK(total > 1.0);

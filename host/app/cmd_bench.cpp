@@ -13,10 +13,8 @@
 #include "app/render_options.h"
 #include "app/scene_file.h"
 #include "image/image.h"
-#include "reference/gradient.h"
-#include "reference/raymarch.h"
-#include "render/device_volume.h"
-#include "render/renderer.h"
+#include "reference/backend.h"
+#include "render/device_backend.h"
 #include "util/error.h"
 #include "util/interrupt.h"
 
@@ -67,24 +65,25 @@ void add_bench_command(CLI::App& app) {
   cmd->callback([cmd, a] {
     install_interrupt_handler();
     apply_scene_file(*cmd, a->scene);
-    if (a->device.backend_kind() != Backend::opencl) throw InputError("bench times the OpenCL backend: drop --backend reference");
+    if (a->device.reference()) throw InputError("bench times the OpenCL backend: drop --backend reference");
     const Scene scene = load_scene(a->volume, a->render);
     const Volume& v = scene.volume;
     const RenderSettings& s = scene.settings;
     const Camera& cam = scene.camera;
-    const cl::DeviceInfo info = a->device.select();
-    const cl::Context ctx(info);
+    DeviceBackend device(a->device.select());
+    const cl::DeviceInfo& info = device.context().device();
 
     // Per-volume work, once: upload, gradients, max norm.
     const auto t_pre = Clock::now();
-    const DeviceVolume dv(ctx, v, s.gradients, s.density_fetch);
+    device.prepare(v, s);
     const double preprocess_wall_ms = ms_since(t_pre);
-    DeviceRenderer renderer(ctx);
+    const DeviceVolume& dv = device.volume();
+    DeviceRenderer& renderer = device.renderer();
     renderer.set_progress_threshold(0);
     const auto t_compile = Clock::now();
     double light_volume_ms = 0, leap_codes_ms = 0;  // made by the first frame, reused by the others
     for (int i = 0; i < std::max(a->warmup, 1); ++i) {
-      renderer.render(dv, s, cam);  // the first one compiles
+      device.render(s, cam);  // the first one compiles
       light_volume_ms += renderer.last_times().light_volume_ms;
       leap_codes_ms += renderer.last_times().leap_codes_ms;
     }
@@ -95,7 +94,7 @@ void add_bench_command(CLI::App& app) {
     for (int i = 0; i < a->runs; ++i) {
       throw_if_interrupted();
       const auto t0 = Clock::now();
-      renderer.render(dv, s, cam);
+      device.render(s, cam);
       wall.push_back(ms_since(t0));
       last = renderer.last_times();
       kernel.push_back(last.kernel_ms);
@@ -112,18 +111,16 @@ void add_bench_command(CLI::App& app) {
     nlohmann::json reference_ms = nullptr, reference_min_ms = nullptr, speedup = nullptr, speedup_min = nullptr,
                    reference_samples = nullptr;
     if (!a->no_reference) {
+      reference::ReferenceBackend reference;
       const auto t0 = Clock::now();
-      const auto gd = reference::central_difference_gradient(v);
+      reference.prepare(v, s);
       const double ref_pre = ms_since(t0);
-      const float g_max = reference::max_gradient_norm(gd);
       std::vector<double> ref_times;
-      reference::SampleCounts counts;
+      SampleTotals counts;
       for (int i = 0; i < a->reference_runs; ++i) {
         throw_if_interrupted();
-        counts = reference::SampleCounts{};
-        const reference::SampledVolume sv{v, gd, g_max, &counts};
         const auto t1 = Clock::now();
-        reference::render(sv, s, cam);
+        counts = reference.render(s, cam).samples;
         ref_times.push_back(ms_since(t1));
       }
       const Stats ref = stats(ref_times);
@@ -187,8 +184,8 @@ void add_bench_command(CLI::App& app) {
                       {"light_volume_ms", s.shadows == Shadows::volume ? nlohmann::json(light_volume_ms) : nlohmann::json(nullptr)},
                       {"leap_codes_host_ms", leap_codes_ms}};
       j["volume_device_bytes"] = dv.device_bytes();
-      j["gradients"] = on_the_fly ? "on-the-fly" : "stored";
-      j["density_fetch"] = image ? "image" : "buffer";
+      j["gradients"] = mode_name(dv.gradient_storage());
+      j["density_fetch"] = mode_name(dv.density_fetch());
       j["device_type"] = info.type_name();
       j["preprocess_wall_ms"] = preprocess_wall_ms;
       j["warmup_wall_ms"] = warmup_wall_ms;

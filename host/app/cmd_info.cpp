@@ -4,8 +4,6 @@
 
 #include "app/commands.h"
 #include "app/options.h"
-#include "reference/gradient.h"
-#include "render/device_volume.h"
 
 namespace vr::app {
 
@@ -17,17 +15,10 @@ void add_info_command(CLI::App& app) {
   add_device_options(*cmd, *dev);
   cmd->callback([vol, dev] {
     const Volume v = vol->load();
-    float gmax = 0;
-    std::string device = "host (scalar C++)";
-    if (dev->backend_kind() == Backend::opencl) {
-      const cl::DeviceInfo info = dev->select();
-      const cl::Context ctx(info);
-      const DeviceVolume dv(ctx, v);
-      gmax = dv.max_gradient_norm();
-      device = info.name + " (" + info.platform_name + ")";
-    } else {
-      gmax = reference::max_gradient_norm(reference::central_difference_gradient(v));
-    }
+    const auto backend = make_backend(*dev);
+    backend->prepare(v, RenderSettings{});
+    const float gmax = backend->max_gradient_norm();
+    const std::string device = dev->reference() ? "host (scalar C++)" : backend->description();
     const auto& s = v.source;
     const glm::vec3 box = v.box_size();
     const glm::vec2 dr = value_range(v.density);

@@ -1,5 +1,6 @@
 // `volrender render` and `volrender compare`.
 #include <cstdio>
+#include <limits>
 #include <memory>
 
 #include "app/commands.h"
@@ -7,11 +8,8 @@
 #include "app/render_options.h"
 #include "app/scene_file.h"
 #include "image/compare.h"
-#include "reference/gradient.h"
-#include "reference/raymarch.h"
-#include "render/device_volume.h"
-#include "render/frame.h"
-#include "render/renderer.h"
+#include "reference/backend.h"
+#include "render/device_backend.h"
 #include "util/error.h"
 #include "util/interrupt.h"
 #include "volume/load.h"
@@ -19,13 +17,14 @@
 namespace vr::app {
 namespace {
 
-// Per-mode default tolerances of `compare` (README "Accuracy"). Trilinear: the same samples on
-// both sides, so only float rounding differs (measured ~3e-6 on PoCL); no channel may be off by
-// more than 1/255, the 8-bit display step. Nearest: a sample exactly between two voxels may
-// round to either, so the difference is unbounded on a few pixels: bound their fraction.
+// Per-mode default tolerances of `compare` on raw premultiplied RGBA (README "Accuracy").
+// Trilinear: the same samples on both sides, so only float rounding differs (measured ~3e-6 on
+// PoCL); no channel may be off by more than 1/255, the 8-bit display step. Nearest: a sample
+// exactly between two voxels may round to either, so the difference is unbounded on a few
+// pixels: bound their fraction (0.5 %) and the mean error over the image.
 Tolerance default_tolerance(const RenderSettings& s) {
-  if (s.interp == Interp::nearest) return {1.0, 0.005};
-  return {1.0 / 255.0, 0.0};
+  if (s.interp == Interp::nearest) return {std::numeric_limits<double>::max(), kNearestMaxFracOver, kNearestMaxMean};  // NaN still fails
+  return {1.0 / 255.0, 0.0, 1.0 / 255.0};
 }
 
 struct SceneArgs {
@@ -64,27 +63,11 @@ void render_frames(const SceneArgs& a, const Volume& first, RenderSettings s, co
   const bool numbered = turntable || sequence;
   const int count = turntable ? a.frames : sequence ? int(a.sequence.size()) : 1;
   const float base_azimuth = s.camera.azimuth.value_or(0.0f);
-  std::unique_ptr<cl::Context> ctx;
-  std::unique_ptr<DeviceVolume> dv;
-  std::unique_ptr<DeviceRenderer> renderer;
-  std::vector<glm::vec4> gradients;
-  float g_max = 0;
+  // Compiled kernels stay across frames, the prepared volume across a turntable's.
+  const std::unique_ptr<Backend> backend = make_backend(a.device);
   const Volume* v = &first;
   Volume loaded;  // a sequence's current file after the first
-  auto prepare = [&] {
-    if (ctx) {
-      dv.reset();  // the previous file's device memory goes before the next one's
-      dv = std::make_unique<DeviceVolume>(*ctx, *v, s.gradients, s.density_fetch);
-    } else {
-      gradients = reference::central_difference_gradient(*v);
-      g_max = reference::max_gradient_norm(gradients);
-    }
-  };
-  if (a.device.backend_kind() == Backend::opencl) {
-    ctx = std::make_unique<cl::Context>(a.device.select());
-    renderer = std::make_unique<DeviceRenderer>(*ctx);
-  }
-  prepare();
+  backend->prepare(*v, s);
   for (int f = 0; f < count; ++f) {
     throw_if_interrupted();
     if (turntable) {
@@ -96,16 +79,10 @@ void render_frames(const SceneArgs& a, const Volume& first, RenderSettings s, co
       loaded = Volume{};  // at most two volumes in memory: the first file's and this one
       loaded = load_volume_file(a.sequence[size_t(f)], a.volume.load_options());
       v = &loaded;
-      prepare();
+      backend->prepare(*v, s);
     }
     const Camera cam = make_camera(s.camera, *v, s.width, s.height);
-    Image img;
-    if (renderer) {
-      img = renderer->render(*dv, s, cam);
-    } else {
-      const reference::SampledVolume sv{*v, gradients, g_max};
-      img = reference::render(sv, s, cam);
-    }
+    const Image img = backend->render(s, cam).rgba;
     throw_if_interrupted();
     write_image(numbered ? frame_path(a.out, f) : a.out, img, enc);
     if (numbered) {
@@ -162,24 +139,29 @@ void add_compare_command(CLI::App& app) {
     const Volume& v = scene.volume;
     const RenderSettings& s = scene.settings;
     const Camera& cam = scene.camera;
-    const EncodeOptions enc = a->render.encode_options();
-    const cl::DeviceInfo info = a->device.select();
-    const cl::Context ctx(info);
-    const DeviceVolume dv(ctx, v, s.gradients, s.density_fetch);
-    const Image dev = DeviceRenderer(ctx).render(dv, s, cam);
-    const Image ref = render_frame_reference(v, s, cam);
+    a->render.encode_options();  // checks the output flags (compare writes no image of the render)
+    if (a->device.reference()) throw InputError("compare renders on a device and with the reference: drop --backend reference");
+    DeviceBackend device(a->device.select());
+    device.prepare(v, s);
+    const Image dev = device.render(s, cam).rgba;
+    reference::ReferenceBackend reference;
+    reference.prepare(v, s);
+    const Image ref = reference.render(s, cam).rgba;
+    const DeviceVolume& dv = device.volume();
+    const cl::DeviceInfo& info = device.context().device();
     const bool image_fetch = dv.density_fetch() == DensityFetch::image;
     throw_if_interrupted();
-    const ImageDiff d = compare_images(ref, dev, enc.background);
+    const ImageDiff d = compare_images(ref, dev);
     const Tolerance tol = tolerance->size() == 2 ? Tolerance{(*tolerance)[0], (*tolerance)[1]} : default_tolerance(s);
     if (!diff->empty()) write_diff_heatmap(*diff, d, 4.0 / 255.0);
     const bool ok = within(d, tol);
     std::printf("device: %s (%s)\n", info.name.c_str(), info.platform_name.c_str());
-    std::printf("density_fetch: %s\ngradients: %s\n", image_fetch ? "image" : "buffer",
-                dv.gradient_storage() == GradientStorage::stored ? "stored" : "on-the-fly");
-    std::printf("max_abs_error: %.9g\nmean_abs_error: %.9g\nfrac_over_1_255: %.9g\n", d.max_abs_error, d.mean_abs_error,
-                d.frac_over_1_255);
-    std::printf("tolerance_max_abs: %.9g\ntolerance_frac_over_1_255: %.9g\n", tol.max_abs, tol.max_frac_over);
+    std::printf("density_fetch: %s\ngradients: %s\n", mode_name(dv.density_fetch()), mode_name(dv.gradient_storage()));
+    std::printf("max_abs_error: %.9g\nmean_abs_error: %.9g\nmax_alpha_error: %.9g\nmean_alpha_error: %.9g\n"
+                "frac_over_1_255: %.9g\n",
+                d.max_abs_error, d.mean_abs_error, d.max_alpha_error, d.mean_alpha_error, d.frac_over_1_255);
+    std::printf("tolerance_max_abs: %.9g\ntolerance_frac_over_1_255: %.9g\ntolerance_mean_abs: %.9g\n", tol.max_abs,
+                tol.max_frac_over, tol.max_mean);
     std::printf("within_tolerance: %s\n", ok ? "yes" : "no");
     if (!ok)
       throw Error(kExitFailure, std::string("device and reference images differ beyond the tolerance") +

@@ -6,8 +6,6 @@
 #include "app/commands.h"
 #include "app/options.h"
 #include "image/image.h"
-#include "reference/gradient.h"
-#include "render/device_volume.h"
 
 namespace vr::app {
 
@@ -21,20 +19,12 @@ void add_slice_command(CLI::App& app) {
   cmd->add_option("--out", *out, "output PNG")->required();
   cmd->callback([vol, dev, out] {
     const Volume v = vol->load();
-    std::vector<float> gd;
-    float gmax = 0;
-    if (dev->backend_kind() == Backend::opencl) {
-      const cl::Context ctx(dev->select());
-      const DeviceVolume dv(ctx, v, GradientStorage::stored);  // the slice shows stored gradients
-      gd = dv.download_gradient_density();
-      gmax = dv.max_gradient_norm();
-    } else {
-      const auto g = reference::central_difference_gradient(v);
-      gmax = reference::max_gradient_norm(g);
-      gd.resize(g.size() * 4);
-      for (size_t i = 0; i < g.size(); ++i)
-        for (int c = 0; c < 4; ++c) gd[4 * i + size_t(c)] = g[i][c];
-    }
+    const auto backend = make_backend(*dev);
+    RenderSettings layout;
+    layout.gradients = GradientStorage::stored;  // the slice shows stored gradients
+    backend->prepare(v, layout);
+    const std::vector<glm::vec4> gd = backend->gradient_density();
+    const float gmax = backend->max_gradient_norm();
     const glm::vec2 range = value_range(v.density);
     const float span = range.y > range.x ? range.y - range.x : 1.0f;
     const int w = v.dims.x, h = v.dims.y, k = v.dims.z / 2;
@@ -43,7 +33,7 @@ void add_slice_command(CLI::App& app) {
       for (int i = 0; i < w; ++i) {
         const size_t idx = v.index(i, j, k);
         const float d = (v.density[idx] - range.x) / span;
-        const glm::vec3 g(gd[4 * idx], gd[4 * idx + 1], gd[4 * idx + 2]);
+        const glm::vec3 g(gd[idx]);
         const float gm = gmax > 0 ? glm::length(g) / gmax : 0.0f;
         const size_t row = size_t(h - 1 - j) * size_t(2 * w);  // y up in the image
         rgb[row + size_t(i)] = glm::vec3(d);

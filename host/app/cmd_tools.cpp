@@ -27,10 +27,10 @@ void add_diff_command(CLI::App& app) {
       A.pixels[i] = glm::vec4(ia[i], 1.0f);
       B.pixels[i] = glm::vec4(ib[i], 1.0f);
     }
-    const ImageDiff d = compare_images(A, B, glm::vec3(0.0f));
+    const ImageDiff d = compare_images(A, B);
     if (!out->empty()) write_diff_heatmap(*out, d, *scale);
     std::printf("max_abs_error: %.9g\nmean_abs_error: %.9g\nfrac_over_1_255: %.9g\n", d.max_abs_error,
-                d.mean_abs_error, d.frac_over_1_255);
+                d.mean_color_error, d.frac_over_1_255);  // a PFM has no alpha: the mean of its three channels
   });
 }
 

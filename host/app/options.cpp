@@ -1,6 +1,8 @@
 // Shared option definitions and the volume loading they drive.
 #include "app/options.h"
 
+#include "reference/backend.h"
+#include "render/device_backend.h"
 #include "util/error.h"
 #include "volume/procedural.h"
 
@@ -10,6 +12,11 @@ cl::DeviceInfo DeviceOptions::select() const {
   cl::DeviceSelector s = selector;
   s.fill_from_environment();
   return cl::select_device(s);
+}
+
+std::unique_ptr<Backend> make_backend(const DeviceOptions& options) {
+  if (options.reference()) return std::make_unique<reference::ReferenceBackend>();
+  return std::make_unique<DeviceBackend>(options.select());
 }
 
 void add_device_options(CLI::App& cmd, DeviceOptions& opt) {

@@ -8,19 +8,22 @@
 #include <CLI/CLI.hpp>
 
 #include "cl/runtime.h"
+#include "scene/backend.h"
 #include "volume/load.h"
 
 namespace vr::app {
 
-enum class Backend { opencl, reference };
-
 struct DeviceOptions {
   std::string backend = "opencl";
   cl::DeviceSelector selector;
-  Backend backend_kind() const { return backend == "reference" ? Backend::reference : Backend::opencl; }
+  bool reference() const { return backend == "reference"; }
   // Picks the device (flags, then VOLRENDER_PLATFORM/VOLRENDER_DEVICE, then the default rule).
   cl::DeviceInfo select() const;
 };
+
+// The backend --backend chose: the selected OpenCL device, or the scalar reference. The one
+// place where commands choose between them.
+std::unique_ptr<Backend> make_backend(const DeviceOptions& options);
 
 struct VolumeOptions {
   std::string volume_file;

@@ -1,0 +1,46 @@
+#include "render/device_backend.h"
+
+#include <stdexcept>
+
+namespace vr {
+
+DeviceBackend::DeviceBackend(const cl::Context& ctx) : ctx_(ctx), renderer_(ctx_) {}
+
+DeviceBackend::DeviceBackend(const cl::DeviceInfo& device)
+    : owned_(std::make_unique<cl::Context>(device)), ctx_(*owned_), renderer_(ctx_) {}
+
+std::string DeviceBackend::description() const {
+  return ctx_.device().name + " (" + ctx_.device().platform_name + ")";
+}
+
+void DeviceBackend::prepare(const Volume& volume, const RenderSettings& settings) {
+  volume_.reset();  // the previous volume's device memory goes before the next one's
+  volume_ = std::make_unique<DeviceVolume>(ctx_, volume, settings.gradients, settings.density_fetch);
+  host_volume_ = &volume;
+}
+
+const DeviceVolume& DeviceBackend::volume() const {
+  if (!volume_) throw std::logic_error("DeviceBackend used before prepare");
+  return *volume_;
+}
+
+float DeviceBackend::max_gradient_norm() const { return volume().max_gradient_norm(); }
+
+std::vector<glm::vec4> DeviceBackend::gradient_density() const {
+  const std::vector<float> packed = volume().download_gradient_density();
+  std::vector<glm::vec4> out(packed.size() / 4);
+  for (size_t i = 0; i < out.size(); ++i)
+    out[i] = {packed[4 * i], packed[4 * i + 1], packed[4 * i + 2], packed[4 * i + 3]};
+  return out;
+}
+
+Frame DeviceBackend::render(const RenderSettings& settings, const Camera& camera) {
+  validate(settings, *host_volume_);
+  Frame frame;
+  frame.rgba = renderer_.render(volume(), settings, camera);
+  const FrameTimes& t = renderer_.last_times();
+  frame.samples = {t.primary_samples, t.shadow_samples};
+  return frame;
+}
+
+}  // namespace vr
