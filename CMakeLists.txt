@@ -95,6 +95,19 @@ add_executable(volrender host/main.cpp)
 target_link_libraries(volrender PRIVATE vr_core)
 target_compile_options(volrender PRIVATE ${VR_WARNINGS})
 
+# volrender-mpi (README "MPI"): built where MPI is found; a build without MPI has the rest.
+# host/mpi/ is the only code that includes mpi.h.
+find_package(MPI COMPONENTS CXX)
+if(MPI_CXX_FOUND)
+  vr_library(vr_mpi host/mpi/agree.cpp)
+  target_link_libraries(vr_mpi PUBLIC vr_app MPI::MPI_CXX)
+  add_executable(volrender-mpi host/mpi/main.cpp)
+  target_link_libraries(volrender-mpi PRIVATE vr_mpi)
+  target_compile_options(volrender-mpi PRIVATE ${VR_WARNINGS})
+else()
+  message(STATUS "MPI not found: volrender-mpi is not built (scripts/setup.sh installs OpenMPI)")
+endif()
+
 if(VOLRENDER_TESTS)
   find_package(Catch2 2 REQUIRED)
   include(CTest)

@@ -1,11 +1,11 @@
-// volrender: command-line entry point. One catch ladder maps every failure to a single line on
-// stderr and a documented exit code (README "Exit codes"); kernel build errors add their log.
+// volrender: command-line entry point. run_command_line (app/run.h) maps every failure to a single
+// line on stderr and a documented exit code (README "Exit codes"); kernel build errors add their log.
 #include <cstdio>
 
 #include <CLI/CLI.hpp>
 
 #include "app/commands.h"
-#include "cl/error.h"
+#include "app/run.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"volrender: OpenCL volume ray-caster with a scalar C++ reference", "volrender"};
@@ -20,27 +20,7 @@ int main(int argc, char** argv) {
   vr::app::add_bench_command(app);
   vr::app::add_diff_command(app);
   vr::app::add_montage_command(app);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::Success& e) {
-    return app.exit(e);  // --help, --help-all, --version (CallForHelp derives from Success)
-  } catch (const CLI::ParseError& e) {
-    // CLI11's own codes are overridden: every usage error is exit 2 with one line.
-    std::fprintf(stderr, "volrender: usage error: %s (see --help)\n", e.what());
-    return vr::kExitBadInput;
-  } catch (const vr::cl::BuildError& e) {
-    std::fprintf(stderr, "volrender: error: %s\n--- build log ---\n%s\n--- end of build log ---\n", e.what(),
-                 e.log().c_str());
-    return e.exit_code();
-  } catch (const vr::Error& e) {
-    std::fprintf(stderr, "volrender: error: %s\n", e.what());
-    return e.exit_code();
-  } catch (const std::bad_alloc&) {
-    std::fprintf(stderr, "volrender: error: out of host memory\n");
-    return vr::kExitDeviceLimit;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "volrender: error: %s\n", e.what());
-    return vr::kExitFailure;
-  }
-  return vr::kExitOk;
+  const vr::app::Outcome outcome = vr::app::run_command_line(app, argc, argv);
+  if (!outcome.message.empty()) std::fprintf(stderr, "%s\n", outcome.message.c_str());
+  return outcome.exit_code;
 }

@@ -5,6 +5,7 @@
 
 #include "app/commands.h"
 #include "app/options.h"
+#include "app/render_group.h"
 #include "app/render_options.h"
 #include "app/scene_file.h"
 #include "image/compare.h"
@@ -57,8 +58,10 @@ std::string frame_path(const std::string& out, int frame) {
 
 // Renders one or more frames (a turntable when frames > 0, a time series with --sequence) on the
 // chosen backend, reusing the compiled kernels across frames and the preprocessed volume across
-// a turntable's. `first` is the volume of frame 0 (of a sequence: its first file).
-void render_frames(const SceneArgs& a, const Volume& first, RenderSettings s, const EncodeOptions& enc) {
+// a turntable's. `first` is the volume of frame 0 (of a sequence: its first file). Of several
+// processes, each renders and writes only the frames group.mine() gives it.
+void render_frames(const SceneArgs& a, const Volume& first, RenderSettings s, const EncodeOptions& enc,
+                   RenderGroup& group) {
   const bool turntable = a.frames > 0, sequence = !a.sequence.empty();
   const bool numbered = turntable || sequence;
   const int count = turntable ? a.frames : sequence ? int(a.sequence.size()) : 1;
@@ -69,6 +72,7 @@ void render_frames(const SceneArgs& a, const Volume& first, RenderSettings s, co
   Volume loaded;  // a sequence's current file after the first
   backend->prepare(*v, s);
   for (int f = 0; f < count; ++f) {
+    if (!group.mine(f)) continue;
     throw_if_interrupted();
     if (turntable) {
       s.camera.azimuth = base_azimuth + a.orbit * float(f) / float(count);
@@ -84,19 +88,23 @@ void render_frames(const SceneArgs& a, const Volume& first, RenderSettings s, co
     const Camera cam = make_camera(s.camera, *v, s.width, s.height);
     const Image img = backend->render(s, cam).rgba;
     throw_if_interrupted();
-    write_image(numbered ? frame_path(a.out, f) : a.out, img, enc);
-    if (numbered) {
+    const std::string path = numbered ? frame_path(a.out, f) : a.out;
+    write_image(path, img, enc);
+    group.written.push_back(path);
+    if (numbered && group.size() == 1) {
       const int width = 40, done = (f + 1) * width / count;
       std::fprintf(stderr, "\rframes [%s%s] %d/%d", std::string(size_t(done), '#').c_str(),
                    std::string(size_t(width - done), '.').c_str(), f + 1, count);
     }
   }
-  if (numbered) std::fprintf(stderr, "\n");
+  if (numbered && group.size() == 1) std::fprintf(stderr, "\n");
 }
 
 }  // namespace
 
-void add_render_command(CLI::App& app) {
+CLI::App* add_render_command(CLI::App& app, RenderGroup* group) {
+  static RenderGroup alone;
+  if (!group) group = &alone;
   auto* cmd = app.add_subcommand("render", "Ray-cast a volume into a .png or .pfm image");
   auto a = std::make_shared<SceneArgs>();
   add_scene_args(*cmd, *a);
@@ -108,8 +116,9 @@ void add_render_command(CLI::App& app) {
       ->excludes(cmd->get_option("--volume"))
       ->excludes(cmd->get_option("--procedural"))
       ->excludes(cmd->get_option("--frames"));
-  cmd->callback([cmd, a] {
+  cmd->callback([cmd, a, group] {
     install_interrupt_handler();
+    group->check_mode();
     apply_scene_file(*cmd, a->scene);
     if (!a->sequence.empty()) {
       // Every file is read and checked before the first frame; frame 0 is the first file.
@@ -118,8 +127,11 @@ void add_render_command(CLI::App& app) {
       a->volume.range = window ? std::vector<double>{(*window)[0], (*window)[1]} : std::vector<double>{};
     }
     const Scene scene = load_scene(a->volume, a->render);
-    render_frames(*a, scene.volume, scene.settings, a->render.encode_options());
+    const EncodeOptions enc = a->render.encode_options();
+    group->inputs_checked();
+    render_frames(*a, scene.volume, scene.settings, enc, *group);
   });
+  return cmd;
 }
 
 void add_compare_command(CLI::App& app) {

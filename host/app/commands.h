@@ -9,7 +9,9 @@ void add_devices_command(CLI::App& app);
 void add_info_command(CLI::App& app);
 void add_slice_command(CLI::App& app);
 void add_convert_command(CLI::App& app);  // host/app/cmd_convert.cpp
-void add_render_command(CLI::App& app);   // host/app/cmd_render.cpp
+class RenderGroup;  // app/render_group.h
+// `render`; of several processes, `group` says which frames this one renders (null: all).
+CLI::App* add_render_command(CLI::App& app, RenderGroup* group = nullptr);  // host/app/cmd_render.cpp
 void add_compare_command(CLI::App& app);  // host/app/cmd_render.cpp
 void add_bench_command(CLI::App& app);    // host/app/cmd_bench.cpp
 void add_diff_command(CLI::App& app);     // host/app/cmd_tools.cpp
