@@ -99,7 +99,7 @@ target_compile_options(volrender PRIVATE ${VR_WARNINGS})
 # host/mpi/ is the only code that includes mpi.h.
 find_package(MPI COMPONENTS CXX)
 if(MPI_CXX_FOUND)
-  vr_library(vr_mpi host/mpi/agree.cpp)
+  vr_library(vr_mpi host/mpi/compositor.cpp host/mpi/agree.cpp)
   target_link_libraries(vr_mpi PUBLIC vr_app MPI::MPI_CXX)
   add_executable(volrender-mpi host/mpi/main.cpp)
   target_link_libraries(volrender-mpi PRIVATE vr_mpi)
@@ -129,6 +129,26 @@ if(VOLRENDER_TESTS)
                        PROPERTIES LABELS device ENVIRONMENT "${VR_TEST_ENVIRONMENT}")
   catch_discover_tests(vr_tests TEST_SPEC "~[device]" TEST_PREFIX "host: "
                        PROPERTIES LABELS host ENVIRONMENT "${VR_TEST_ENVIRONMENT}")
+endif()
+
+# MPI tests (ctest label "mpi"): Release only (mpirun under the sanitizers reports OpenMPI's own
+# leaks), one MPI job at a time, oversubscribed 2-core CI, one PoCL thread per rank. Running as
+# root (CI containers) needs OpenMPI's two opt-ins; vader's single-copy mechanism (CMA) is
+# refused inside containers, hence "none".
+if(VOLRENDER_TESTS AND MPI_CXX_FOUND AND CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT VOLRENDER_SANITIZE)
+  add_executable(vr_mpi_tests tests/mpi/test_compositor.cpp)
+  target_link_libraries(vr_mpi_tests PRIVATE vr_mpi)
+  target_compile_options(vr_mpi_tests PRIVATE ${VR_WARNINGS})
+  set(VR_MPI_ENVIRONMENT OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+      OMPI_MCA_btl_vader_single_copy_mechanism=none OMPI_MCA_rmaps_base_oversubscribe=1
+      POCL_MAX_PTHREAD_COUNT=1 ${VR_TEST_ENVIRONMENT})
+  foreach(P 1 2 3 4 5)
+    add_test(NAME "mpi: compositor P=${P}"
+             COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${P} --oversubscribe $<TARGET_FILE:vr_mpi_tests>)
+  endforeach()
+  set_tests_properties("mpi: compositor P=1" "mpi: compositor P=2" "mpi: compositor P=3" "mpi: compositor P=4"
+                       "mpi: compositor P=5"
+                       PROPERTIES LABELS mpi RESOURCE_LOCK mpi TIMEOUT 120 ENVIRONMENT "${VR_MPI_ENVIRONMENT}")
 endif()
 
 if(VOLRENDER_FUZZ)
