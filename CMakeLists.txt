@@ -99,7 +99,7 @@ target_compile_options(volrender PRIVATE ${VR_WARNINGS})
 # host/mpi/ is the only code that includes mpi.h.
 find_package(MPI COMPONENTS CXX)
 if(MPI_CXX_FOUND)
-  vr_library(vr_mpi host/mpi/compositor.cpp host/mpi/agree.cpp)
+  vr_library(vr_mpi host/mpi/compositor.cpp host/mpi/agree.cpp host/mpi/bench.cpp)
   target_link_libraries(vr_mpi PUBLIC vr_app MPI::MPI_CXX)
   add_executable(volrender-mpi host/mpi/main.cpp)
   target_link_libraries(volrender-mpi PRIVATE vr_mpi)

@@ -14,6 +14,7 @@
 #include "app/run.h"
 #include "cl/runtime.h"
 #include "mpi/agree.h"
+#include "mpi/bench.h"
 
 namespace {
 
@@ -61,6 +62,7 @@ int main(int argc, char** argv) {
                        "frames: --frames / --sequence dealt round-robin to the ranks; bricks: not implemented yet")
         ->check(CLI::IsMember({"frames", "bricks"}))
         ->capture_default_str();
+    vr::mpi::add_bench_command(app, group);
     const vr::app::Outcome outcome = group.finish(vr::app::run_command_line(app, argc, argv));
     if (group.rank() == 0 && !outcome.message.empty()) std::fprintf(stderr, "%s\n", outcome.message.c_str());
     code = outcome.exit_code;
