@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   vr::app::add_bench_command(app);
   vr::app::add_diff_command(app);
   vr::app::add_montage_command(app);
+  vr::app::add_simulate_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Runs every kernel of volrender (gradient pass; the ray marcher in every compiled mode the build
-# has) on small scenes under Oclgrind with its API, memory, data-race and uninitialised-value
+# Runs every kernel of volrender (gradient pass; the smoke solver; the ray marcher in every compiled
+# mode the build has) on small scenes under Oclgrind with its API, memory, data-race and uninitialised-value
 # checks, and fails on any report (Oclgrind 21.10 itself exits 0 after reporting: its log is read).
 #   scripts/oclgrind.sh BUILD_DIR      (BUILD_DIR holds the volrender executable; logs go to BUILD_DIR/oclgrind/)
 set -euo pipefail
@@ -34,6 +34,11 @@ commands=(
   "info --volume $bucky"
   "slice --volume $bucky --out $out/bucky.png"
 )
+# The smoke solver's kernels (every one runs in a step) on an 8x12x8 grid, written as uint8 too.
+if "$exe" simulate --help >/dev/null 2>&1; then
+  commands+=("simulate --dims 8,12,8 --steps 2 --every 1 --pressure-iterations 3 --emit-radius 2 --out $out/smoke.nrrd"
+             "simulate --dims 9,6,7 --steps 1 --pressure-iterations 2 --emit-radius 3 --emit-height 2 --dtype uint8 --out $out/smoke.nrrd")
+fi
 # The ray marcher compiles one kernel per mode combination: run each mode the build has (a mode
 # whose flag is not in `render --help` yet is left out, so this works while the renderer grows).
 # A coarse step (--dt 0.02) keeps Oclgrind fast without changing which code runs.

@@ -46,16 +46,6 @@ void add_scene_args(CLI::App& cmd, SceneArgs& a) {
   add_scene_file_options(cmd, a.scene);
 }
 
-// NAME.png -> NAME_0007.png
-std::string frame_path(const std::string& out, int frame) {
-  const auto dot = out.find_last_of('.');
-  const auto slash = out.find_last_of('/');
-  const bool has_ext = dot != std::string::npos && (slash == std::string::npos || dot > slash);
-  char number[16];
-  std::snprintf(number, sizeof(number), "_%04d", frame);
-  return has_ext ? out.substr(0, dot) + number + out.substr(dot) : out + number;
-}
-
 // Renders one or more frames (a turntable when frames > 0, a time series with --sequence) on the
 // chosen backend, reusing the compiled kernels across frames and the preprocessed volume across
 // a turntable's. `first` is the volume of frame 0 (of a sequence: its first file).

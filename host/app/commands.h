@@ -14,5 +14,6 @@ void add_compare_command(CLI::App& app);  // host/app/cmd_render.cpp
 void add_bench_command(CLI::App& app);    // host/app/cmd_bench.cpp
 void add_diff_command(CLI::App& app);     // host/app/cmd_tools.cpp
 void add_montage_command(CLI::App& app);  // host/app/cmd_tools.cpp
+void add_simulate_command(CLI::App& app); // host/app/cmd_simulate.cpp
 
 }  // namespace vr::app

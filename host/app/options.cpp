@@ -1,6 +1,8 @@
 // Shared option definitions and the volume loading they drive.
 #include "app/options.h"
 
+#include <cstdio>
+
 #include "util/error.h"
 #include "volume/procedural.h"
 
@@ -10,6 +12,15 @@ cl::DeviceInfo DeviceOptions::select() const {
   cl::DeviceSelector s = selector;
   s.fill_from_environment();
   return cl::select_device(s);
+}
+
+std::string frame_path(const std::string& out, int frame) {
+  const auto dot = out.find_last_of('.');
+  const auto slash = out.find_last_of('/');
+  const bool has_ext = dot != std::string::npos && (slash == std::string::npos || dot > slash);
+  char number[16];
+  std::snprintf(number, sizeof(number), "_%04d", frame);
+  return has_ext ? out.substr(0, dot) + number + out.substr(dot) : out + number;
 }
 
 void add_device_options(CLI::App& cmd, DeviceOptions& opt) {

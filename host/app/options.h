@@ -36,11 +36,15 @@ struct VolumeOptions {
   unsigned long long max_voxels = VolumeLimits{}.max_voxels;
   uint32_t seed = 1;
   LoadOptions load_options() const;
-  // The file, the procedural volume, or the default scene's plume.
+  // The file, the procedural volume, or the default scene (volume/default_scene.h).
   Volume load() const;
 };
 
 void add_device_options(CLI::App& cmd, DeviceOptions& opt);
+
+// The numbered outputs of one run (render --frames/--sequence, simulate): NAME.png ->
+// NAME_0007.png; a name without an extension gets the number at its end.
+std::string frame_path(const std::string& out, int frame);
 // --volume or --procedural, --world, --seed, and the file options below.
 void add_volume_options(CLI::App& cmd, VolumeOptions& opt, bool required = false);
 // How a file is read and mapped: raw layout (--dims ...), --range, --nan-as, --max-voxels.

@@ -62,7 +62,10 @@ std::string filename_of(const std::string& path) {
 
 }  // namespace
 
-void write_nrrd(const std::string& path, const StoredGrid& grid, bool gzip) {
+void write_nrrd(const std::string& path, const StoredGrid& grid, bool gzip, const NrrdKeyValues& key_values) {
+  for (const auto& [key, value] : key_values)
+    if (key.empty() || key.find(":=") != std::string::npos || (key + value).find_first_of("\r\n") != std::string::npos)
+      throw InputError(path + ": NRRD key/value '" + key + "' cannot be written (empty key, ':=' in the key, or a line break)");
   const size_t expected = grid.voxel_count() * dtype_size(grid.dtype);
   if (grid.bytes.size() != expected) throw InputError(path + ": internal error: grid holds no data");
   std::string data(reinterpret_cast<const char*>(grid.bytes.data()), grid.bytes.size());
@@ -79,6 +82,7 @@ void write_nrrd(const std::string& path, const StoredGrid& grid, bool gzip) {
   header += "space origin: (" + exact(o.x) + "," + exact(o.y) + "," + exact(o.z) + ")\n";
   header += "endian: little\n";
   header += std::string("encoding: ") + (gzip ? "gzip" : "raw") + "\n";
+  for (const auto& [key, value] : key_values) header += key + ":=" + value + "\n";
   const bool detached = path.size() > 5 && path.compare(path.size() - 5, 5, ".nhdr") == 0;
   if (detached) {
     const std::string data_path = path.substr(0, path.size() - 5) + (gzip ? ".raw.gz" : ".raw");
