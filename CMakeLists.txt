@@ -42,10 +42,21 @@ add_custom_command(
   COMMENT "Embedding OpenCL kernels"
   VERBATIM)
 
+# The default scene (data/README.md): one frame of `volrender simulate`, embedded like the kernels.
+set(VR_DEFAULT_SCENE ${CMAKE_SOURCE_DIR}/data/smoke_plume.nrrd)
+set(VR_EMBEDDED_SCENE ${CMAKE_BINARY_DIR}/generated/embedded_default_scene.cpp)
+add_custom_command(
+  OUTPUT ${VR_EMBEDDED_SCENE}
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${VR_EMBEDDED_SCENE} -DINPUT=${VR_DEFAULT_SCENE} -DSYMBOL=embedded_default_scene
+          -P ${CMAKE_SOURCE_DIR}/scripts/embed_data.cmake
+  DEPENDS ${VR_DEFAULT_SCENE} ${CMAKE_SOURCE_DIR}/scripts/embed_data.cmake
+  COMMENT "Embedding the default scene"
+  VERBATIM)
+
 # vr_core: everything but main(), shared by the executable, the tests and the fuzzers.
 file(GLOB_RECURSE VR_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/*.cpp)
 list(FILTER VR_CORE_SOURCES EXCLUDE REGEX "/host/main\\.cpp$")
-add_library(vr_core STATIC ${VR_CORE_SOURCES} ${VR_EMBEDDED})
+add_library(vr_core STATIC ${VR_CORE_SOURCES} ${VR_EMBEDDED} ${VR_EMBEDDED_SCENE})
 target_include_directories(vr_core PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR})
 target_include_directories(vr_core SYSTEM PUBLIC ${STB_INCLUDE_DIR})
 target_link_libraries(vr_core PUBLIC OpenCL::OpenCL glm::glm CLI11::CLI11 nlohmann_json::nlohmann_json ZLIB::ZLIB PkgConfig::NETTLE)

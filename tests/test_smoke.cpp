@@ -14,6 +14,7 @@
 #include "reference/smoke.h"
 #include "run_cli.h"
 #include "sim/solver.h"
+#include "volume/default_scene.h"
 #include "volume/load.h"
 
 using namespace vr;
@@ -238,6 +239,16 @@ TEST_CASE("smoke: the same parameters give the same bytes twice on one device", 
     CHECK(std::memcmp((a.*field).data(), (b.*field).data(), (a.*field).size() * sizeof(float)) == 0);
   }
   CHECK(max_abs(a.density) > 0.5f);
+}
+
+TEST_CASE("smoke: the default scene is embedded, with densities as stored", "[smoke]") {
+  const Volume v = load_default_scene(LoadOptions{});
+  CHECK(v.dims == glm::ivec3(64, 128, 64));
+  const auto [lo, hi] = std::minmax_element(v.density.begin(), v.density.end());
+  CHECK(*lo >= 0.0f);
+  CHECK(*hi <= 1.0f);
+  CHECK(*hi > 0.99f);  // the emitter
+  CHECK(v.source.name == kDefaultSceneName);
 }
 
 TEST_CASE("simulate writes numbered gzip NRRD frames with the parameters in their headers", "[smoke][cli]") {

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "util/error.h"
+#include "volume/default_scene.h"
 #include "volume/procedural.h"
 
 namespace vr::app {
@@ -86,7 +87,8 @@ LoadOptions VolumeOptions::load_options() const {
 Volume VolumeOptions::load() const {
   const LoadOptions o = load_options();
   if (!volume_file.empty()) return load_volume_file(volume_file, o);
-  const std::string spec_text = procedural.empty() ? "plume" : procedural;
+  if (procedural.empty()) return load_default_scene(o);
+  const std::string& spec_text = procedural;
   // Check the size from the spec before generating anything.
   const ProceduralSpec spec = parse_procedural_spec(spec_text);
   const long long n = spec.size;
