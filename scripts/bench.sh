@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The standard benchmark set, side by side in one run on one machine (compare ratios, not
-# absolute times, on shared machines): the default scene at 512x512 without shadows, with shadow
+# absolute times, on shared machines): the procedural plume:128 (64x128x64, the default scene
+# until the simulated plume replaced it; README's table was measured on it) at 512x512 without shadows, with shadow
 # rays and with the light volume, nearest and trilinear, gradients on the fly, densities from a
 # 3-D image; scaling with image size, volume size and
 # step. Writes bench.csv, one JSON per run and PNG plots (gnuplot, installed if missing: a
@@ -36,21 +37,23 @@ PY
   tail -n 1 "$csv"
 }
 
-echo "== standard set: default scene (plume:128), 512x512"
-run standard trilinear 0 --interp trilinear
-run standard nearest 0 --interp nearest
-run standard trilinear_shadow_rays 0 --shadows rays --light-offset 5,0,0
-run standard trilinear_light_volume 0 --shadows volume --light-offset 5,0,0
-run standard nearest_shadow_rays 0 --interp nearest --shadows rays --light-offset 5,0,0
-run standard no_skipping_no_ert 0 --no-empty-space-skipping --early-termination 1
-run standard trilinear_gradients_on_the_fly 0 --interp trilinear --gradients on-the-fly
-run standard trilinear_image_fetch 0 --interp trilinear --density-fetch image
+# README's bench table means the procedural plume: name it, whatever the default scene is.
+plume=(--procedural plume:128)
+echo "== standard set: procedural plume:128, 512x512"
+run standard trilinear 0 "${plume[@]}" --interp trilinear
+run standard nearest 0 "${plume[@]}" --interp nearest
+run standard trilinear_shadow_rays 0 "${plume[@]}" --shadows rays --light-offset 5,0,0
+run standard trilinear_light_volume 0 "${plume[@]}" --shadows volume --light-offset 5,0,0
+run standard nearest_shadow_rays 0 "${plume[@]}" --interp nearest --shadows rays --light-offset 5,0,0
+run standard no_skipping_no_ert 0 "${plume[@]}" --no-empty-space-skipping --early-termination 1
+run standard trilinear_gradients_on_the_fly 0 "${plume[@]}" --interp trilinear --gradients on-the-fly
+run standard trilinear_image_fetch 0 "${plume[@]}" --interp trilinear --density-fetch image
 echo "== image size"
-for n in 256 512 768 1024; do run image "$n" "$n" --width "$n" --height "$n" --no-reference; done
+for n in 256 512 768 1024; do run image "$n" "$n" --width "$n" --height "$n" "${plume[@]}" --no-reference; done
 echo "== volume size (plume:N)"
 for n in 64 128 192 256; do run volume "$n" "$n" --procedural "plume:$n" --no-reference; done
 echo "== step"
-for dt in 0.01 0.005 0.0025; do run step "$dt" "$dt" --dt "$dt" --no-reference; done
+for dt in 0.01 0.005 0.0025; do run step "$dt" "$dt" --dt "$dt" "${plume[@]}" --no-reference; done
 
 if ! command -v gnuplot >/dev/null; then
   sudo=""; [[ $(id -u) -ne 0 ]] && sudo="sudo"

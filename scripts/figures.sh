@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Reproduces the report's figure set on the default scene (the procedural plume) into one folder:
+# Reproduces the report's figure set on the default scene (the simulated smoke plume) into one folder:
 # forward/backward x trilinear/nearest, shadows off/on with the light offset (5,0,0), their
 # difference, and a captioned contact sheet of all of them.
 #   scripts/figures.sh [OUT_DIR] [extra render flags...]     (default OUT_DIR: figures/)

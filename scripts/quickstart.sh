@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Fresh Debian 12 machine to first image: installs what is missing, builds, renders the default
-# scene (the procedural smoke plume) to volrender.png with the OpenCL renderer.
+# scene (a frame of the simulated smoke plume, data/README.md) to volrender.png with the OpenCL renderer.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 "$root/scripts/setup.sh"
