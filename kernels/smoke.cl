@@ -1,5 +1,5 @@
 // Smoke solver kernels (Fedkiw, Stam, Jensen 2001) on a MAC grid: grid layout, units, boundaries
-// and the order of a step are documented in host/sim/smoke.h; host/sim/solver.cpp launches these,
+// and the order of a step are documented in host/scene/smoke.h; host/sim/solver.cpp launches these,
 // host/reference/smoke.cpp computes the same steps on the host. Every kernel writes only its own
 // work-item's outputs (no atomics, no reductions), so a run is the same bytes every time.
 //

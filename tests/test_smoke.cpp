@@ -1,4 +1,4 @@
-// The smoke solver (host/sim/smoke.h) on small grids: the projection's divergence bound, exact
+// The smoke solver (host/scene/smoke.h) on small grids: the projection's divergence bound, exact
 // advection of constant and uniformly translated fields, conservation of density in a closed
 // box, the device against the reference step by step, identical bytes on one device, and the
 // `simulate` command's outputs and errors.

@@ -1,4 +1,4 @@
-// `volrender simulate`: the smoke solver (host/sim/smoke.h) on the device or the reference, its
+// `volrender simulate`: the smoke solver (host/scene/smoke.h) on the device or the reference, its
 // density every K steps as numbered gzip NRRD files (NAME_0000.nrrd ...) with the parameters in
 // each header, progress on stderr and the step time on stdout.
 #include <algorithm>
@@ -84,7 +84,7 @@ void run_simulate(SimulateOptions& o) {
   check(::access(dir.empty() ? "." : dir.c_str(), W_OK) == 0, o.out + ": cannot write into the folder '" + (dir.empty() ? "." : dir) + "'");
   const DType dtype = *parse_dtype(o.dtype);
 
-  const bool on_device = o.device.backend_kind() == Backend::opencl;
+  const bool on_device = !o.device.reference();
   std::unique_ptr<cl::Context> ctx;
   std::unique_ptr<sim::SmokeSolver> solver;
   sim::SmokeState state;

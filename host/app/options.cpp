@@ -3,6 +3,8 @@
 
 #include <cstdio>
 
+#include "reference/backend.h"
+#include "render/device_backend.h"
 #include "util/error.h"
 #include "volume/default_scene.h"
 #include "volume/procedural.h"
@@ -22,6 +24,11 @@ std::string frame_path(const std::string& out, int frame) {
   char number[16];
   std::snprintf(number, sizeof(number), "_%04d", frame);
   return has_ext ? out.substr(0, dot) + number + out.substr(dot) : out + number;
+}
+
+std::unique_ptr<Backend> make_backend(const DeviceOptions& options) {
+  if (options.reference()) return std::make_unique<reference::ReferenceBackend>();
+  return std::make_unique<DeviceBackend>(options.select());
 }
 
 void add_device_options(CLI::App& cmd, DeviceOptions& opt) {

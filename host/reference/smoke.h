@@ -1,9 +1,9 @@
-// Scalar reference of the smoke solver (host/sim/smoke.h documents the model, grid and order of a
+// Scalar reference of the smoke solver (host/scene/smoke.h documents the model, grid and order of a
 // step). Written independently of kernels/smoke.cl: the two share the state's layout only. Each
 // function is one step of the device solver (host/sim/solver.h) under the same name, so tests
 // compare them step by step.
 #pragma once
-#include "sim/smoke.h"
+#include "scene/smoke.h"
 
 namespace vr::reference::smoke {
 

@@ -5,7 +5,7 @@
 #include <memory>
 
 #include "cl/runtime.h"
-#include "sim/smoke.h"
+#include "scene/smoke.h"
 
 namespace vr::sim {
 
