@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   vr::app::add_bench_command(app);
   vr::app::add_diff_command(app);
   vr::app::add_montage_command(app);
+  vr::app::add_simulate_command(app);
   const vr::app::Outcome outcome = vr::app::run_command_line(app, argc, argv);
   if (!outcome.message.empty()) std::fprintf(stderr, "%s\n", outcome.message.c_str());
   return outcome.exit_code;

@@ -1,9 +1,12 @@
 // Shared option definitions and the volume loading they drive.
 #include "app/options.h"
 
+#include <cstdio>
+
 #include "reference/backend.h"
 #include "render/device_backend.h"
 #include "util/error.h"
+#include "volume/default_scene.h"
 #include "volume/procedural.h"
 
 namespace vr::app {
@@ -12,6 +15,15 @@ cl::DeviceInfo DeviceOptions::select() const {
   cl::DeviceSelector s = selector;
   s.fill_from_environment();
   return cl::select_device(s);
+}
+
+std::string frame_path(const std::string& out, int frame) {
+  const auto dot = out.find_last_of('.');
+  const auto slash = out.find_last_of('/');
+  const bool has_ext = dot != std::string::npos && (slash == std::string::npos || dot > slash);
+  char number[16];
+  std::snprintf(number, sizeof(number), "_%04d", frame);
+  return has_ext ? out.substr(0, dot) + number + out.substr(dot) : out + number;
 }
 
 std::unique_ptr<Backend> make_backend(const DeviceOptions& options) {
@@ -82,7 +94,8 @@ LoadOptions VolumeOptions::load_options() const {
 Volume VolumeOptions::load() const {
   const LoadOptions o = load_options();
   if (!volume_file.empty()) return load_volume_file(volume_file, o);
-  const std::string spec_text = procedural.empty() ? "plume" : procedural;
+  if (procedural.empty()) return load_default_scene(o);
+  const std::string& spec_text = procedural;
   // Check the size from the spec before generating anything.
   const ProceduralSpec spec = parse_procedural_spec(spec_text);
   const long long n = spec.size;
