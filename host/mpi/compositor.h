@@ -9,7 +9,8 @@
 //      composites the half it received (the lower position is in front). After k rounds each
 //      holds 1/2^k of the image, fully composited.
 //   3. gather: the spans go to rank 0.
-// Each rank sends at most one layer (fold) plus about one more in halves (swap), whatever P.
+// Each rank sends at most one layer's bytes whatever P: a folded rank its whole layer once; a
+// survivor gives away part of its span each round and sends the rest in the gather.
 #pragma once
 #include <vector>
 

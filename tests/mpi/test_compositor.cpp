@@ -71,10 +71,11 @@ int main(int argc, char** argv) {
       } else {
         check(swap.pixels.empty(), "only rank 0 gets the composite");
       }
-      // Bytes: at most one whole layer (fold) plus one in halves (swap) plus the gather.
+      // Bytes: one layer from every rank but rank 0 (a folded rank's whole layer, or a
+      // survivor's halves and its gathered span), less from rank 0 (it gathers its own span).
       const double layer_bytes = double(layer.pixels.size()) * 16.0;
-      check(double(stats.bytes_sent) <= 3.0 * layer_bytes, "bytes sent bounded by three layers", double(stats.bytes_sent));
-      if (P > 1 && wh[0] * wh[1] >= P) check(stats.bytes_sent > 0 || me == 0, "non-root ranks send", double(stats.bytes_sent));
+      if (me == 0) check(double(stats.bytes_sent) <= layer_bytes, "rank 0 sends at most one layer", double(stats.bytes_sent));
+      else check(double(stats.bytes_sent) == layer_bytes, "every other rank sends one layer", double(stats.bytes_sent));
     }
   }
 
