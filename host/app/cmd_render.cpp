@@ -93,8 +93,9 @@ void render_frames(const SceneArgs& a, const Volume& first, RenderSettings s, co
 }  // namespace
 
 CLI::App* add_render_command(CLI::App& app, RenderGroup* group) {
-  static RenderGroup alone;
-  if (!group) group = &alone;
+  // Alone, the command owns its one-process group; volrender-mpi's outlives the parse.
+  std::shared_ptr<RenderGroup> alone = group ? nullptr : std::make_shared<RenderGroup>();
+  if (!group) group = alone.get();
   auto* cmd = app.add_subcommand("render", "Ray-cast a volume into a .png or .pfm image");
   auto a = std::make_shared<SceneArgs>();
   add_scene_args(*cmd, *a);
@@ -106,7 +107,7 @@ CLI::App* add_render_command(CLI::App& app, RenderGroup* group) {
       ->excludes(cmd->get_option("--volume"))
       ->excludes(cmd->get_option("--procedural"))
       ->excludes(cmd->get_option("--frames"));
-  cmd->callback([cmd, a, group] {
+  cmd->callback([cmd, a, group, alone] {
     install_interrupt_handler();
     group->check_mode();
     apply_scene_file(*cmd, a->scene);

@@ -1,10 +1,12 @@
 // volrender-mpi: `volrender render` on every rank of an MPI job (README "MPI"). The only code that
 // includes mpi.h is here in host/mpi/; the command line is volrender's own (app/cmd_render.cpp)
 // plus --distribute.
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <mpi.h>
 
