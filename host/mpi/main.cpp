@@ -54,6 +54,10 @@ int main(int argc, char** argv) {
   MPI_Init(&argc, &argv);
   share_node(MPI_COMM_WORLD);
   vr::mpi::RenderGroup group(MPI_COMM_WORLD);
+  // Every rank parses the same command line; rank 0 alone prints (--help, --version, bench).
+  if (group.rank() != 0 && std::freopen("/dev/null", "w", stdout) == nullptr) {
+    // Then freopen has closed stdout, which serves as well: this rank prints nothing there.
+  }
   int code = 0;
   {
     CLI::App app{"volrender-mpi: volrender's render on every rank of an MPI job", "volrender-mpi"};
