@@ -23,7 +23,9 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(NETTLE REQUIRED IMPORTED_TARGET nettle)  # SHA-256 of the kernel binary cache
-find_path(STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
+find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)  # montage's PNG reader, captions
+find_package(PNG REQUIRED)          # PNG output, 8 and 16 bits (libpng-dev)
+find_package(OpenEXR 3 REQUIRED)    # EXR output with depth (libopenexr-dev)
 
 set(VR_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 if(VOLRENDER_SANITIZE)
@@ -48,7 +50,8 @@ list(FILTER VR_CORE_SOURCES EXCLUDE REGEX "/host/main\\.cpp$")
 add_library(vr_core STATIC ${VR_CORE_SOURCES} ${VR_EMBEDDED})
 target_include_directories(vr_core PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR})
 target_include_directories(vr_core SYSTEM PUBLIC ${STB_INCLUDE_DIR})
-target_link_libraries(vr_core PUBLIC OpenCL::OpenCL glm::glm CLI11::CLI11 nlohmann_json::nlohmann_json ZLIB::ZLIB PkgConfig::NETTLE)
+target_link_libraries(vr_core PUBLIC OpenCL::OpenCL glm::glm CLI11::CLI11 nlohmann_json::nlohmann_json ZLIB::ZLIB PkgConfig::NETTLE
+                      PNG::PNG OpenEXR::OpenEXR)
 target_compile_options(vr_core PRIVATE ${VR_WARNINGS})
 target_compile_definitions(vr_core PUBLIC VOLRENDER_VERSION="${PROJECT_VERSION}" GLM_FORCE_XYZW_ONLY)
 find_package(Threads REQUIRED)

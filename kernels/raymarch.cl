@@ -4,7 +4,7 @@
  * by a shadow ray, and composites forward or backward; or projects the ray (MIP, MinIP,
  * average) or finds its first isosurface hit.
  * Output per pixel: (premultiplied colour C, accumulated opacity A); the host composites it over
- * the background.
+ * the background. With VR_MODE_DEPTH, also a depth per pixel.
  * Modes are compile-time switches (VR_MODE_*, set by the host), so the sample loop has no mode
  * branches; the defaults below let the file compile on its own. */
 
@@ -37,6 +37,11 @@
 #endif
 #ifndef VR_MODE_GRADIENTS
 #define VR_MODE_GRADIENTS VR_GRADIENTS_STORED
+#endif
+/* 1: also write each pixel's depth (the ray parameter t of the sample the blend mode picks,
+ * +inf where none: README "Conventions") into `depth_out`. Compiled in only when asked for. */
+#ifndef VR_MODE_DEPTH
+#define VR_MODE_DEPTH 0
 #endif
 
 /* The Phong exponents are compiled in (the host passes them as defines), so x^n unrolls into
@@ -298,6 +303,9 @@ __kernel void render_image(__global const float* density, __global const float4*
                            __global const float4* lut, __global const uchar* macro_leap_codes,
                            __global const float* light_volume, __constant RenderParams* P, __global float4* image,
                            __global uint2* sample_counts
+#if VR_MODE_DEPTH
+                           , __global float* depth_out
+#endif
 #if VR_MODE_DENSITY == VR_DENSITY_IMAGE
                            /* the same densities as `density`, which shadow rays and on-the-fly
                             * gradients still read */
@@ -322,6 +330,7 @@ __kernel void render_image(__global const float* density, __global const float4*
 
   float3 C = (float3)(0.0f);
   float A = 0.0f;
+  float depth = INFINITY;
   uint primary_samples = 0, shadow_samples = 0;
   float t_near, t_far;
   if (ray_box_intersect(o, d, P->clip_min.xyz, P->clip_max.xyz, &t_near, &t_far)) {
@@ -406,6 +415,9 @@ __kernel void render_image(__global const float* density, __global const float4*
 #if VR_MODE_COMPOSITE == VR_COMPOSITE_FORWARD
         C += (1.0f - A) * src.xyz;
         A += (1.0f - A) * src.w;
+#if VR_MODE_DEPTH
+        if (A >= P->depth_threshold && depth == INFINITY) depth = t;
+#endif
         if (A >= P->early_termination) {
           terminated = 1;
           break;
@@ -447,6 +459,7 @@ __kernel void render_image(__global const float* density, __global const float4*
         const float3 g = sample_gradient(density, gradient_density, P, p);
         C = shade_surface(P, p, d, base.xyz, g, light_transmittance(density, light_volume, P, p, &shadow_samples));
         A = 1.0f;
+        depth = t_hit;
         break;
       }
       prev_t = t;
@@ -457,13 +470,27 @@ __kernel void render_image(__global const float* density, __global const float4*
     /* Projections: one value per ray, then classified. */
     float v = VR_MODE_BLEND == VR_BLEND_MINIP ? INFINITY : (VR_MODE_BLEND == VR_BLEND_MIP ? -INFINITY : 0.0f);
     for (int k = 0; k < count; ++k) {
-      const float rho = sample_density(VR_KERNEL_DENSITY, P, o + (t_start + ((float)k + j) * P->dt) * d);
-#if VR_MODE_BLEND == VR_BLEND_MIP
+      const float t = t_start + ((float)k + j) * P->dt;
+      const float rho = sample_density(VR_KERNEL_DENSITY, P, o + t * d);
+#if VR_MODE_DEPTH && VR_MODE_BLEND == VR_BLEND_MIP
+      if (rho > v) { /* the first sample of the maximum */
+        v = rho;
+        depth = t;
+      }
+#elif VR_MODE_DEPTH && VR_MODE_BLEND == VR_BLEND_MINIP
+      if (rho < v) {
+        v = rho;
+        depth = t;
+      }
+#elif VR_MODE_BLEND == VR_BLEND_MIP
       v = fmax(v, rho);
 #elif VR_MODE_BLEND == VR_BLEND_MINIP
       v = fmin(v, rho);
 #else
       v += rho;
+#if VR_MODE_DEPTH
+      if (rho > 0.0f && depth == INFINITY) depth = t; /* the first non-empty sample */
+#endif
 #endif
     }
     primary_samples = (uint)count;
@@ -479,4 +506,9 @@ __kernel void render_image(__global const float* density, __global const float4*
   }
   image[(size_t)py * (size_t)W + (size_t)px] = (float4)(C, A);
   sample_counts[(size_t)py * (size_t)W + (size_t)px] = (uint2)(primary_samples, shadow_samples);
+#if VR_MODE_DEPTH
+  depth_out[(size_t)py * (size_t)W + (size_t)px] = depth;
+#else
+  (void)depth;
+#endif
 }

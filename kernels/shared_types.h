@@ -119,7 +119,9 @@ typedef struct RenderParams {
   /* tf classifier: densities below this have zero opacity (the table's leading zeros), so the
    * sample loop skips their table lookup; -inf when there is no such range. */
   vr_float tf_zero_below;
-  vr_int pad1; /* (the Phong exponents are program defines, VR_SHININESS/VR_SPECULAR_POWER) */
+  /* VR_MODE_DEPTH with compositing: the depth is the first sample where the accumulated
+   * opacity reaches this. (The Phong exponents are program defines, VR_SHININESS/...POWER.) */
+  vr_float depth_threshold;
   /* Empty-space skipping: macrocell grid dims; w = cell edge in voxel steps (0 = no skipping).
    * Cell c spans voxel coordinates [c*w, (c+1)*w]; its min/max covers voxels
    * [max(c*w-1, 0), min((c+1)*w+1, n-1)] on each axis, both ends included. */

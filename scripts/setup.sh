@@ -1,14 +1,16 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages volrender needs, only those that are missing. Idempotent,
 # non-interactive, works as root (or through sudo).
-#   scripts/setup.sh          build and run dependencies
-#   scripts/setup.sh --test   also the test tools (Oclgrind, clang with libFuzzer/sanitizer runtimes)
+#   scripts/setup.sh          build and run dependencies (ffmpeg: the encoder of video output)
+#   scripts/setup.sh --test   also the test tools (Oclgrind, clang with libFuzzer/sanitizer runtimes,
+#                             OpenEXR's exrheader)
 set -euo pipefail
 
 packages=(g++ make cmake pkg-config ocl-icd-opencl-dev opencl-headers pocl-opencl-icd clinfo
-          libglm-dev libstb-dev catch2 libcli11-dev nlohmann-json3-dev zlib1g-dev nettle-dev)
+          libglm-dev libstb-dev catch2 libcli11-dev nlohmann-json3-dev zlib1g-dev nettle-dev
+          libpng-dev libopenexr-dev ffmpeg)
 if [[ "${1:-}" == "--test" ]]; then
-  packages+=(oclgrind clang libclang-rt-14-dev)
+  packages+=(oclgrind clang libclang-rt-14-dev openexr)
 fi
 
 missing=()

@@ -70,7 +70,7 @@ TEST_CASE("render rejects bad values with one line and exit 2, writing nothing",
   }
   auto r = run_volrender("render --procedural sphere:8 --backend reference --out " + tmp("x.jpg"));
   CHECK(r.exit_code == 2);
-  CHECK(r.err.find("unknown image format") != std::string::npos);
+  CHECK(r.err.find("unknown output format") != std::string::npos);
   r = run_volrender("render --procedural sphere:8 --width 8 --height 8 --backend reference --out /nonexistent-dir/x.png");
   CHECK(r.exit_code == 2);
   CHECK(r.err.find("/nonexistent-dir/x.png") != std::string::npos);
@@ -316,9 +316,19 @@ TEST_CASE("a sequence checks every file before its first frame", "[cli]") {
 
 TEST_CASE("a turntable writes one numbered image per frame", "[cli]") {
   const std::string base = tmp("turn.png");
-  const auto r = run_volrender("render --backend reference --procedural sphere:10 --width 12 --height 12 --frames 3 --orbit 90 --out " + base);
+  const std::string render = "render --backend reference --procedural sphere:10 --width 12 --height 12 --frames 3 --orbit 90 --out " + base;
+  auto r = run_volrender(render);
   CHECK(r.exit_code == 0);
-  CHECK(r.err.find("3/3") != std::string::npos);  // the progress bar
+  CHECK(r.err.empty());  // stderr is no terminal: no progress line
+  r = run_volrender(render + " --quiet");
+  CHECK(r.err.empty());
+  r = run_volrender(render + " --progress");
+  CHECK(r.exit_code == 0);
+  // One line, rewritten in place per frame: frame k/N, elapsed, ETA.
+  CHECK(line_count(r.err) == 1);
+  CHECK(r.err.find("\rframe 3/3  elapsed ") != std::string::npos);
+  CHECK(r.err.find("ETA 0.0 s") != std::string::npos);
+  CHECK(run_volrender(render + " --progress --quiet").exit_code == 2);
   for (int f = 0; f < 3; ++f) {
     const std::string path = tmp("turn_000" + std::to_string(f) + ".png");
     CHECK(exists(path));

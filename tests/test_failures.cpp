@@ -202,11 +202,11 @@ TEST_CASE("Ctrl-C during a render: exit 130, no output and no temporary left", "
   TempDir dir;
   const std::string out = dir / "big.png";
   // 64 tiles of 256x256, each heavy (fine steps, shadow rays), and the interrupt sent once the
-  // progress line shows the tile loop running: mid-render on a fast GPU as on two CPU cores (a
+  // progress line (forced: stderr is a file) shows the tile loop running: mid-render on a fast GPU as on two CPU cores (a
   // fixed delay let a fast device finish first). The wait gives up after 60 s.
   const std::string err_path = dir / "err";
   const std::string cmd = "'" VOLRENDER_EXE "' render --width 2048 --height 2048 --dt 0.001 --shadows rays --shadow-dt 0.005 "
-                          "--out '" + out + "' 2>'" + err_path + "' & pid=$!; i=0; while [ $i -lt 1200 ] && "
+                          "--progress --out '" + out + "' 2>'" + err_path + "' & pid=$!; i=0; while [ $i -lt 1200 ] && "
                           "! grep -q rendering: '" + err_path + "' && kill -0 $pid 2>/dev/null; do sleep 0.05; i=$((i+1)); done; "
                           "kill -INT $pid; wait $pid";
   const int status = std::system(cmd.c_str());

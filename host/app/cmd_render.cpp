@@ -7,6 +7,7 @@
 #include "app/render_options.h"
 #include "app/scene_file.h"
 #include "image/compare.h"
+#include "image/video.h"
 #include "reference/gradient.h"
 #include "reference/raymarch.h"
 #include "render/device_volume.h"
@@ -14,6 +15,7 @@
 #include "render/renderer.h"
 #include "util/error.h"
 #include "util/interrupt.h"
+#include "util/progress.h"
 #include "volume/load.h"
 
 namespace vr::app {
@@ -37,6 +39,11 @@ struct SceneArgs {
   int frames = 0;
   float orbit = 360.0f;
   std::vector<std::string> sequence;  // render: a time series, one frame per file
+  // render's outputs besides --out
+  std::string depth;                 // one-channel PFM of the depth
+  std::optional<int> fps, crf;       // video
+  bool keep_frames = false;          // video: the PNGs too
+  bool progress = false, quiet = false;
 };
 
 void add_scene_args(CLI::App& cmd, SceneArgs& a) {
@@ -56,13 +63,45 @@ std::string frame_path(const std::string& out, int frame) {
   return has_ext ? out.substr(0, dot) + number + out.substr(dot) : out + number;
 }
 
+// NAME.mp4 -> NAME.png (the base of --keep-frames' numbered PNGs).
+std::string png_beside(const std::string& out) {
+  const auto dot = out.find_last_of('.');
+  return out.substr(0, dot) + ".png";
+}
+
+// Checks the output flags before any work: the formats by extension, video only for several
+// frames, the video flags only with a video.
+void check_outputs(const SceneArgs& a) {
+  const auto codec = video_codec_for(a.out);
+  if (!codec && !is_image_path(a.out))
+    throw InputError(a.out + ": unknown output format '." + lower_extension(a.out) +
+                     "' (expected .png, .pfm, .exr, .mp4 or .webm)");
+  if (codec) {
+    if (a.frames == 0 && a.sequence.empty())
+      throw InputError(a.out + ": video output needs --frames N (an orbit) or --sequence FILE...");
+    validate_video_options(*codec, VideoOptions{a.fps.value_or(24), a.crf});
+  } else if (a.fps || a.crf || a.keep_frames) {
+    throw InputError("--fps, --crf and --keep-frames need a video --out (.mp4 or .webm)");
+  }
+  if (!a.depth.empty() && lower_extension(a.depth) != "pfm")
+    throw InputError(a.depth + ": --depth writes a one-channel .pfm (an .exr --out carries depth as its Z channel)");
+}
+
 // Renders one or more frames (a turntable when frames > 0, a time series with --sequence) on the
 // chosen backend, reusing the compiled kernels across frames and the preprocessed volume across
-// a turntable's. `first` is the volume of frame 0 (of a sequence: its first file).
+// a turntable's. `first` is the volume of frame 0 (of a sequence: its first file). Each frame
+// goes to its numbered image, or into the video.
 void render_frames(const SceneArgs& a, const Volume& first, RenderSettings s, const EncodeOptions& enc) {
   const bool turntable = a.frames > 0, sequence = !a.sequence.empty();
   const bool numbered = turntable || sequence;
   const int count = turntable ? a.frames : sequence ? int(a.sequence.size()) : 1;
+  const ProgressMode progress_mode =
+      a.quiet ? ProgressMode::never : a.progress ? ProgressMode::always : ProgressMode::automatic;
+  // The encoder starts (and is checked) before the first frame; it is stopped and its file
+  // removed if anything below throws, Ctrl-C included.
+  std::unique_ptr<VideoWriter> video;
+  if (video_codec_for(a.out))
+    video = std::make_unique<VideoWriter>(a.out, s.width, s.height, VideoOptions{a.fps.value_or(24), a.crf});
   const float base_azimuth = s.camera.azimuth.value_or(0.0f);
   std::unique_ptr<cl::Context> ctx;
   std::unique_ptr<DeviceVolume> dv;
@@ -83,8 +122,11 @@ void render_frames(const SceneArgs& a, const Volume& first, RenderSettings s, co
   if (a.device.backend_kind() == Backend::opencl) {
     ctx = std::make_unique<cl::Context>(a.device.select());
     renderer = std::make_unique<DeviceRenderer>(*ctx);
+    // Several frames show one line for the frames, not one per frame's tiles.
+    renderer->set_progress_mode(numbered ? ProgressMode::never : progress_mode);
   }
   prepare();
+  Progress progress(video ? "encoding: frame" : "frame", count, numbered ? progress_mode : ProgressMode::never);
   for (int f = 0; f < count; ++f) {
     throw_if_interrupted();
     if (turntable) {
@@ -107,14 +149,16 @@ void render_frames(const SceneArgs& a, const Volume& first, RenderSettings s, co
       img = reference::render(sv, s, cam);
     }
     throw_if_interrupted();
-    write_image(numbered ? frame_path(a.out, f) : a.out, img, enc);
-    if (numbered) {
-      const int width = 40, done = (f + 1) * width / count;
-      std::fprintf(stderr, "\rframes [%s%s] %d/%d", std::string(size_t(done), '#').c_str(),
-                   std::string(size_t(width - done), '.').c_str(), f + 1, count);
+    if (video) {
+      if (a.keep_frames) write_image(frame_path(png_beside(a.out), f), img, enc);
+      video->add_frame(encode_rgb8(img, enc));
+    } else {
+      write_image(numbered ? frame_path(a.out, f) : a.out, img, enc);
     }
+    if (!a.depth.empty()) write_depth_pfm(numbered ? frame_path(a.depth, f) : a.depth, img);
+    progress.update(f + 1);
   }
-  if (numbered) std::fprintf(stderr, "\n");
+  if (video) video->finish();
 }
 
 }  // namespace
@@ -123,7 +167,16 @@ void add_render_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("render", "Ray-cast a volume into a .png or .pfm image");
   auto a = std::make_shared<SceneArgs>();
   add_scene_args(*cmd, *a);
-  cmd->add_option("--out", a->out, "output image (.png or .pfm); with --frames, NAME_0000.png ...")->required();
+  cmd->add_option("--out", a->out,
+                  "output: image (.png, .pfm, .exr with depth as Z; with --frames or --sequence NAME_0000.png ...) "
+                  "or video (.mp4 H.264, .webm VP9; needs --frames or --sequence)")
+      ->required();
+  cmd->add_option("--depth", a->depth, "also write the depth as a one-channel PFM (numbered like the frames)");
+  cmd->add_option("--fps", a->fps, "video frame rate (default 24)");
+  cmd->add_option("--crf", a->crf, "video quality, lower is better (default 18 for .mp4, 32 for .webm)");
+  cmd->add_flag("--keep-frames", a->keep_frames, "video: also write the frames as NAME_0000.png ...");
+  auto* progress = cmd->add_flag("--progress", a->progress, "show the progress line even when stderr is not a terminal");
+  cmd->add_flag("--quiet", a->quiet, "no progress line")->excludes(progress);
   cmd->add_option("--frames", a->frames, "turntable: render N frames orbiting the box centre")->check(CLI::Range(1, 100000));
   cmd->add_option("--orbit", a->orbit, "turntable: degrees turned over all frames")->capture_default_str();
   cmd->add_option("--sequence", a->sequence,
@@ -140,6 +193,8 @@ void add_render_command(CLI::App& app) {
       a->volume.volume_file = a->sequence.front();
       a->volume.range = window ? std::vector<double>{(*window)[0], (*window)[1]} : std::vector<double>{};
     }
+    check_outputs(*a);
+    a->render.settings.depth = lower_extension(a->out) == "exr" || !a->depth.empty();
     const Scene scene = load_scene(a->volume, a->render);
     render_frames(*a, scene.volume, scene.settings, a->render.encode_options());
   });

@@ -128,6 +128,13 @@ void add_render_options(CLI::App& cmd, RenderOptions& o) {
   cmd.add_option("--frame", s.frame_index, "frame index (seeds the jitter)")->capture_default_str();
   cmd.add_option("--gamma", o.gamma, "display gamma of PNG output (1 = linear)")->capture_default_str();
   cmd.add_flag("--alpha", o.alpha, "PNG with alpha: un-premultiplied colour, no background");
+  cmd.add_option("--bit-depth", o.bit_depth, "PNG bits a channel")->check(CLI::IsMember({8, 16}))->capture_default_str();
+  cmd.add_option("--exr-type", o.exr_type, "EXR colour channels: half or float (Z is float)")
+      ->check(CLI::IsMember({"half", "float"}))
+      ->capture_default_str();
+  cmd.add_option("--depth-threshold", s.depth_threshold,
+                 "depth of compositing: the first sample where the accumulated opacity reaches this")
+      ->capture_default_str();
 }
 
 RenderSettings RenderOptions::resolve() const {
@@ -185,6 +192,8 @@ EncodeOptions RenderOptions::encode_options() const {
   if (!background.empty()) e.background = to_vec3(background);
   e.gamma = gamma;
   e.alpha = alpha;
+  e.bit_depth = bit_depth;
+  e.exr_type = exr_type == "float" ? ExrType::float32 : ExrType::half;
   if (!(gamma > 0.0f)) throw InputError("--gamma must be positive");
   return e;
 }

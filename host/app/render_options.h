@@ -23,6 +23,8 @@ struct RenderOptions {
   bool one_sided = false, no_shading = false, no_skipping = false;
   float gamma = 2.2f;
   bool alpha = false;
+  int bit_depth = 8;
+  std::string exr_type = "half";
   // Resolves the strings and vectors into `settings` (call after parsing).
   RenderSettings resolve() const;
   EncodeOptions encode_options() const;

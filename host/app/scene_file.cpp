@@ -19,7 +19,8 @@ namespace {
 
 // Options that describe the run rather than the scene, never written to a scene file.
 bool is_run_option(const std::string& name) {
-  return name == "help" || name == "scene" || name == "dump-scene" || name == "version";
+  return name == "help" || name == "scene" || name == "dump-scene" || name == "version" || name == "progress" ||
+         name == "quiet";
 }
 
 // A string that is entirely a number becomes a JSON number, so files read naturally.

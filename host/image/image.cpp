@@ -1,7 +1,9 @@
-// PNG (stb_image_write) and PFM encoders, atomic file replacement.
+// write_image: the format by extension, PFM encoding, atomic file replacement (PNG and EXR bytes
+// come from host/image/png.cpp and exr.cpp).
 #include "image/image.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -10,23 +12,36 @@
 
 #include <unistd.h>
 
+#include "image/encoders.h"
 #include "util/error.h"
-
-#define STB_IMAGE_WRITE_IMPLEMENTATION
-#define STBI_WRITE_NO_STDIO
-#if defined(__GNUC__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wconversion"
-#pragma GCC diagnostic ignored "-Wshadow"
-#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
-#endif
-#include <stb_image_write.h>
-#if defined(__GNUC__)
-#pragma GCC diagnostic pop
-#endif
 
 namespace vr {
 namespace {
+
+unsigned char encode8(float v, float inv_gamma) {
+  v = std::clamp(v, 0.0f, 1.0f);
+  if (inv_gamma != 1.0f) v = std::pow(v, inv_gamma);
+  return static_cast<unsigned char>(std::lround(v * 255.0f));
+}
+
+uint16_t encode16(float v, float inv_gamma) {
+  v = std::clamp(v, 0.0f, 1.0f);
+  if (inv_gamma != 1.0f) v = std::pow(v, inv_gamma);
+  return static_cast<uint16_t>(std::lround(v * 65535.0f));
+}
+
+// A one- or three-channel PFM (rows bottom to top; a negative scale means little-endian floats).
+std::string encode_pfm(int w, int h, int channels, const float* values) {
+  std::ostringstream ss;
+  ss << (channels == 3 ? "PF" : "Pf") << "\n" << w << " " << h << "\n-1.0\n";
+  std::string out = ss.str();
+  const size_t row = size_t(w) * size_t(channels);
+  for (int y = h - 1; y >= 0; --y)
+    out.append(reinterpret_cast<const char*>(values + size_t(y) * row), row * sizeof(float));
+  return out;
+}
+
+}  // namespace
 
 std::string lower_extension(const std::string& path) {
   const auto dot = path.find_last_of('.');
@@ -37,24 +52,10 @@ std::string lower_extension(const std::string& path) {
   return e;
 }
 
-unsigned char encode8(float v, float inv_gamma) {
-  v = std::clamp(v, 0.0f, 1.0f);
-  if (inv_gamma != 1.0f) v = std::pow(v, inv_gamma);
-  return static_cast<unsigned char>(std::lround(v * 255.0f));
+bool is_image_path(const std::string& path) {
+  const std::string e = lower_extension(path);
+  return e == "png" || e == "pfm" || e == "exr";
 }
-
-void append_to_string(void* context, void* data, int size) {
-  static_cast<std::string*>(context)->append(static_cast<const char*>(data), size_t(size));
-}
-
-std::string encode_png(int w, int h, int channels, const std::vector<unsigned char>& bytes) {
-  std::string out;
-  if (!stbi_write_png_to_func(append_to_string, &out, w, h, channels, bytes.data(), w * channels))
-    throw Error(kExitFailure, "PNG encoding failed");
-  return out;
-}
-
-}  // namespace
 
 glm::vec3 over_background(const glm::vec4& p, const glm::vec3& bg) { return glm::vec3(p) + (1.0f - p.w) * bg; }
 
@@ -77,49 +78,63 @@ void write_file_atomically(const std::string& path, const std::string& bytes) {
 }
 
 void write_png_rgb(const std::string& path, int w, int h, const std::vector<glm::vec3>& rgb, float gamma) {
-  std::vector<unsigned char> bytes(size_t(w) * size_t(h) * 3);
+  std::vector<uint16_t> samples(size_t(w) * size_t(h) * 3);
   const float inv_gamma = 1.0f / gamma;
   for (size_t i = 0; i < rgb.size(); ++i)
-    for (int c = 0; c < 3; ++c) bytes[3 * i + size_t(c)] = encode8(rgb[i][c], inv_gamma);
-  write_file_atomically(path, encode_png(w, h, 3, bytes));
+    for (int c = 0; c < 3; ++c) samples[3 * i + size_t(c)] = encode8(rgb[i][c], inv_gamma);
+  write_file_atomically(path, detail::encode_png(w, h, 3, 8, samples));
+}
+
+std::vector<unsigned char> encode_rgb8(const Image& img, const EncodeOptions& opt) {
+  std::vector<unsigned char> bytes(img.pixels.size() * 3);
+  const float inv_gamma = 1.0f / opt.gamma;
+  for (size_t i = 0; i < img.pixels.size(); ++i) {
+    const glm::vec3 c = over_background(img.pixels[i], opt.background);
+    for (int ch = 0; ch < 3; ++ch) bytes[3 * i + size_t(ch)] = encode8(c[ch], inv_gamma);
+  }
+  return bytes;
 }
 
 void write_image(const std::string& path, const Image& img, const EncodeOptions& opt) {
   const std::string ext = lower_extension(path);
   if (ext == "png") {
     if (!(opt.gamma > 0)) throw InputError("--gamma must be positive");
+    if (opt.bit_depth != 8 && opt.bit_depth != 16) throw InputError("--bit-depth must be 8 or 16");
     const float inv_gamma = 1.0f / opt.gamma;
+    const bool deep = opt.bit_depth == 16;
+    auto encode = [&](float v, float g) { return deep ? encode16(v, g) : uint16_t(encode8(v, g)); };
     const int channels = opt.alpha ? 4 : 3;
-    std::vector<unsigned char> bytes(img.pixels.size() * size_t(channels));
+    std::vector<uint16_t> samples(img.pixels.size() * size_t(channels));
     for (size_t i = 0; i < img.pixels.size(); ++i) {
       const glm::vec4 p = img.pixels[i];
       glm::vec3 c;
       if (opt.alpha) {
         c = p.w > 0 ? glm::vec3(p) / p.w : glm::vec3(0.0f);  // un-premultiply
-        bytes[4 * i + 3] = encode8(p.w, 1.0f);
+        samples[4 * i + 3] = encode(p.w, 1.0f);
       } else {
         c = over_background(p, opt.background);
       }
-      for (int ch = 0; ch < 3; ++ch) bytes[i * size_t(channels) + size_t(ch)] = encode8(c[ch], inv_gamma);
+      for (int ch = 0; ch < 3; ++ch) samples[i * size_t(channels) + size_t(ch)] = encode(c[ch], inv_gamma);
     }
-    write_file_atomically(path, encode_png(img.width, img.height, channels, bytes));
+    write_file_atomically(path, detail::encode_png(img.width, img.height, channels, opt.bit_depth, samples));
   } else if (ext == "pfm") {
-    // PFM stores rows bottom to top; a negative scale means little-endian floats.
-    std::ostringstream ss;
-    ss << "PF\n" << img.width << " " << img.height << "\n-1.0\n";
-    std::string out = ss.str();
-    std::vector<float> row(size_t(img.width) * 3);
-    for (int y = img.height - 1; y >= 0; --y) {
-      for (int x = 0; x < img.width; ++x) {
-        const glm::vec3 c = over_background(img.at(x, y), opt.background);
-        for (int ch = 0; ch < 3; ++ch) row[size_t(x) * 3 + size_t(ch)] = c[ch];
-      }
-      out.append(reinterpret_cast<const char*>(row.data()), row.size() * sizeof(float));
+    std::vector<float> rgb(img.pixels.size() * 3);
+    for (size_t i = 0; i < img.pixels.size(); ++i) {
+      const glm::vec3 c = over_background(img.pixels[i], opt.background);
+      for (int ch = 0; ch < 3; ++ch) rgb[3 * i + size_t(ch)] = c[ch];
     }
-    write_file_atomically(path, out);
+    write_file_atomically(path, encode_pfm(img.width, img.height, 3, rgb.data()));
+  } else if (ext == "exr") {
+    write_file_atomically(path, detail::encode_exr(img, opt.exr_type));
   } else {
-    throw InputError(path + ": unknown image format '." + ext + "' (expected .png or .pfm)");
+    throw InputError(path + ": unknown image format '." + ext + "' (expected .png, .pfm or .exr)");
   }
+}
+
+void write_depth_pfm(const std::string& path, const Image& img) {
+  if (lower_extension(path) != "pfm") throw InputError(path + ": --depth writes a .pfm (one float channel)");
+  if (img.depth.size() != img.pixels.size()) throw Error(kExitFailure, "the render has no depth to write");
+  write_file_atomically(path, encode_pfm(img.width, img.height, 1, img.depth.data()));
 }
 
 std::vector<glm::vec3> read_pfm(const std::string& path, int& width, int& height) {
@@ -136,6 +151,26 @@ std::vector<glm::vec3> read_pfm(const std::string& path, int& width, int& height
     if (!in.read(reinterpret_cast<char*>(&rgb[size_t(y) * size_t(width)]), std::streamsize(size_t(width) * 12)))
       throw InputError(path + ": truncated PFM");
   return rgb;
+}
+
+}  // namespace vr
+
+namespace vr {
+
+std::vector<float> read_pfm_gray(const std::string& path, int& width, int& height) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open file");
+  std::string magic;
+  double scale = 0;
+  in >> magic >> width >> height >> scale;
+  in.get();
+  if (magic != "Pf" || width <= 0 || height <= 0 || width > 65536 || height > 65536 || scale >= 0)
+    throw InputError(path + ": not a little-endian one-channel PFM");
+  std::vector<float> v(size_t(width) * size_t(height));
+  for (int y = height - 1; y >= 0; --y)
+    if (!in.read(reinterpret_cast<char*>(&v[size_t(y) * size_t(width)]), std::streamsize(size_t(width) * 4)))
+      throw InputError(path + ": truncated PFM");
+  return v;
 }
 
 }  // namespace vr

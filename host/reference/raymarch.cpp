@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace vr::reference {
 namespace {
@@ -295,7 +296,18 @@ glm::vec4 classify_tf(const SampledVolume& v, const RenderSettings& s, glm::vec3
 }
 
 glm::vec4 march_ray(const SampledVolume& v, const RenderSettings& s, glm::vec3 o, glm::vec3 d, glm::vec3 light,
-                    float jitter) {
+                    float jitter, float* depth) {
+  // The depth of a picked point: its distance from the ray's origin (the camera, or for the
+  // orthographic camera the ray's point on the image plane).
+  float picked = std::numeric_limits<float>::infinity();
+  auto pick = [&](glm::vec3 p) { picked = glm::distance(o, p); };
+  struct Report {  // hands `picked` to *depth on every return below
+    float* out;
+    const float* value;
+    ~Report() {
+      if (out) *out = *value;
+    }
+  } report{depth, &picked};
   glm::vec3 lo, hi;
   clipped(v, s, lo, hi);
   float t_near, t_far;
@@ -314,8 +326,16 @@ glm::vec4 march_ray(const SampledVolume& v, const RenderSettings& s, glm::vec3 o
     case Blend::average: {
       if (count == 0) return glm::vec4(0.0f);
       double acc = s.blend == Blend::mip ? -INFINITY : s.blend == Blend::minip ? INFINITY : 0.0;
+      bool nonempty = false;
       for (int k = 0; k < count; ++k) {
-        const double rho = sample_density(v, s, position(float(k)));
+        const glm::vec3 p = position(float(k));
+        const double rho = sample_density(v, s, p);
+        // The depth: the first sample at the extremum, or of the average the first non-empty one.
+        if ((s.blend == Blend::mip && rho > acc) || (s.blend == Blend::minip && rho < acc)) pick(p);
+        if (s.blend == Blend::average && rho > 0.0 && !nonempty) {
+          nonempty = true;
+          pick(p);
+        }
         acc = s.blend == Blend::mip ? std::max(acc, rho) : s.blend == Blend::minip ? std::min(acc, rho) : acc + rho;
       }
       count_primary((unsigned long long)count);
@@ -351,6 +371,7 @@ glm::vec4 march_ray(const SampledVolume& v, const RenderSettings& s, glm::vec3 o
           t_hit = rb > ra ? a + (b - a) * (s.iso_value - ra) / (rb - ra) : b;
         }
         const glm::vec3 p = o + t_hit * d;
+        pick(p);
         const float T = light_transmittance(v, s, p, light);
         const glm::vec4 base = classify_value(s, s.iso_value);
         return {shade_surface(s, p, d, light, glm::vec3(base), sample_gradient(v, s, p), T), 1.0f};
@@ -387,7 +408,9 @@ glm::vec4 march_ray(const SampledVolume& v, const RenderSettings& s, glm::vec3 o
     for (int k = 0; k < count; ++k) {
       if (!sample(k, src)) continue;
       C += (1.0f - A) * glm::vec3(src);
+      const bool below = A < s.depth_threshold;
       A += (1.0f - A) * src.w;
+      if (below && A >= s.depth_threshold) pick(position(float(k)));
       if (A >= s.early_termination) break;
     }
   } else {
@@ -415,12 +438,17 @@ Image render(const SampledVolume& sampled, const RenderSettings& s, const Camera
     light_grid = light_volume(v, s, light);
     v.light_volume = &light_grid;
   }
+  if (s.depth) img.depth.resize(img.pixels.size());
   for (int py = 0; py < camera.height; ++py)
     for (int px = 0; px < camera.width; ++px) {
       glm::vec3 o, d;
       primary_ray(camera, px, py, o, d);
       const float jitter = s.jitter ? jitter_offset(uint32_t(px), uint32_t(py), uint32_t(s.frame_index)) : 0.0f;
-      img.at(px, py) = march_ray(v, s, o, d, light, jitter);
+      float depth = 0;
+      img.at(px, py) = march_ray(v, s, o, d, light, jitter, s.depth ? &depth : nullptr);
+      if (s.depth) {
+        img.depth[size_t(py) * size_t(camera.width) + size_t(px)] = depth;
+      }
     }
   return img;
 }

@@ -72,9 +72,12 @@ glm::vec4 classify_tf(const SampledVolume& v, const RenderSettings& s, glm::vec3
 glm::vec4 classify_report(const SampledVolume& v, const RenderSettings& s, glm::vec3 p, glm::vec3 view_dir,
                           glm::vec3 light, float density, glm::vec3 gradient);
 
-// Accumulated (C, A) of one ray.
+// Accumulated (C, A) of one ray. With `depth`, also the distance from `origin` to the sample the
+// blend mode picks (README "Conventions": compositing, where the opacity from the front reaches
+// s.depth_threshold; isosurface, the refined hit; MIP/MinIP, the first extremum; average, the
+// first sample with density > 0), +inf where none.
 glm::vec4 march_ray(const SampledVolume& v, const RenderSettings& s, glm::vec3 origin, glm::vec3 dir, glm::vec3 light,
-                    float jitter);
+                    float jitter, float* depth = nullptr);
 
 // The whole image: pixels hold premultiplied colour and opacity, like the device's output.
 Image render(const SampledVolume& v, const RenderSettings& s, const Camera& camera);

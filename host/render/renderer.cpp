@@ -145,11 +145,18 @@ Image DeviceRenderer::render(const DeviceVolume& volume, const RenderSettings& s
   kernel.set_arg(5, params_buffer);
   kernel.set_arg(6, image_buffer);
   kernel.set_arg(7, count_buffer);
-  if (volume.density_fetch() == DensityFetch::image) kernel.set_arg(8, volume.density_image().get());
+  cl_uint next_arg = 8;
+  const cl::Buffer* depth_buffer = nullptr;
+  if (settings.depth) {
+    depth_buffer = &sized(depth_buffer_, pixels * sizeof(cl_float), CL_MEM_WRITE_ONLY, "depth");
+    kernel.set_arg(next_arg++, *depth_buffer);
+  }
+  if (volume.density_fetch() == DensityFetch::image) kernel.set_arg(next_arg, volume.density_image().get());
 
   const int tiles_x = (W + tile_ - 1) / tile_, tiles_y = (H + tile_ - 1) / tile_;
   const int total = tiles_x * tiles_y;
-  const bool progress = progress_threshold_ > 0 && total > progress_threshold_;
+  Progress progress("rendering: tile", total,
+                    progress_threshold_ > 0 && total > progress_threshold_ ? progress_mode_ : ProgressMode::never);
   for (int ty = 0; ty < tiles_y; ++ty)
     for (int tx = 0; tx < tiles_x; ++tx) {
       throw_if_interrupted();
@@ -159,13 +166,17 @@ Image DeviceRenderer::render(const DeviceVolume& volume, const RenderSettings& s
       kernel.launch(ctx_, 2, global, local_.data(), &ev, offset);
       times_.kernel_ms += timed(ev);
       ++times_.tiles;
-      if (progress) std::fprintf(stderr, "\rrendering: %3d%%", 100 * times_.tiles / total);
+      progress.update(times_.tiles);
     }
-  if (progress) std::fprintf(stderr, "\n");
 
   Image img(W, H);
   image_buffer.read(ctx_, img.pixels.data(), pixels * sizeof(cl_float4), &ev);
   times_.readback_ms += timed(ev);
+  if (depth_buffer) {
+    img.depth.resize(pixels);
+    depth_buffer->read(ctx_, img.depth.data(), pixels * sizeof(cl_float), &ev);
+    times_.readback_ms += timed(ev);
+  }
   counts_.resize(pixels);
   count_buffer.read(ctx_, counts_.data(), pixels * sizeof(cl_uint2), &ev);
   times_.readback_ms += timed(ev);

@@ -13,6 +13,7 @@
 #include "image/image.h"
 #include "render/device_volume.h"
 #include "render/settings.h"
+#include "util/progress.h"
 
 namespace vr {
 
@@ -37,8 +38,10 @@ class DeviceRenderer {
   // Tile side in pixels (default 256) and the work-group shape (default 8x8).
   void set_tile_size(int pixels) { tile_ = pixels; }
   void set_local_size(size_t x, size_t y) { local_ = {x, y}; }
-  // Progress on stderr for renders of more than this many tiles (0: never).
+  // The progress line (util/progress.h) for renders of more than this many tiles (0: never),
+  // shown per `mode` (by default when stderr is a terminal).
   void set_progress_threshold(int tiles) { progress_threshold_ = tiles; }
+  void set_progress_mode(ProgressMode mode) { progress_mode_ = mode; }
 
   Image render(const DeviceVolume& volume, const RenderSettings& settings, const Camera& camera);
   const FrameTimes& last_times() const { return times_; }
@@ -64,11 +67,12 @@ class DeviceRenderer {
   std::vector<glm::vec4> leap_codes_lut_;
   // Per-frame buffers, kept from frame to frame (reallocated when their size changes): fresh
   // allocations each frame cost page faults in the kernel and the readback.
-  cl::Buffer params_buffer_, image_buffer_, count_buffer_, lut_buffer_, dummy_light_buffer_;
+  cl::Buffer params_buffer_, image_buffer_, count_buffer_, lut_buffer_, dummy_light_buffer_, depth_buffer_;
   std::vector<cl_uint2> counts_;
   int tile_ = 256;
   std::array<size_t, 2> local_{8, 8};
   int progress_threshold_ = 16;
+  ProgressMode progress_mode_ = ProgressMode::automatic;
   FrameTimes times_;
 };
 

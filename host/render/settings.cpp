@@ -35,6 +35,12 @@ void validate(const RenderSettings& s, const Volume& v) {
   if (!std::isfinite(s.iso_value)) throw InputError("--iso must be finite");
   if (s.frame_index < 0) throw InputError("frame index must be non-negative");
   if (s.light_volume_max_dim < 2 || s.light_volume_max_dim > 1024) throw InputError("--light-volume-size must be in [2, 1024]");
+  if (!(s.depth_threshold > 0.0f && s.depth_threshold <= 1.0f)) throw InputError("--depth-threshold must be in (0, 1]");
+  if (s.depth && s.blend == Blend::composite && s.composite == Composite::backward)
+    throw InputError("depth output needs --composite forward (back-to-front compositing cannot tell where the "
+                     "opacity from the front reaches --depth-threshold)");
+  if (s.depth && s.blend == Blend::composite && s.depth_threshold > s.early_termination)
+    throw InputError("--depth-threshold must not exceed --early-termination (the ray stops before reaching it)");
   for (const auto& c : s.clips)
     if (c.axis < 0 || c.axis > 2 || !(c.min <= c.max)) throw InputError("--clip needs AXIS:MIN:MAX with MIN <= MAX");
 }
@@ -93,6 +99,7 @@ std::vector<std::pair<std::string, std::string>> mode_defines(const RenderSettin
           {"VR_MODE_GRADIENTS",
            num(gradients == GradientStorage::on_the_fly ? VR_GRADIENTS_ON_THE_FLY : VR_GRADIENTS_STORED)},
           {"VR_MODE_DENSITY", num(fetch == DensityFetch::image ? VR_DENSITY_IMAGE : VR_DENSITY_BUFFER)},
+          {"VR_MODE_DEPTH", num(s.depth ? 1 : 0)},
           // The light at the eye of a perspective camera: shading takes L = -view direction.
           {"VR_LIGHT_AT_EYE",
            num(c.projection == Projection::perspective && light_position(s, c) == c.position ? 1 : 0)},
@@ -150,6 +157,7 @@ gpu::RenderParams make_render_params(const RenderSettings& s, const Camera& c, c
   // Skips no sample until the renderer sets it from the table (tf_zero_below).
   p.tf_zero_below = -std::numeric_limits<float>::infinity();
   p.frame_index = s.frame_index;
+  p.depth_threshold = s.depth_threshold;
   return p;
 }
 

@@ -84,6 +84,10 @@ struct RenderSettings {
   bool jitter = false;
   int frame_index = 0;
   std::vector<ClipRange> clips;
+  // A depth per pixel as well (Image::depth, README "Conventions"); compositing takes the first
+  // sample where the accumulated opacity reaches depth_threshold.
+  bool depth = false;
+  float depth_threshold = 0.5f;
 };
 
 // Largest accepted image side and samples per ray; larger requests are refused (InputError)

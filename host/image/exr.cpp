@@ -1,0 +1,79 @@
+// OpenEXR encoding through the library's C++ API (scan lines, ZIP compression), into memory.
+#include <algorithm>
+#include <cstring>
+
+#include <Imath/half.h>
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfFrameBuffer.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfIO.h>
+#include <OpenEXR/ImfOutputFile.h>
+
+#include "image/encoders.h"
+#include "util/error.h"
+
+namespace vr::detail {
+namespace {
+
+// An OpenEXR output stream into a string, so the finished file goes through
+// write_file_atomically like every other output.
+class MemoryStream : public Imf::OStream {
+ public:
+  MemoryStream() : Imf::OStream("memory") {}
+  void write(const char c[], int n) override {
+    const size_t end = pos_ + size_t(n);
+    if (end > bytes_.size()) bytes_.resize(end);
+    std::memcpy(&bytes_[pos_], c, size_t(n));
+    pos_ = end;
+  }
+  uint64_t tellp() override { return pos_; }
+  void seekp(uint64_t pos) override { pos_ = size_t(pos); }
+  std::string take() { return std::move(bytes_); }
+
+ private:
+  std::string bytes_;
+  size_t pos_ = 0;
+};
+
+}  // namespace
+
+std::string encode_exr(const Image& img, ExrType type) {
+  const size_t n = img.pixels.size();
+  const bool has_depth = !img.depth.empty();
+  Imf::Header header(img.width, img.height);
+  const Imf::PixelType colour = type == ExrType::half ? Imf::HALF : Imf::FLOAT;
+  for (const char* c : {"R", "G", "B", "A"}) header.channels().insert(c, Imf::Channel(colour));
+  if (has_depth) header.channels().insert("Z", Imf::Channel(Imf::FLOAT));
+
+  Imf::FrameBuffer fb;
+  std::vector<Imath::half> halves;
+  const size_t row = size_t(img.width);
+  if (type == ExrType::half) {
+    halves.resize(4 * n);
+    for (size_t i = 0; i < n; ++i)
+      for (int c = 0; c < 4; ++c) halves[4 * i + size_t(c)] = Imath::half(img.pixels[i][c]);
+    for (int c = 0; c < 4; ++c)
+      fb.insert(std::string(1, "RGBA"[c]), Imf::Slice(Imf::HALF, reinterpret_cast<char*>(halves.data() + c),
+                                                      4 * sizeof(Imath::half), 4 * sizeof(Imath::half) * row));
+  } else {
+    // The image's own float4 pixels (premultiplied colour, opacity) are the channels.
+    auto* base = const_cast<char*>(reinterpret_cast<const char*>(img.pixels.data()));
+    for (int c = 0; c < 4; ++c)
+      fb.insert(std::string(1, "RGBA"[c]),
+                Imf::Slice(Imf::FLOAT, base + size_t(c) * sizeof(float), sizeof(glm::vec4), sizeof(glm::vec4) * row));
+  }
+  if (has_depth)
+    fb.insert("Z", Imf::Slice(Imf::FLOAT, const_cast<char*>(reinterpret_cast<const char*>(img.depth.data())),
+                              sizeof(float), sizeof(float) * row));
+  MemoryStream stream;
+  try {
+    Imf::OutputFile file(stream, header, 1);
+    file.setFrameBuffer(fb);
+    file.writePixels(img.height);
+  } catch (const std::exception& e) {
+    throw Error(kExitFailure, std::string("EXR encoding failed: ") + e.what());
+  }
+  return stream.take();
+}
+
+}  // namespace vr::detail
