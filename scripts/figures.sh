@@ -38,5 +38,18 @@ render fig6_shadow --light-offset 5,0,0 --shadows rays
   "$out/fig5_no_shadow.png=5 light +5x, no shadow" \
   "$out/fig6_shadow.png=6 light +5x, shadow rays" \
   "$out/fig7_shadow_difference.png=7 |5 - 6|, full scale 0.05"
+# Outputs for pipelines: the default scene's turntable as a video (48 frames, 2 s at 24 fps), and
+# an EXR's depth beside its colour (ironProt with a TF: the report's classifier on the default
+# scene stays too transparent for any ray to reach --depth-threshold).
+"$vr" render --frames 48 --orbit 360 --width 256 --height 256 --crf 23 "${extra[@]}" --out "$out/turntable.mp4"
+iron=(--volume "$root/data/vtk-data/ironProt.vtk" --colormap inferno --opacity-points 0:0,0.2:0,0.5:0.05,1:0.6
+      --headlight --azimuth 30 --elevation 20 --width 256 --height 256)
+"$vr" render "${iron[@]}" "${extra[@]}" --out "$out/depth_colour.png"
+"$vr" render "${iron[@]}" "${extra[@]}" --out "$out/depth.exr" --depth "$out/depth.pfm"  # Z = the PFM
+python3 "$root/scripts/depth_preview.py" "$out/depth.pfm" "$out/depth.png"
+"$vr" montage --out "$out/exr_depth.png" --columns 2 --tile-size 256 \
+  "$out/depth_colour.png=colour" "$out/depth.png=depth Z (near = white)"
+
 echo "figures: wrote $out (contact_sheet.png); forward vs backward:"
 cat "$out/forward_vs_backward.txt"
+

@@ -72,6 +72,11 @@ if render_help=$("$exe" render --help 2>/dev/null); then
   fi
   has "--projection" && commands+=("$scene --projection orthographic --out $out/r.pfm")
   has "--jitter" && has "--clip" && commands+=("$scene --jitter --frame 3 --clip x:0.2:0.8 --out $out/r.png")
+  # VR_MODE_DEPTH: the depth buffer in every blend mode (an .exr carries it as Z).
+  if has "--depth-threshold"; then
+    commands+=("$scene --out $out/r.exr" "$scene --colormap viridis --density-fetch image --out $out/r.pfm --depth $out/d.pfm")
+    for blend in mip minip average isosurface; do commands+=("$scene --blend $blend --out $out/r.exr"); done
+  fi
 else
   echo "oclgrind: no 'volrender render' in this build: gradient kernels only"
 fi

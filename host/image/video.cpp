@@ -15,6 +15,7 @@
 
 #include "image/image.h"
 #include "util/error.h"
+#include "util/interrupt.h"
 
 extern char** environ;
 
@@ -209,6 +210,11 @@ void VideoWriter::finish() {
   const int status = wait_for(pid_);
   pid_ = -1;
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) fail("video encoding failed");
+  // A Ctrl-C while ffmpeg drained its last frames still means no video.
+  if (interrupt_requested()) {
+    abort_encoder();
+    throw Error(kExitInterrupted, "interrupted");
+  }
   if (std::rename(tmp_.c_str(), path_.c_str()) != 0) fail("cannot move the finished video into place");
   std::remove(log_.c_str());
 }
