@@ -200,7 +200,6 @@ TEST_CASE("EXR and depth outputs from the command line", "[cli][exr][depth]") {
   CHECK(r.exit_code == 0);
   r = run_volrender(base + "--out " + (dir / "a.pfm") + " --depth " + (dir / "d.pfm"));
   CHECK(r.exit_code == 0);
-  int w = 0, h = 0;
   const std::string exr_z = capture("exrheader '" + (dir / "a.exr") + "'");
   CHECK(exr_z.find("Z, 32-bit floating-point") != std::string::npos);
   CHECK(exr_z.find("R, 32-bit floating-point") != std::string::npos);
@@ -208,8 +207,6 @@ TEST_CASE("EXR and depth outputs from the command line", "[cli][exr][depth]") {
   CHECK(r.exit_code == 0);
   for (const char* f : {"t_0000.png", "t_0001.png", "td_0000.pfm", "td_0001.pfm"}) CHECK(fs::exists(dir / f));
   CHECK(vr::test::read_png(dir / "t_0001.png").bit_depth == 16);
-  (void)w;
-  (void)h;
 }
 
 TEST_CASE("bad output values: exit 2 with one line and no file", "[cli][video]") {
