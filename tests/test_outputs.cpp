@@ -18,7 +18,6 @@
 #include "device_fixture.h"
 #include "png_read.h"
 #include "image/image.h"
-#include "render/frame.h"
 #include "volume/procedural.h"
 
 using namespace vr;
@@ -217,8 +216,8 @@ TEST_CASE("depth: device and reference agree within dt in every blend mode", "[d
       RenderSettings s = depth_settings(40, 32);
       c.apply(s);
       const Camera cam = make_camera(s.camera, v, s.width, s.height);
-      const Image ref = render_frame_reference(v, s, cam);
-      const Image dev = render_frame_device(test::device_context(), v, s, cam);
+      const Image ref = test::render_reference(v, s, cam);
+      const Image dev = test::render_device(test::device_context(), v, s, cam);
       REQUIRE(ref.depth.size() == ref.pixels.size());
       REQUIRE(dev.depth.size() == dev.pixels.size());
       int finite_mismatch = 0, finite = 0;
@@ -239,7 +238,7 @@ TEST_CASE("depth: device and reference agree within dt in every blend mode", "[d
       // Depth output leaves the image as it is (same bytes without it).
       RenderSettings plain = s;
       plain.depth = false;
-      const Image dev_plain = render_frame_device(test::device_context(), v, plain, cam);
+      const Image dev_plain = test::render_device(test::device_context(), v, plain, cam);
       CHECK(dev_plain.pixels == dev.pixels);
       CHECK(dev_plain.depth.empty());
     }
@@ -254,7 +253,7 @@ TEST_CASE("depth: closed forms on the sphere, monotone in the threshold", "[rend
     s.iso_value = 0.5f;
     s.camera.projection = projection;
     const Camera cam = make_camera(s.camera, v, s.width, s.height);
-    const Image img = render_frame_reference(v, s, cam);
+    const Image img = test::render_reference(v, s, cam);
     // The centre pixel's ray runs through the sphere's centre: distance from the camera (or its
     // image plane, the same on the axis) to the centre, less the radius; a corner's ray misses.
     const float expect = glm::distance(cam.position, glm::vec3(0.5f)) - 0.35f;
@@ -270,7 +269,7 @@ TEST_CASE("depth: closed forms on the sphere, monotone in the threshold", "[rend
   lo.depth_threshold = 0.2f;
   hi.depth_threshold = 0.9f;
   const Camera cam = make_camera(lo.camera, v, lo.width, lo.height);
-  const Image a = render_frame_reference(v, lo, cam), b = render_frame_reference(v, hi, cam);
+  const Image a = test::render_reference(v, lo, cam), b = test::render_reference(v, hi, cam);
   int nearer = 0, reached = 0;
   for (size_t i = 0; i < a.depth.size(); ++i) {
     nearer += a.depth[i] < b.depth[i];
@@ -291,7 +290,7 @@ TEST_CASE("an EXR of a render carries the backend's depth as Z and its premultip
   const std::string path = tmp("render.exr");
   for (const bool device : {false, true}) {
     INFO(std::string(device ? "device" : "reference"));
-    const Image img = device ? render_frame_device(test::device_context(), v, s, cam) : render_frame_reference(v, s, cam);
+    const Image img = device ? test::render_device(test::device_context(), v, s, cam) : test::render_reference(v, s, cam);
     EncodeOptions enc;
     enc.exr_type = ExrType::float32;
     write_image(path, img, enc);
