@@ -52,16 +52,6 @@ void add_scene_args(CLI::App& cmd, SceneArgs& a) {
   add_scene_file_options(cmd, a.scene);
 }
 
-// NAME.png -> NAME_0007.png
-std::string frame_path(const std::string& out, int frame) {
-  const auto dot = out.find_last_of('.');
-  const auto slash = out.find_last_of('/');
-  const bool has_ext = dot != std::string::npos && (slash == std::string::npos || dot > slash);
-  char number[16];
-  std::snprintf(number, sizeof(number), "_%04d", frame);
-  return has_ext ? out.substr(0, dot) + number + out.substr(dot) : out + number;
-}
-
 // NAME.mp4 -> NAME.png (the base of --keep-frames' numbered PNGs).
 std::string png_beside(const std::string& out) {
   const auto dot = out.find_last_of('.');
