@@ -39,8 +39,8 @@ render fig6_shadow --light-offset 5,0,0 --shadows rays
   "$out/fig6_shadow.png=6 light +5x, shadow rays" \
   "$out/fig7_shadow_difference.png=7 |5 - 6|, full scale 0.05"
 # Outputs for pipelines: the default scene's turntable as a video (48 frames, 2 s at 24 fps), and
-# an EXR's depth beside its colour (ironProt with a TF: the report's classifier on the default
-# scene stays too transparent for any ray to reach --depth-threshold).
+# an EXR's depth beside its colour (ironProt with a TF: with the report's classifier almost no
+# ray of the default scene reaches --depth-threshold).
 "$vr" render --frames 48 --orbit 360 --width 256 --height 256 --crf 23 "${extra[@]}" --out "$out/turntable.mp4"
 iron=(--volume "$root/data/vtk-data/ironProt.vtk" --colormap inferno --opacity-points 0:0,0.2:0,0.5:0.05,1:0.6
       --headlight --azimuth 30 --elevation 20 --width 256 --height 256)
