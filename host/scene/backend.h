@@ -4,9 +4,10 @@
 // the commands and the tests choose one (app/options.h make_backend) and use only this.
 //
 // A Frame carries what every backend produces for every pixel; an output that only some renders
-// need (a per-pixel depth, the ray interval and sub-box of bricked rendering) goes into
-// FrameRequest and Frame as a new field, implemented by both backends, so device and reference
-// stay comparable on all of it.
+// need goes into RenderSettings (the request) and the Frame (the result), implemented by both
+// backends, so device and reference stay comparable on all of it. The per-pixel depth
+// (RenderSettings::depth) travels with the colour in Frame::rgba's Image::depth, so encoders get
+// colour and Z together; the ray interval and sub-box of bricked rendering come the same way.
 #pragma once
 #include <string>
 #include <vector>
@@ -27,7 +28,7 @@ struct SampleTotals {
 };
 
 struct Frame {
-  Image rgba;  // premultiplied linear colour and accumulated opacity, row 0 at the top, unclamped
+  Image rgba;  // premultiplied linear colour and accumulated opacity, row 0 at the top, unclamped; depth if asked
   SampleTotals samples;
 };
 
