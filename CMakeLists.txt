@@ -46,6 +46,8 @@ add_custom_command(
 file(GLOB_RECURSE VR_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/*.cpp)
 list(FILTER VR_CORE_SOURCES EXCLUDE REGEX "/host/main\\.cpp$")
 add_library(vr_core STATIC ${VR_CORE_SOURCES} ${VR_EMBEDDED})
+# Position-independent so the Python module (a shared object) can link the same library.
+set_target_properties(vr_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(vr_core PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR})
 target_include_directories(vr_core SYSTEM PUBLIC ${STB_INCLUDE_DIR})
 target_link_libraries(vr_core PUBLIC OpenCL::OpenCL glm::glm CLI11::CLI11 nlohmann_json::nlohmann_json ZLIB::ZLIB PkgConfig::NETTLE)
@@ -83,4 +85,26 @@ endif()
 
 if(VOLRENDER_FUZZ)
   add_subdirectory(tests/fuzz)
+endif()
+
+# The Python module (python/, `import volrender`), built by default when a Python with its headers
+# and pybind11 are found. scripts/build.sh passes Python3_EXECUTABLE=/usr/bin/python3 where it
+# exists (Debian's interpreter, whose python3-numpy the tests use); `pip install .` passes its own.
+# NumPy is needed at run time only: pybind11's numpy.h loads its C API when the module imports.
+find_package(Python3 3.8 COMPONENTS Interpreter Development.Module QUIET)
+if(Python3_FOUND)
+  find_package(pybind11 2.10 CONFIG QUIET)
+endif()
+if(Python3_FOUND AND pybind11_FOUND)
+  set(VR_PYTHON_DEFAULT ON)
+else()
+  set(VR_PYTHON_DEFAULT OFF)
+endif()
+option(VOLRENDER_PYTHON "Build the Python module (needs pybind11 and the Python headers)" ${VR_PYTHON_DEFAULT})
+if(VOLRENDER_PYTHON)
+  if(NOT Python3_FOUND OR NOT pybind11_FOUND)
+    message(FATAL_ERROR "VOLRENDER_PYTHON needs Python 3 with its headers (python3-dev) and pybind11 (pybind11-dev)")
+  endif()
+  message(STATUS "Python module for ${Python3_EXECUTABLE} (${Python3_VERSION}), pybind11 ${pybind11_VERSION}")
+  add_subdirectory(python)
 endif()

@@ -7,7 +7,8 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$root/build-asan}
 shift || true
-cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVOLRENDER_SANITIZE=ON "$@" >/dev/null
+# No Python module: an ASan-built extension cannot load into an uninstrumented interpreter.
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVOLRENDER_SANITIZE=ON -DVOLRENDER_PYTHON=OFF "$@" >/dev/null
 cmake --build "$build" -j"$(nproc)"
 
 export POCL_CACHE_DIR=$build/pocl-cache  # its own: kernels compile once per build

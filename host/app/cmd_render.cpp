@@ -1,16 +1,16 @@
 // `volrender render` and `volrender compare`.
 #include <cstdio>
 #include <memory>
+#include <optional>
 
 #include "app/commands.h"
+#include "app/measure.h"
 #include "app/options.h"
 #include "app/render_options.h"
 #include "app/scene_file.h"
-#include "image/compare.h"
 #include "reference/gradient.h"
 #include "reference/raymarch.h"
 #include "render/device_volume.h"
-#include "render/frame.h"
 #include "render/renderer.h"
 #include "util/error.h"
 #include "util/interrupt.h"
@@ -19,24 +19,12 @@
 namespace vr::app {
 namespace {
 
-// Per-mode default tolerances of `compare` (README "Accuracy"). Trilinear: the same samples on
-// both sides, so only float rounding differs (measured ~3e-6 on PoCL); no channel may be off by
-// more than 1/255, the 8-bit display step. Nearest: a sample exactly between two voxels may
-// round to either, so the difference is unbounded on a few pixels: bound their fraction.
-Tolerance default_tolerance(const RenderSettings& s) {
-  if (s.interp == Interp::nearest) return {1.0, 0.005};
-  return {1.0 / 255.0, 0.0};
-}
-
 struct SceneArgs {
   VolumeOptions volume;
   DeviceOptions device;
   RenderOptions render;
-  std::string out;
   SceneFileOptions scene;
-  int frames = 0;
-  float orbit = 360.0f;
-  std::vector<std::string> sequence;  // render: a time series, one frame per file
+  RenderRunOptions run;  // render only
 };
 
 void add_scene_args(CLI::App& cmd, SceneArgs& a) {
@@ -60,9 +48,9 @@ std::string frame_path(const std::string& out, int frame) {
 // chosen backend, reusing the compiled kernels across frames and the preprocessed volume across
 // a turntable's. `first` is the volume of frame 0 (of a sequence: its first file).
 void render_frames(const SceneArgs& a, const Volume& first, RenderSettings s, const EncodeOptions& enc) {
-  const bool turntable = a.frames > 0, sequence = !a.sequence.empty();
+  const bool turntable = a.run.frames > 0, sequence = !a.run.sequence.empty();
   const bool numbered = turntable || sequence;
-  const int count = turntable ? a.frames : sequence ? int(a.sequence.size()) : 1;
+  const int count = turntable ? a.run.frames : sequence ? int(a.run.sequence.size()) : 1;
   const float base_azimuth = s.camera.azimuth.value_or(0.0f);
   std::unique_ptr<cl::Context> ctx;
   std::unique_ptr<DeviceVolume> dv;
@@ -88,13 +76,13 @@ void render_frames(const SceneArgs& a, const Volume& first, RenderSettings s, co
   for (int f = 0; f < count; ++f) {
     throw_if_interrupted();
     if (turntable) {
-      s.camera.azimuth = base_azimuth + a.orbit * float(f) / float(count);
+      s.camera.azimuth = base_azimuth + a.run.orbit * float(f) / float(count);
       s.frame_index = f;
     }
     if (sequence && f > 0) {
       // The window sequence_window() chose is in a.volume.range: every file maps the same way.
       loaded = Volume{};  // at most two volumes in memory: the first file's and this one
-      loaded = load_volume_file(a.sequence[size_t(f)], a.volume.load_options());
+      loaded = load_volume_file(a.run.sequence[size_t(f)], a.volume.load_options());
       v = &loaded;
       prepare();
     }
@@ -107,7 +95,7 @@ void render_frames(const SceneArgs& a, const Volume& first, RenderSettings s, co
       img = reference::render(sv, s, cam);
     }
     throw_if_interrupted();
-    write_image(numbered ? frame_path(a.out, f) : a.out, img, enc);
+    write_image(numbered ? frame_path(a.run.out, f) : a.run.out, img, enc);
     if (numbered) {
       const int width = 40, done = (f + 1) * width / count;
       std::fprintf(stderr, "\rframes [%s%s] %d/%d", std::string(size_t(done), '#').c_str(),
@@ -123,21 +111,15 @@ void add_render_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("render", "Ray-cast a volume into a .png or .pfm image");
   auto a = std::make_shared<SceneArgs>();
   add_scene_args(*cmd, *a);
-  cmd->add_option("--out", a->out, "output image (.png or .pfm); with --frames, NAME_0000.png ...")->required();
-  cmd->add_option("--frames", a->frames, "turntable: render N frames orbiting the box centre")->check(CLI::Range(1, 100000));
-  cmd->add_option("--orbit", a->orbit, "turntable: degrees turned over all frames")->capture_default_str();
-  cmd->add_option("--sequence", a->sequence,
-                  "time series: one frame per file, NAME_0000.png ... (all on one grid, mapped by one value window)")
-      ->excludes(cmd->get_option("--volume"))
-      ->excludes(cmd->get_option("--procedural"))
-      ->excludes(cmd->get_option("--frames"));
+  add_render_run_options(*cmd, a->run);
+  cmd->get_option("--out")->required();
   cmd->callback([cmd, a] {
     install_interrupt_handler();
     apply_scene_file(*cmd, a->scene);
-    if (!a->sequence.empty()) {
+    if (!a->run.sequence.empty()) {
       // Every file is read and checked before the first frame; frame 0 is the first file.
-      const auto window = sequence_window(a->sequence, a->volume.load_options());
-      a->volume.volume_file = a->sequence.front();
+      const auto window = sequence_window(a->run.sequence, a->volume.load_options());
+      a->volume.volume_file = a->run.sequence.front();
       a->volume.range = window ? std::vector<double>{(*window)[0], (*window)[1]} : std::vector<double>{};
     }
     const Scene scene = load_scene(a->volume, a->render);
@@ -151,42 +133,23 @@ void add_compare_command(CLI::App& app) {
   auto diff = std::make_shared<std::string>();
   auto tolerance = std::make_shared<std::vector<double>>();
   add_scene_args(*cmd, *a);
-  cmd->add_option("--diff", *diff, "write a difference heat map PNG (full scale 4/255)");
-  cmd->add_option("--tolerance", *tolerance, "MAX_ABS,MAX_FRAC_OVER_1_255 (default per mode, see README)")
-      ->delimiter(',')
-      ->expected(2);
+  add_compare_options(*cmd, *diff, *tolerance);
   cmd->callback([cmd, a, diff, tolerance] {
     install_interrupt_handler();
     apply_scene_file(*cmd, a->scene);
     const Scene scene = load_scene(a->volume, a->render);
-    const Volume& v = scene.volume;
-    const RenderSettings& s = scene.settings;
-    const Camera& cam = scene.camera;
     const EncodeOptions enc = a->render.encode_options();
-    const cl::DeviceInfo info = a->device.select();
-    const cl::Context ctx(info);
-    const DeviceVolume dv(ctx, v, s.gradients, s.density_fetch);
-    const Image dev = DeviceRenderer(ctx).render(dv, s, cam);
-    const Image ref = render_frame_reference(v, s, cam);
-    const bool image_fetch = dv.density_fetch() == DensityFetch::image;
-    throw_if_interrupted();
-    const ImageDiff d = compare_images(ref, dev, enc.background);
-    const Tolerance tol = tolerance->size() == 2 ? Tolerance{(*tolerance)[0], (*tolerance)[1]} : default_tolerance(s);
-    if (!diff->empty()) write_diff_heatmap(*diff, d, 4.0 / 255.0);
-    const bool ok = within(d, tol);
-    std::printf("device: %s (%s)\n", info.name.c_str(), info.platform_name.c_str());
-    std::printf("density_fetch: %s\ngradients: %s\n", image_fetch ? "image" : "buffer",
-                dv.gradient_storage() == GradientStorage::stored ? "stored" : "on-the-fly");
-    std::printf("max_abs_error: %.9g\nmean_abs_error: %.9g\nfrac_over_1_255: %.9g\n", d.max_abs_error, d.mean_abs_error,
-                d.frac_over_1_255);
-    std::printf("tolerance_max_abs: %.9g\ntolerance_frac_over_1_255: %.9g\n", tol.max_abs, tol.max_frac_over);
-    std::printf("within_tolerance: %s\n", ok ? "yes" : "no");
-    if (!ok)
+    const cl::Context ctx(a->device.select());
+    const auto report =
+        compare_backends(ctx, scene.volume, scene.settings, scene.camera, enc.background, tolerance_from(*tolerance), *diff);
+    print_compare(report);
+    if (!report["within_tolerance"].get<bool>())
       throw Error(kExitFailure, std::string("device and reference images differ beyond the tolerance") +
-                                    (image_fetch ? " (densities came from a 3-D image, filtered by the device's sampler, "
-                                                   "which may quantise weights; --density-fetch buffer compares the "
-                                                   "interpolation in code)"
-                                                 : ""));
+                                    (report["density_fetch"] == "image"
+                                         ? " (densities came from a 3-D image, filtered by the device's sampler, "
+                                           "which may quantise weights; --density-fetch buffer compares the "
+                                           "interpolation in code)"
+                                         : ""));
   });
 }
 

@@ -190,10 +190,29 @@ EncodeOptions RenderOptions::encode_options() const {
 }
 
 Scene load_scene(const VolumeOptions& volume, const RenderOptions& render) {
-  Scene scene{volume.load(), render.resolve(), {}};
-  scene.camera = make_camera(scene.settings.camera, scene.volume, scene.settings.width, scene.settings.height);
-  validate(scene.settings, scene.volume);
+  Scene scene{volume.load(), {}, {}};
+  auto [settings, camera] = resolve_for(scene.volume, render);
+  scene.settings = std::move(settings);
+  scene.camera = camera;
   return scene;
+}
+
+ResolvedRender resolve_for(const Volume& volume, const RenderOptions& render) {
+  ResolvedRender r{render.resolve(), {}};
+  r.camera = make_camera(r.settings.camera, volume, r.settings.width, r.settings.height);
+  validate(r.settings, volume);
+  return r;
+}
+
+void add_render_run_options(CLI::App& cmd, RenderRunOptions& a) {
+  cmd.add_option("--out", a.out, "output image (.png or .pfm); with --frames, NAME_0000.png ...");
+  cmd.add_option("--frames", a.frames, "turntable: render N frames orbiting the box centre")->check(CLI::Range(1, 100000));
+  cmd.add_option("--orbit", a.orbit, "turntable: degrees turned over all frames")->capture_default_str();
+  cmd.add_option("--sequence", a.sequence,
+                 "time series: one frame per file, NAME_0000.png ... (all on one grid, mapped by one value window)")
+      ->excludes(cmd.get_option("--volume"))
+      ->excludes(cmd.get_option("--procedural"))
+      ->excludes(cmd.get_option("--frames"));
 }
 
 }  // namespace vr::app

@@ -39,4 +39,22 @@ struct Scene {
 };
 Scene load_scene(const VolumeOptions& volume, const RenderOptions& render);
 
+// The settings resolved for a volume already loaded (the Python module's) and the camera placed,
+// validated: load_scene() without the loading.
+struct ResolvedRender {
+  RenderSettings settings;
+  Camera camera;
+};
+ResolvedRender resolve_for(const Volume& volume, const RenderOptions& render);
+
+// What `render` writes, not what it draws: --out, --frames, --orbit, --sequence (after the
+// volume options, which --sequence excludes).
+struct RenderRunOptions {
+  std::string out;
+  int frames = 0;
+  float orbit = 360.0f;
+  std::vector<std::string> sequence;  // a time series, one frame per file
+};
+void add_render_run_options(CLI::App& cmd, RenderRunOptions& opt);
+
 }  // namespace vr::app

@@ -110,53 +110,57 @@ void add_scene_file_options(CLI::App& cmd, SceneFileOptions& options) {
   cmd.add_option("--dump-scene", options.dump_path, "write the effective scene as JSON (replays this render exactly)");
 }
 
+void apply_scene_json(CLI::App& cmd, std::istream& in, const std::string& origin, bool volume_given) {
+  std::vector<CLI::ConfigItem> items;
+  try {
+    items = JsonSceneConfig().from_config(in);
+  } catch (const CLI::Error& e) {
+    throw InputError(origin + ": " + e.what());
+  }
+  std::set<const CLI::Option*> from_command_line;
+  for (const CLI::Option* opt : cmd.get_options({}))
+    if (opt->count() > 0) from_command_line.insert(opt);
+  // A volume on the command line (--volume, --procedural, --sequence) replaces the scene's
+  // together with the options that describe the scene's file (raw layout, --range, --nan-as:
+  // those that exclude --procedural).
+  CLI::Option* procedural = cmd.get_option_no_throw("--procedural");
+  auto is_source = [](const CLI::Option* opt) {
+    if (opt->get_lnames().empty()) return false;  // a positional
+    const std::string& name = opt->get_lnames()[0];
+    return name == "volume" || name == "procedural" || name == "sequence";
+  };
+  auto is_volume_option = [&](const CLI::Option* opt) {
+    return is_source(opt) || (procedural && opt->get_excludes().count(procedural) > 0);
+  };
+  bool volume_from_command_line = volume_given;
+  for (const CLI::Option* opt : from_command_line) volume_from_command_line |= is_source(opt);
+  for (const auto& item : items) {
+    CLI::Option* opt = cmd.get_option_no_throw("--" + item.name);
+    if (!opt || is_run_option(item.name)) throw InputError(origin + ": unknown key '" + item.name + "'");
+    if (from_command_line.count(opt)) continue;  // the command line wins
+    if (volume_from_command_line && is_volume_option(opt)) continue;
+    for (const CLI::Option* other : opt->get_excludes()) {
+      if (from_command_line.count(other))
+        throw InputError(origin + ": '" + item.name + "' excludes --" + other->get_lnames()[0] +
+                         " given on the command line");
+      if (other->count() > 0)
+        throw InputError(origin + ": '" + item.name + "' and '" + other->get_lnames()[0] +
+                         "' exclude each other");
+    }
+    try {
+      opt->add_result(item.inputs);
+      opt->run_callback();
+    } catch (const CLI::Error& e) {
+      throw InputError(origin + ": " + item.name + ": " + e.what());
+    }
+  }
+}
+
 void apply_scene_file(CLI::App& cmd, const SceneFileOptions& options) {
   if (!options.scene_path.empty()) {
     std::ifstream in(options.scene_path);
     if (!in) throw InputError(options.scene_path + ": cannot open scene file");
-    std::vector<CLI::ConfigItem> items;
-    try {
-      items = JsonSceneConfig().from_config(in);
-    } catch (const CLI::Error& e) {
-      throw InputError(options.scene_path + ": " + e.what());
-    }
-    std::set<const CLI::Option*> from_command_line;
-    for (const CLI::Option* opt : cmd.get_options({}))
-      if (opt->count() > 0) from_command_line.insert(opt);
-    // A volume on the command line (--volume, --procedural, --sequence) replaces the scene's
-    // together with the options that describe the scene's file (raw layout, --range, --nan-as:
-    // those that exclude --procedural).
-    CLI::Option* procedural = cmd.get_option_no_throw("--procedural");
-    auto is_source = [](const CLI::Option* opt) {
-      if (opt->get_lnames().empty()) return false;  // a positional
-      const std::string& name = opt->get_lnames()[0];
-      return name == "volume" || name == "procedural" || name == "sequence";
-    };
-    auto is_volume_option = [&](const CLI::Option* opt) {
-      return is_source(opt) || (procedural && opt->get_excludes().count(procedural) > 0);
-    };
-    bool volume_from_command_line = false;
-    for (const CLI::Option* opt : from_command_line) volume_from_command_line |= is_source(opt);
-    for (const auto& item : items) {
-      CLI::Option* opt = cmd.get_option_no_throw("--" + item.name);
-      if (!opt || is_run_option(item.name)) throw InputError(options.scene_path + ": unknown key '" + item.name + "'");
-      if (from_command_line.count(opt)) continue;  // the command line wins
-      if (volume_from_command_line && is_volume_option(opt)) continue;
-      for (const CLI::Option* other : opt->get_excludes()) {
-        if (from_command_line.count(other))
-          throw InputError(options.scene_path + ": '" + item.name + "' excludes --" + other->get_lnames()[0] +
-                           " given on the command line");
-        if (other->count() > 0)
-          throw InputError(options.scene_path + ": '" + item.name + "' and '" + other->get_lnames()[0] +
-                           "' exclude each other");
-      }
-      try {
-        opt->add_result(item.inputs);
-        opt->run_callback();
-      } catch (const CLI::Error& e) {
-        throw InputError(options.scene_path + ": " + item.name + ": " + e.what());
-      }
-    }
+    apply_scene_json(cmd, in, options.scene_path, false);
   }
   if (!options.dump_path.empty()) write_file_atomically(options.dump_path, cmd.config_to_str(true, false));
 }

@@ -3,6 +3,7 @@
 // the command line override it) and written with `--dump-scene FILE` (the effective values,
 // defaults included), so a render can be replayed exactly.
 #pragma once
+#include <istream>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -20,5 +21,10 @@ void add_scene_file_options(CLI::App& cmd, SceneFileOptions& options);
 // Call first in the subcommand's callback: fills every option not given on the command line
 // from the scene file (validated like a flag), then writes --dump-scene if asked.
 void apply_scene_file(CLI::App& cmd, const SceneFileOptions& options);
+
+// The scene-file step on JSON from any source (the Python module's scene dicts and paths);
+// `origin` names it in messages. `volume_given`: a volume comes from elsewhere, so the scene's
+// volume and its file options are skipped as when the command line gives one.
+void apply_scene_json(CLI::App& cmd, std::istream& json, const std::string& origin, bool volume_given);
 
 }  // namespace vr::app

@@ -84,8 +84,7 @@ void write_png_rgb(const std::string& path, int w, int h, const std::vector<glm:
   write_file_atomically(path, encode_png(w, h, 3, bytes));
 }
 
-void write_image(const std::string& path, const Image& img, const EncodeOptions& opt) {
-  const std::string ext = lower_extension(path);
+std::string encode_image(const Image& img, const EncodeOptions& opt, const std::string& ext) {
   if (ext == "png") {
     if (!(opt.gamma > 0)) throw InputError("--gamma must be positive");
     const float inv_gamma = 1.0f / opt.gamma;
@@ -102,8 +101,9 @@ void write_image(const std::string& path, const Image& img, const EncodeOptions&
       }
       for (int ch = 0; ch < 3; ++ch) bytes[i * size_t(channels) + size_t(ch)] = encode8(c[ch], inv_gamma);
     }
-    write_file_atomically(path, encode_png(img.width, img.height, channels, bytes));
-  } else if (ext == "pfm") {
+    return encode_png(img.width, img.height, channels, bytes);
+  }
+  if (ext == "pfm") {
     // PFM stores rows bottom to top; a negative scale means little-endian floats.
     std::ostringstream ss;
     ss << "PF\n" << img.width << " " << img.height << "\n-1.0\n";
@@ -116,10 +116,15 @@ void write_image(const std::string& path, const Image& img, const EncodeOptions&
       }
       out.append(reinterpret_cast<const char*>(row.data()), row.size() * sizeof(float));
     }
-    write_file_atomically(path, out);
-  } else {
-    throw InputError(path + ": unknown image format '." + ext + "' (expected .png or .pfm)");
+    return out;
   }
+  throw InputError("unknown image format '." + ext + "' (expected .png or .pfm)");
+}
+
+void write_image(const std::string& path, const Image& img, const EncodeOptions& opt) {
+  const std::string ext = lower_extension(path);
+  if (ext != "png" && ext != "pfm") throw InputError(path + ": unknown image format '." + ext + "' (expected .png or .pfm)");
+  write_file_atomically(path, encode_image(img, opt, ext));
 }
 
 std::vector<glm::vec3> read_pfm(const std::string& path, int& width, int& height) {

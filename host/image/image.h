@@ -28,6 +28,10 @@ struct EncodeOptions {
   bool alpha = false;  // PNG: RGBA, un-premultiplied colour, no background
 };
 
+// The bytes of a .png (8-bit, gamma-encoded RGB over the background, or RGBA with `alpha`) or a
+// .pfm (float32 linear RGB over the background) of the image; `format` is "png" or "pfm".
+std::string encode_image(const Image& image, const EncodeOptions& options, const std::string& format);
+
 // Writes .png (8-bit) or .pfm (float32 linear RGB over the background), chosen by extension.
 // The file is written next to the target and renamed into place, so a failure leaves the old
 // file or nothing. Throws InputError for an unknown extension or unwritable path.

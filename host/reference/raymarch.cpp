@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "util/interrupt.h"
+
 namespace vr::reference {
 namespace {
 
@@ -415,13 +417,15 @@ Image render(const SampledVolume& sampled, const RenderSettings& s, const Camera
     light_grid = light_volume(v, s, light);
     v.light_volume = &light_grid;
   }
-  for (int py = 0; py < camera.height; ++py)
+  for (int py = 0; py < camera.height; ++py) {
+    throw_if_interrupted();  // a row at a time: Ctrl-C stops a long reference render too
     for (int px = 0; px < camera.width; ++px) {
       glm::vec3 o, d;
       primary_ray(camera, px, py, o, d);
       const float jitter = s.jitter ? jitter_offset(uint32_t(px), uint32_t(py), uint32_t(s.frame_index)) : 0.0f;
       img.at(px, py) = march_ray(v, s, o, d, light, jitter);
     }
+  }
   return img;
 }
 

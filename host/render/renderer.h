@@ -42,6 +42,9 @@ class DeviceRenderer {
 
   Image render(const DeviceVolume& volume, const RenderSettings& settings, const Camera& camera);
   const FrameTimes& last_times() const { return times_; }
+  // Ray-march programs compiled so far (one per combination of modes; the Python module's tests
+  // check that a loop of renders reuses them).
+  size_t program_count() const { return programs_.size(); }
 
  private:
   struct CompiledModes {

@@ -1,5 +1,6 @@
 #include "util/interrupt.h"
 
+#include <atomic>
 #include <csignal>
 
 #include "util/error.h"
@@ -7,6 +8,7 @@
 namespace vr {
 namespace {
 volatile std::sig_atomic_t g_interrupted = 0;
+std::atomic<InterruptPoll> g_poll{nullptr};
 
 extern "C" void on_sigint(int) {
   g_interrupted = 1;
@@ -16,8 +18,10 @@ extern "C" void on_sigint(int) {
 
 void install_interrupt_handler() { std::signal(SIGINT, on_sigint); }
 bool interrupt_requested() noexcept { return g_interrupted != 0; }
+void set_interrupt_poll(InterruptPoll poll) noexcept { g_poll = poll; }
 void throw_if_interrupted() {
-  if (g_interrupted) throw Error(kExitInterrupted, "interrupted");
+  const InterruptPoll poll = g_poll;
+  if (g_interrupted || (poll && poll())) throw Error(kExitInterrupted, "interrupted");
 }
 
 }  // namespace vr

@@ -235,6 +235,16 @@ Volume volume_from_grid(const StoredGrid& grid, const LoadOptions& options) {
   return v;
 }
 
+Volume volume_from_memory(StoredGrid grid, const LoadOptions& options) {
+  checked_voxel_count(grid.name, grid.dims.x, grid.dims.y, grid.dims.z, options.limits);
+  if (grid.bytes.size() != grid.voxel_count() * dtype_size(grid.dtype))
+    throw InputError(grid.name + ": " + std::to_string(grid.bytes.size()) + " bytes do not hold the grid's voxels");
+  if (options.nan_as && !std::isfinite(*options.nan_as)) throw InputError("--nan-as: V must be a finite number");
+  check_geometry(grid);
+  check_finite(grid, options);
+  return volume_from_grid(grid, options);
+}
+
 Volume load_bin(const std::string& path, const LoadOptions& options) {
   StoredGrid g = formats::read_bin(path, options);
   check_finite(g, options);

@@ -51,6 +51,10 @@ Volume volume_from_grid(const StoredGrid& grid, const LoadOptions& options);
 // densities as stored (.bin); else the min..max over all files (none if they are all constant).
 std::optional<std::array<double, 2>> sequence_window(const std::vector<std::string>& paths, const LoadOptions& options);
 
+// A grid made in memory (the Python module's NumPy arrays), checked as a file's is (spacing,
+// origin, NaN/Inf per options.nan_as) and mapped by volume_from_grid().
+Volume volume_from_memory(StoredGrid grid, const LoadOptions& options);
+
 // The report's `.bin` layout: int32 nx,ny,nz; float32 Lx,Ly,Lz; nx*ny*nz float32 densities,
 // x fastest, little endian; spacing Lx/(nx-1) on every axis, as the report's loader does.
 Volume load_bin(const std::string& path, const LoadOptions& options);

@@ -1,0 +1,247 @@
+// The figures of `compare` and `bench` (see measure.h); the commands only parse and print.
+#include "app/measure.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <thread>
+
+#include "reference/gradient.h"
+#include "reference/raymarch.h"
+#include "render/device_volume.h"
+#include "render/frame.h"
+#include "render/renderer.h"
+#include "util/error.h"
+#include "util/interrupt.h"
+
+namespace vr::app {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+struct Stats {
+  double median = 0, min = 0, max = 0;
+};
+Stats stats(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return {n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]), v.front(), v.back()};
+}
+
+}  // namespace
+
+// Trilinear: the same samples on both sides, so only float rounding differs (measured ~3e-6 on
+// PoCL); no channel may be off by more than 1/255, the 8-bit display step. Nearest: a sample
+// exactly between two voxels may round to either, so the difference is unbounded on a few
+// pixels: bound their fraction.
+Tolerance default_tolerance(const RenderSettings& s) {
+  if (s.interp == Interp::nearest) return {1.0, 0.005};
+  return {1.0 / 255.0, 0.0};
+}
+
+nlohmann::ordered_json compare_backends(const cl::Context& ctx, const Volume& v, const RenderSettings& s,
+                                        const Camera& camera, glm::vec3 background,
+                                        std::optional<Tolerance> tolerance, const std::string& diff_path) {
+  const cl::DeviceInfo& info = ctx.device();
+  const DeviceVolume dv(ctx, v, s.gradients, s.density_fetch);
+  const Image dev = DeviceRenderer(ctx).render(dv, s, camera);
+  const Image ref = render_frame_reference(v, s, camera);
+  throw_if_interrupted();
+  const ImageDiff d = compare_images(ref, dev, background);
+  const Tolerance tol = tolerance.value_or(default_tolerance(s));
+  if (!diff_path.empty()) write_diff_heatmap(diff_path, d, 4.0 / 255.0);
+  nlohmann::ordered_json r;
+  r["device"] = info.name + " (" + info.platform_name + ")";
+  r["density_fetch"] = dv.density_fetch() == DensityFetch::image ? "image" : "buffer";
+  r["gradients"] = dv.gradient_storage() == GradientStorage::stored ? "stored" : "on-the-fly";
+  r["max_abs_error"] = d.max_abs_error;
+  r["mean_abs_error"] = d.mean_abs_error;
+  r["frac_over_1_255"] = d.frac_over_1_255;
+  r["tolerance_max_abs"] = tol.max_abs;
+  r["tolerance_frac_over_1_255"] = tol.max_frac_over;
+  r["within_tolerance"] = within(d, tol);
+  return r;
+}
+
+void add_compare_options(CLI::App& cmd, std::string& diff, std::vector<double>& tolerance) {
+  cmd.add_option("--diff", diff, "write a difference heat map PNG (full scale 4/255)");
+  cmd.add_option("--tolerance", tolerance, "MAX_ABS,MAX_FRAC_OVER_1_255 (default per mode, see README)")
+      ->delimiter(',')
+      ->expected(2);
+}
+
+std::optional<Tolerance> tolerance_from(const std::vector<double>& t) {
+  if (t.size() != 2) return std::nullopt;
+  return Tolerance{t[0], t[1]};
+}
+
+void add_bench_options(CLI::App& cmd, BenchConfig& c, std::string& json) {
+  cmd.add_option("--runs", c.runs, "timed frames")->capture_default_str()->check(CLI::Range(1, 100000));
+  cmd.add_option("--warmup", c.warmup, "untimed frames first (kernel compilation, caches)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000));
+  cmd.add_option("--reference-runs", c.reference_runs, "timed reference frames (median and minimum)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
+  cmd.add_option("--json", json, "write every setting and figure as JSON");
+  cmd.add_flag("--no-reference", c.no_reference, "skip the reference frame (speed-up left null)");
+}
+
+void print_compare(const nlohmann::ordered_json& report) {
+  for (const auto& [key, value] : report.items()) {
+    if (value.is_string())
+      std::printf("%s: %s\n", key.c_str(), value.get<std::string>().c_str());
+    else if (value.is_boolean())
+      std::printf("%s: %s\n", key.c_str(), value.get<bool>() ? "yes" : "no");
+    else
+      std::printf("%s: %.9g\n", key.c_str(), value.get<double>());
+  }
+}
+
+nlohmann::json bench_scene(const cl::Context& ctx, const Volume& v, const RenderSettings& s, const Camera& cam,
+                           const BenchConfig& config, nlohmann::json scene_json) {
+  const cl::DeviceInfo& info = ctx.device();
+
+  // Per-volume work, once: upload, gradients, max norm.
+  const auto t_pre = Clock::now();
+  const DeviceVolume dv(ctx, v, s.gradients, s.density_fetch);
+  const double preprocess_wall_ms = ms_since(t_pre);
+  DeviceRenderer renderer(ctx);
+  renderer.set_progress_threshold(0);
+  const auto t_compile = Clock::now();
+  double light_volume_ms = 0, leap_codes_ms = 0;  // made by the first frame, reused by the others
+  for (int i = 0; i < std::max(config.warmup, 1); ++i) {
+    renderer.render(dv, s, cam);  // the first one compiles
+    light_volume_ms += renderer.last_times().light_volume_ms;
+    leap_codes_ms += renderer.last_times().leap_codes_ms;
+  }
+  const double warmup_wall_ms = ms_since(t_compile);
+
+  std::vector<double> wall, kernel, readback, upload;
+  FrameTimes last;
+  for (int i = 0; i < config.runs; ++i) {
+    throw_if_interrupted();
+    const auto t0 = Clock::now();
+    renderer.render(dv, s, cam);
+    wall.push_back(ms_since(t0));
+    last = renderer.last_times();
+    kernel.push_back(last.kernel_ms);
+    readback.push_back(last.readback_ms);
+    upload.push_back(last.upload_ms);
+  }
+  const Stats w = stats(wall), k = stats(kernel), r = stats(readback), u = stats(upload);
+  const unsigned long long samples = last.primary_samples + last.shadow_samples;
+  const double samples_per_second = double(samples) / (w.median * 1e-3);
+
+  // The same frame through the scalar reference, on one thread.
+  // Median over reference_runs frames against the device median, and minimum against
+  // minimum: on a shared machine the minimums are the steadier pair.
+  nlohmann::json reference_ms = nullptr, reference_min_ms = nullptr, speedup = nullptr, speedup_min = nullptr,
+                 reference_samples = nullptr;
+  if (!config.no_reference) {
+    const auto t0 = Clock::now();
+    const auto gd = reference::central_difference_gradient(v);
+    const double ref_pre = ms_since(t0);
+    const float g_max = reference::max_gradient_norm(gd);
+    std::vector<double> ref_times;
+    reference::SampleCounts counts;
+    for (int i = 0; i < config.reference_runs; ++i) {
+      throw_if_interrupted();
+      counts = reference::SampleCounts{};
+      const reference::SampledVolume sv{v, gd, g_max, &counts};
+      const auto t1 = Clock::now();
+      reference::render(sv, s, cam);
+      ref_times.push_back(ms_since(t1));
+    }
+    const Stats ref = stats(ref_times);
+    reference_ms = ref.median;
+    reference_min_ms = ref.min;
+    speedup = ref.median / w.median;
+    speedup_min = ref.min / w.min;
+    reference_samples = {{"primary", counts.primary}, {"shadow", counts.shadow}, {"preprocess_ms", ref_pre},
+                         {"runs", config.reference_runs}};
+  }
+
+  const bool on_the_fly = dv.gradient_storage() == GradientStorage::on_the_fly;
+  const bool image = dv.density_fetch() == DensityFetch::image;
+  nlohmann::json j;
+  j["version"] = VOLRENDER_VERSION;
+  j["device"] = info.name;
+  j["platform"] = info.platform_name;
+  j["device_version"] = info.version;
+  j["host_threads"] = std::thread::hardware_concurrency();
+  j["scene"] = std::move(scene_json);
+  j["volume"] = {{"name", v.source.name}, {"dims", {v.dims.x, v.dims.y, v.dims.z}}, {"voxels", v.voxel_count()}};
+  j["width"] = s.width;
+  j["height"] = s.height;
+  j["shadows"] = s.shadows == Shadows::rays ? "rays" : s.shadows == Shadows::volume ? "volume" : "none";
+  j["runs"] = config.runs;
+  j["warmup"] = config.warmup;
+  j["frame_ms_median"] = w.median;
+  j["frame_ms_min"] = w.min;
+  j["frame_ms_max"] = w.max;
+  j["kernels"] = {{"ray_march_ms_median", k.median}, {"ray_march_ms_min", k.min}, {"ray_march_ms_max", k.max},
+                  {"uploads_ms_median", u.median},   {"uploads_ms_min", u.min},    {"uploads_ms_max", u.max},
+                  {"readback_ms_median", r.median},  {"readback_ms_min", r.min},   {"readback_ms_max", r.max},
+                  {"volume_upload_ms", dv.times().upload_ms}, {"gradient_ms", dv.times().gradient_ms},
+                  {"max_norm_ms", dv.times().norm_ms}, {"macrocell_ms", dv.times().macrocell_ms},
+                  {"light_volume_ms", s.shadows == Shadows::volume ? nlohmann::json(light_volume_ms) : nlohmann::json(nullptr)},
+                  {"leap_codes_host_ms", leap_codes_ms}};
+  j["volume_device_bytes"] = dv.device_bytes();
+  j["gradients"] = on_the_fly ? "on-the-fly" : "stored";
+  j["density_fetch"] = image ? "image" : "buffer";
+  j["device_type"] = info.type_name();
+  j["preprocess_wall_ms"] = preprocess_wall_ms;
+  j["warmup_wall_ms"] = warmup_wall_ms;
+  j["samples"] = {{"primary", last.primary_samples}, {"shadow", last.shadow_samples}};
+  j["samples_per_second"] = samples_per_second;
+  j["reference_frame_ms"] = reference_ms;
+  j["speedup_vs_reference"] = speedup;
+  j["reference_frame_ms_min"] = reference_min_ms;
+  j["speedup_vs_reference_min"] = speedup_min;
+  j["reference_samples"] = reference_samples;
+  return j;
+}
+
+void print_bench(const nlohmann::json& j) {
+  const auto& kn = j["kernels"];
+  auto num = [](const nlohmann::json& v) { return v.get<double>(); };
+  const std::string shadows = j["shadows"];
+  std::printf("device: %s (%s)\n", j["device"].get<std::string>().c_str(), j["platform"].get<std::string>().c_str());
+  std::printf("scene: %s, %dx%d, %zu voxels, %s\n", j["volume"]["name"].get<std::string>().c_str(), j["width"].get<int>(),
+              j["height"].get<int>(), j["volume"]["voxels"].get<size_t>(),
+              shadows == "rays" ? "shadow rays" : shadows == "volume" ? "light volume" : "no shadows");
+  std::printf("volume on device: %.1f MiB, gradients %s, densities from the %s\n",
+              double(j["volume_device_bytes"].get<size_t>()) / (1024.0 * 1024.0),
+              j["gradients"] == "on-the-fly" ? "on the fly" : "stored",
+              j["density_fetch"] == "image" ? "3-D image" : "buffer");
+  std::printf("%-28s %10s %10s %10s\n", "per volume (once)", "ms", "", "");
+  std::printf("  %-26s %10.2f\n", "upload density", num(kn["volume_upload_ms"]));
+  std::printf("  %-26s %10.2f\n", "gradient kernel", num(kn["gradient_ms"]));
+  std::printf("  %-26s %10.2f\n", "max-norm reduction", num(kn["max_norm_ms"]));
+  std::printf("  %-26s %10.2f\n", "macrocell min/max", num(kn["macrocell_ms"]));
+  if (shadows == "volume") std::printf("  %-26s %10.2f\n", "light volume", num(kn["light_volume_ms"]));
+  std::printf("  %-26s %10.2f\n", "wall (incl. compile)", num(j["preprocess_wall_ms"]));
+  std::printf("%-28s %10s\n", "per classifier/TF change", "ms");
+  std::printf("  %-26s %10.2f\n", "leap codes (host wall)", num(kn["leap_codes_host_ms"]));
+  std::printf("%-28s %10s %10s %10s\n", "per frame", "median ms", "min ms", "max ms");
+  std::printf("  %-26s %10.2f %10.2f %10.2f\n", "ray march kernel", num(kn["ray_march_ms_median"]),
+              num(kn["ray_march_ms_min"]), num(kn["ray_march_ms_max"]));
+  std::printf("  %-26s %10.2f %10.2f %10.2f\n", "uploads (params, TF)", num(kn["uploads_ms_median"]),
+              num(kn["uploads_ms_min"]), num(kn["uploads_ms_max"]));
+  std::printf("  %-26s %10.2f %10.2f %10.2f\n", "readback (image, counts)", num(kn["readback_ms_median"]),
+              num(kn["readback_ms_min"]), num(kn["readback_ms_max"]));
+  std::printf("  %-26s %10.2f %10.2f %10.2f\n", "frame wall", num(j["frame_ms_median"]), num(j["frame_ms_min"]),
+              num(j["frame_ms_max"]));
+  const unsigned long long primary = j["samples"]["primary"], shadow = j["samples"]["shadow"];
+  std::printf("samples: %llu primary + %llu shadow = %.1f M samples/s\n", primary, shadow,
+              num(j["samples_per_second"]) * 1e-6);
+  if (!j["reference_frame_ms"].is_null())
+    std::printf("reference (1 thread): median %.1f ms, min %.1f ms; speed-up %.2fx (medians), %.2fx (minimums)\n",
+                num(j["reference_frame_ms"]), num(j["reference_frame_ms_min"]), num(j["speedup_vs_reference"]),
+                num(j["speedup_vs_reference_min"]));
+}
+
+}  // namespace vr::app
