@@ -6,9 +6,10 @@
 set -euo pipefail
 
 packages=(g++ make cmake pkg-config ocl-icd-opencl-dev opencl-headers pocl-opencl-icd clinfo
-          libglm-dev libstb-dev catch2 libcli11-dev nlohmann-json3-dev zlib1g-dev nettle-dev)
+          libglm-dev libstb-dev catch2 libcli11-dev nlohmann-json3-dev zlib1g-dev nettle-dev
+          python3-dev pybind11-dev python3-numpy)
 if [[ "${1:-}" == "--test" ]]; then
-  packages+=(oclgrind clang libclang-rt-14-dev)
+  packages+=(oclgrind clang libclang-rt-14-dev python3-pytest)
 fi
 
 missing=()

@@ -1,0 +1,101 @@
+"""volrender: render NumPy volumes with volrender's OpenCL ray-caster (or its scalar reference).
+
+Keyword arguments are the CLI's long flags with underscores (``blend="mip"``,
+``light_offset=(5, 0, 0)``, ``opacity_points=[(0, 0), (1, 0.8)]``); a ``scene`` is a dict or a
+JSON path with the keys of ``volrender render --scene``. Arrays are indexed ``[z, y, x]`` (C order:
+x fastest, the volume's own storage order); spacing and origin are (x, y, z) as on the command
+line. Errors raise volrender.Error subclasses carrying the CLI's one-line messages. See README.md
+"Python".
+"""
+import os as _os
+
+import numpy as _np
+
+from ._volrender import (  # noqa: F401
+    DeviceLimitError,
+    Error,
+    InputError,
+    KernelBuildError,
+    NoDeviceError,
+    Volume,
+    __version__,
+    devices,
+)
+from . import _volrender
+
+__all__ = ["devices", "load", "Volume", "Renderer", "Image", "save", "compare", "Error", "InputError",
+           "NoDeviceError", "KernelBuildError", "DeviceLimitError"]
+
+_DEFAULT_ENCODE = {"gamma": 2.2, "background": (0.0, 0.0, 0.0), "alpha": False}
+
+
+class Image(_np.ndarray):
+    """A render: (H, W, 4) float32 premultiplied linear RGBA, row 0 at the top.
+
+    ``encode`` holds the render's gamma, background and alpha options: save() and Jupyter's
+    display (``_repr_png_``) encode the image with them unless told otherwise.
+    """
+
+    def __new__(cls, pixels, encode=None):
+        obj = _np.asarray(pixels).view(cls)
+        obj.encode = dict(encode or _DEFAULT_ENCODE)
+        return obj
+
+    def __array_finalize__(self, obj):
+        self.encode = dict(getattr(obj, "encode", None) or _DEFAULT_ENCODE)
+
+    def _repr_png_(self):
+        if self.ndim != 3 or self.shape[2] != 4:
+            return None  # a slice of an image: no picture, the array's text
+        return _volrender._encode(_np.asarray(self), self.encode, "png")
+
+    def display(self):
+        """(H, W, 3) float32 in [0, 1] as the PNG shows it (over the background, gamma-encoded):
+        what matplotlib's imshow wants."""
+        rgba = _np.asarray(self, dtype=_np.float32)
+        enc = self.encode
+        rgb = rgba[..., :3] + (1.0 - rgba[..., 3:4]) * _np.asarray(enc["background"], dtype=_np.float32)
+        return _np.clip(rgb, 0.0, 1.0) ** _np.float32(1.0 / enc["gamma"])
+
+
+def load(path=None, **file_options):
+    """A volume file (.bin, .nrrd/.nhdr, .mhd/.mha, .vtk, raw with dims=, dtype=) or, without a
+    path, procedural="NAME[:N]" (default: the plume); file_options are the CLI's volume options
+    (range=(lo, hi), nan_as=, world="physical", dims=, dtype=, endian=, spacing=, header_bytes=,
+    max_voxels=, seed=), mapped and placed as the CLI does."""
+    return _volrender._load(path, file_options)
+
+
+class Renderer(_volrender.Renderer):
+    """A device (platform, device: index or name substring, as --platform/--device; the
+    VOLRENDER_PLATFORM/VOLRENDER_DEVICE variables and the default rule as the CLI) or
+    backend="reference". Keeps the device, the last uploaded volume and the compiled kernels from
+    call to call; ``counters`` says how often it prepared a volume or compiled a program."""
+
+    def render(self, volume, scene=None, /, **options):
+        """Renders a Volume; options are render's long flags with underscores (not volume input,
+        outputs, frames, orbit or sequence). Returns an Image (H, W, 4). The GIL is released
+        while rendering; Ctrl-C raises KeyboardInterrupt between tiles."""
+        pixels, encode = self._render(volume, scene, options)
+        return Image(pixels, encode)
+
+    def bench(self, volume, scene=None, /, **options):
+        """``volrender bench --json``'s object: render options plus runs=, warmup=,
+        reference_runs=, no_reference=."""
+        return self._bench(volume, scene, options)
+
+
+def compare(volume, scene=None, /, **options):
+    """``volrender compare``'s keys as a dict (within_tolerance a bool): the scene on the device
+    (platform=, device=) and on the reference; tolerance=(max_abs, max_frac_over_1_255)."""
+    return _volrender._compare(volume, scene, options)
+
+
+def save(image, path, gamma=None, background=None, alpha=None):
+    """Writes .png or .pfm with the CLI's bytes; gamma, background and alpha default to the
+    render's own options (an Image's ``encode``), else 2.2, (0, 0, 0) and False."""
+    encode = dict(getattr(image, "encode", None) or _DEFAULT_ENCODE)
+    for key, value in (("gamma", gamma), ("background", background), ("alpha", alpha)):
+        if value is not None:
+            encode[key] = value
+    _volrender._save(_np.asarray(image), _os.fspath(path), encode)
