@@ -1,6 +1,7 @@
 # The Python module: volrender/ (pure Python) + _volrender (C++ over vr_core), laid out as a
 # package in <build>/python/volrender so PYTHONPATH=<build>/python imports the build's module.
-pybind11_add_module(_volrender MODULE module.cpp session.cpp)
+# NO_EXTRAS: no link-time optimisation (its serial LTRANS link costs minutes on a 2-core machine).
+pybind11_add_module(_volrender MODULE NO_EXTRAS module.cpp session.cpp)
 target_link_libraries(_volrender PRIVATE vr_core)
 target_include_directories(_volrender PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(_volrender PRIVATE -Wall -Wextra -Wshadow)

@@ -427,7 +427,10 @@ PYBIND11_MODULE(_volrender, m) {
   py::register_exception_translator(translate);
   vr::set_interrupt_poll(python_interrupted);
 
-  py::class_<PyVolume>(m, "Volume")
+  py::class_<PyVolume>(m, "Volume",
+                       "A volume from a 3-D NumPy array indexed [z, y, x] (float32, float64, uint8, int8, uint16, "
+                       "int16, uint32 or int32; any memory order). spacing and origin are (x, y, z); values map "
+                       "min..max to [0, 1] unless range=(lo, hi) (a clamped window) or as_stored=True. Immutable.")
       .def(py::init(&make_volume), "array"_a, "spacing"_a = std::array<double, 3>{1, 1, 1},
            "origin"_a = std::array<double, 3>{0, 0, 0}, "range"_a = py::none(), "as_stored"_a = false,
            "world"_a = "normalized", "nan_as"_a = py::none(), "max_voxels"_a = vr::VolumeLimits{}.max_voxels)
@@ -451,7 +454,7 @@ PYBIND11_MODULE(_volrender, m) {
                std::to_string(v.dims.z) + " (x, y, z) from " + v.source.name + ", " + v.source.mapping + ">";
       });
 
-  py::class_<PyRenderer>(m, "Renderer")
+  py::class_<PyRenderer>(m, "Renderer", "The device (or the reference backend) and its caches; see volrender.Renderer.")
       .def(py::init(&make_renderer), "platform"_a = py::none(), "device"_a = py::none(), "backend"_a = "opencl")
       .def("_render", &render)
       .def("_bench", &bench)
