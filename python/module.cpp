@@ -380,11 +380,11 @@ py::object bench(PyRenderer& r, const PyVolume& volume, const py::object& scene,
 py::object compare(const PyVolume& volume, const py::object& scene, const py::dict& options) {
   auto c = parse(Kind::compare, options, scene);
   const app::ResolvedRender rr = app::resolve_for(*volume.v, c->render);
-  const EncodeOptions enc = c->render.encode_options();
+  c->render.encode_options();  // checks the output keywords, as the CLI's compare does
   nlohmann::ordered_json j;
   {
     py::gil_scoped_release nogil;
-    j = compare_backends(c->device, *volume.v, rr.settings, rr.camera, enc.background, app::tolerance_from(c->tolerance));
+    j = compare_backends(c->device, *volume.v, rr.settings, rr.camera, app::tolerance_from(c->tolerance));
   }
   return to_python(j);
 }

@@ -1,8 +1,8 @@
-// The state behind volrender.Renderer: the device and its context, the renderer with its compiled
-// programs and per-frame buffers, and the last volume prepared (uploaded to the device, or its
-// gradients for the reference backend), so a loop of renders in Python costs what the CLI's
-// --frames does. Everything in the module that touches a renderer is in this file and
-// session.cpp, so a change of the renderers' interface lands here only.
+// The state behind volrender.Renderer: the backend the CLI's make_backend() chooses (a device with
+// its context, compiled programs and per-frame buffers, or the reference) and the last volume
+// prepared on it, so a loop of renders in Python costs what the CLI's --frames does. Everything
+// in the module that touches a renderer is in this file and session.cpp, so a change of the
+// renderers' interface lands here only.
 #pragma once
 #include <memory>
 #include <mutex>
@@ -18,7 +18,12 @@
 #include "image/compare.h"
 #include "image/image.h"
 #include "render/renderer.h"
+#include "scene/backend.h"
 #include "volume/volume.h"
+
+namespace vr {
+class DeviceBackend;
+}
 
 namespace vr::python {
 
@@ -35,8 +40,8 @@ class Session {
   explicit Session(const app::DeviceOptions& options);
   ~Session();
 
-  bool reference() const { return !ctx_; }
-  const cl::DeviceInfo* device() const { return ctx_ ? &ctx_->device() : nullptr; }
+  bool reference() const { return !device_; }
+  const cl::DeviceInfo* device() const;  // nullptr for the reference
 
   // Thread-safe (one render at a time per session); call without the GIL.
   Image render(const std::shared_ptr<const Volume>& volume, const RenderSettings& settings, const Camera& camera);
@@ -48,17 +53,19 @@ class Session {
   FrameTimes last_times() const;
 
  private:
-  struct Prepared;  // the last volume and what was made from it
   mutable std::mutex mutex_;
-  std::unique_ptr<cl::Context> ctx_;
-  std::unique_ptr<DeviceRenderer> renderer_;
-  std::unique_ptr<Prepared> prepared_;
+  std::unique_ptr<Backend> backend_;
+  DeviceBackend* device_ = nullptr;  // backend_ when it is the device's
+  // The volume prepared on the backend and the layout it was prepared for.
+  std::shared_ptr<const Volume> volume_;
+  GradientStorage gradients_ = GradientStorage::automatic;
+  DensityFetch fetch_ = DensityFetch::automatic;
   Counters counters_;
 };
 
 // `compare` on the device the options select: its keys and values.
 nlohmann::ordered_json compare_backends(const app::DeviceOptions& options, const Volume& volume,
-                                        const RenderSettings& settings, const Camera& camera, glm::vec3 background,
+                                        const RenderSettings& settings, const Camera& camera,
                                         std::optional<Tolerance> tolerance);
 
 }  // namespace vr::python

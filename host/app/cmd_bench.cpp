@@ -38,7 +38,7 @@ void add_bench_command(CLI::App& app) {
   cmd->callback([cmd, a] {
     install_interrupt_handler();
     apply_scene_file(*cmd, a->scene);
-    if (a->device.backend_kind() != Backend::opencl) throw InputError("bench times the OpenCL backend: drop --backend reference");
+    if (a->device.reference()) throw InputError("bench times the OpenCL backend: drop --backend reference");
     const Scene scene = load_scene(a->volume, a->render);
     const cl::Context ctx(a->device.select());
     const nlohmann::json j = bench_scene(ctx, scene.volume, scene.settings, scene.camera, a->config,

@@ -1,17 +1,12 @@
 // `volrender render` and `volrender compare`.
 #include <cstdio>
 #include <memory>
-#include <optional>
 
 #include "app/commands.h"
 #include "app/measure.h"
 #include "app/options.h"
 #include "app/render_options.h"
 #include "app/scene_file.h"
-#include "reference/gradient.h"
-#include "reference/raymarch.h"
-#include "render/device_volume.h"
-#include "render/renderer.h"
 #include "util/error.h"
 #include "util/interrupt.h"
 #include "volume/load.h"
@@ -52,27 +47,11 @@ void render_frames(const SceneArgs& a, const Volume& first, RenderSettings s, co
   const bool numbered = turntable || sequence;
   const int count = turntable ? a.run.frames : sequence ? int(a.run.sequence.size()) : 1;
   const float base_azimuth = s.camera.azimuth.value_or(0.0f);
-  std::unique_ptr<cl::Context> ctx;
-  std::unique_ptr<DeviceVolume> dv;
-  std::unique_ptr<DeviceRenderer> renderer;
-  std::vector<glm::vec4> gradients;
-  float g_max = 0;
+  // Compiled kernels stay across frames, the prepared volume across a turntable's.
+  const std::unique_ptr<Backend> backend = make_backend(a.device);
   const Volume* v = &first;
   Volume loaded;  // a sequence's current file after the first
-  auto prepare = [&] {
-    if (ctx) {
-      dv.reset();  // the previous file's device memory goes before the next one's
-      dv = std::make_unique<DeviceVolume>(*ctx, *v, s.gradients, s.density_fetch);
-    } else {
-      gradients = reference::central_difference_gradient(*v);
-      g_max = reference::max_gradient_norm(gradients);
-    }
-  };
-  if (a.device.backend_kind() == Backend::opencl) {
-    ctx = std::make_unique<cl::Context>(a.device.select());
-    renderer = std::make_unique<DeviceRenderer>(*ctx);
-  }
-  prepare();
+  backend->prepare(*v, s);
   for (int f = 0; f < count; ++f) {
     throw_if_interrupted();
     if (turntable) {
@@ -84,16 +63,10 @@ void render_frames(const SceneArgs& a, const Volume& first, RenderSettings s, co
       loaded = Volume{};  // at most two volumes in memory: the first file's and this one
       loaded = load_volume_file(a.run.sequence[size_t(f)], a.volume.load_options());
       v = &loaded;
-      prepare();
+      backend->prepare(*v, s);
     }
     const Camera cam = make_camera(s.camera, *v, s.width, s.height);
-    Image img;
-    if (renderer) {
-      img = renderer->render(*dv, s, cam);
-    } else {
-      const reference::SampledVolume sv{*v, gradients, g_max};
-      img = reference::render(sv, s, cam);
-    }
+    const Image img = backend->render(s, cam).rgba;
     throw_if_interrupted();
     write_image(numbered ? frame_path(a.run.out, f) : a.run.out, img, enc);
     if (numbered) {
@@ -138,10 +111,11 @@ void add_compare_command(CLI::App& app) {
     install_interrupt_handler();
     apply_scene_file(*cmd, a->scene);
     const Scene scene = load_scene(a->volume, a->render);
-    const EncodeOptions enc = a->render.encode_options();
+    a->render.encode_options();  // checks the output flags (compare writes no image of the render)
+    if (a->device.reference()) throw InputError("compare renders on a device and with the reference: drop --backend reference");
     const cl::Context ctx(a->device.select());
     const auto report =
-        compare_backends(ctx, scene.volume, scene.settings, scene.camera, enc.background, tolerance_from(*tolerance), *diff);
+        compare_backends(ctx, scene.volume, scene.settings, scene.camera, tolerance_from(*tolerance), *diff);
     print_compare(report);
     if (!report["within_tolerance"].get<bool>())
       throw Error(kExitFailure, std::string("device and reference images differ beyond the tolerance") +

@@ -4,13 +4,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <limits>
 #include <thread>
 
-#include "reference/gradient.h"
-#include "reference/raymarch.h"
-#include "render/device_volume.h"
-#include "render/frame.h"
-#include "render/renderer.h"
+#include "reference/backend.h"
+#include "render/device_backend.h"
 #include "util/error.h"
 #include "util/interrupt.h"
 
@@ -32,35 +30,43 @@ Stats stats(std::vector<double> v) {
 
 }  // namespace
 
+// Per-mode default tolerances of `compare` on raw premultiplied RGBA (README "Accuracy").
 // Trilinear: the same samples on both sides, so only float rounding differs (measured ~3e-6 on
 // PoCL); no channel may be off by more than 1/255, the 8-bit display step. Nearest: a sample
 // exactly between two voxels may round to either, so the difference is unbounded on a few
-// pixels: bound their fraction.
+// pixels: bound their fraction (0.5 %) and the mean error over the image.
 Tolerance default_tolerance(const RenderSettings& s) {
-  if (s.interp == Interp::nearest) return {1.0, 0.005};
-  return {1.0 / 255.0, 0.0};
+  if (s.interp == Interp::nearest) return {std::numeric_limits<double>::max(), kNearestMaxFracOver, kNearestMaxMean};  // NaN still fails
+  return {1.0 / 255.0, 0.0, 1.0 / 255.0};
 }
 
 nlohmann::ordered_json compare_backends(const cl::Context& ctx, const Volume& v, const RenderSettings& s,
-                                        const Camera& camera, glm::vec3 background,
-                                        std::optional<Tolerance> tolerance, const std::string& diff_path) {
+                                        const Camera& cam, std::optional<Tolerance> tolerance,
+                                        const std::string& diff_path) {
+  DeviceBackend device(ctx);
+  device.prepare(v, s);
+  const Image dev = device.render(s, cam).rgba;
+  reference::ReferenceBackend reference;
+  reference.prepare(v, s);
+  const Image ref = reference.render(s, cam).rgba;
+  const DeviceVolume& dv = device.volume();
   const cl::DeviceInfo& info = ctx.device();
-  const DeviceVolume dv(ctx, v, s.gradients, s.density_fetch);
-  const Image dev = DeviceRenderer(ctx).render(dv, s, camera);
-  const Image ref = render_frame_reference(v, s, camera);
   throw_if_interrupted();
-  const ImageDiff d = compare_images(ref, dev, background);
+  const ImageDiff d = compare_images(ref, dev);
   const Tolerance tol = tolerance.value_or(default_tolerance(s));
   if (!diff_path.empty()) write_diff_heatmap(diff_path, d, 4.0 / 255.0);
   nlohmann::ordered_json r;
   r["device"] = info.name + " (" + info.platform_name + ")";
-  r["density_fetch"] = dv.density_fetch() == DensityFetch::image ? "image" : "buffer";
-  r["gradients"] = dv.gradient_storage() == GradientStorage::stored ? "stored" : "on-the-fly";
+  r["density_fetch"] = mode_name(dv.density_fetch());
+  r["gradients"] = mode_name(dv.gradient_storage());
   r["max_abs_error"] = d.max_abs_error;
   r["mean_abs_error"] = d.mean_abs_error;
+  r["max_alpha_error"] = d.max_alpha_error;
+  r["mean_alpha_error"] = d.mean_alpha_error;
   r["frac_over_1_255"] = d.frac_over_1_255;
   r["tolerance_max_abs"] = tol.max_abs;
   r["tolerance_frac_over_1_255"] = tol.max_frac_over;
+  r["tolerance_mean_abs"] = tol.max_mean;
   r["within_tolerance"] = within(d, tol);
   return r;
 }
@@ -74,7 +80,10 @@ void add_compare_options(CLI::App& cmd, std::string& diff, std::vector<double>& 
 
 std::optional<Tolerance> tolerance_from(const std::vector<double>& t) {
   if (t.size() != 2) return std::nullopt;
-  return Tolerance{t[0], t[1]};
+  Tolerance tol;
+  tol.max_abs = t[0];
+  tol.max_frac_over = t[1];
+  return tol;
 }
 
 void add_bench_options(CLI::App& cmd, BenchConfig& c, std::string& json) {
@@ -104,16 +113,18 @@ nlohmann::json bench_scene(const cl::Context& ctx, const Volume& v, const Render
                            const BenchConfig& config, nlohmann::json scene_json) {
   const cl::DeviceInfo& info = ctx.device();
 
+  DeviceBackend device(ctx);
   // Per-volume work, once: upload, gradients, max norm.
   const auto t_pre = Clock::now();
-  const DeviceVolume dv(ctx, v, s.gradients, s.density_fetch);
+  device.prepare(v, s);
   const double preprocess_wall_ms = ms_since(t_pre);
-  DeviceRenderer renderer(ctx);
+  const DeviceVolume& dv = device.volume();
+  DeviceRenderer& renderer = device.renderer();
   renderer.set_progress_threshold(0);
   const auto t_compile = Clock::now();
   double light_volume_ms = 0, leap_codes_ms = 0;  // made by the first frame, reused by the others
   for (int i = 0; i < std::max(config.warmup, 1); ++i) {
-    renderer.render(dv, s, cam);  // the first one compiles
+    device.render(s, cam);  // the first one compiles
     light_volume_ms += renderer.last_times().light_volume_ms;
     leap_codes_ms += renderer.last_times().leap_codes_ms;
   }
@@ -124,7 +135,7 @@ nlohmann::json bench_scene(const cl::Context& ctx, const Volume& v, const Render
   for (int i = 0; i < config.runs; ++i) {
     throw_if_interrupted();
     const auto t0 = Clock::now();
-    renderer.render(dv, s, cam);
+    device.render(s, cam);
     wall.push_back(ms_since(t0));
     last = renderer.last_times();
     kernel.push_back(last.kernel_ms);
@@ -141,18 +152,16 @@ nlohmann::json bench_scene(const cl::Context& ctx, const Volume& v, const Render
   nlohmann::json reference_ms = nullptr, reference_min_ms = nullptr, speedup = nullptr, speedup_min = nullptr,
                  reference_samples = nullptr;
   if (!config.no_reference) {
+    reference::ReferenceBackend reference;
     const auto t0 = Clock::now();
-    const auto gd = reference::central_difference_gradient(v);
+    reference.prepare(v, s);
     const double ref_pre = ms_since(t0);
-    const float g_max = reference::max_gradient_norm(gd);
     std::vector<double> ref_times;
-    reference::SampleCounts counts;
+    SampleTotals counts;
     for (int i = 0; i < config.reference_runs; ++i) {
       throw_if_interrupted();
-      counts = reference::SampleCounts{};
-      const reference::SampledVolume sv{v, gd, g_max, &counts};
       const auto t1 = Clock::now();
-      reference::render(sv, s, cam);
+      counts = reference.render(s, cam).samples;
       ref_times.push_back(ms_since(t1));
     }
     const Stats ref = stats(ref_times);
@@ -164,8 +173,6 @@ nlohmann::json bench_scene(const cl::Context& ctx, const Volume& v, const Render
                          {"runs", config.reference_runs}};
   }
 
-  const bool on_the_fly = dv.gradient_storage() == GradientStorage::on_the_fly;
-  const bool image = dv.density_fetch() == DensityFetch::image;
   nlohmann::json j;
   j["version"] = VOLRENDER_VERSION;
   j["device"] = info.name;
@@ -190,8 +197,8 @@ nlohmann::json bench_scene(const cl::Context& ctx, const Volume& v, const Render
                   {"light_volume_ms", s.shadows == Shadows::volume ? nlohmann::json(light_volume_ms) : nlohmann::json(nullptr)},
                   {"leap_codes_host_ms", leap_codes_ms}};
   j["volume_device_bytes"] = dv.device_bytes();
-  j["gradients"] = on_the_fly ? "on-the-fly" : "stored";
-  j["density_fetch"] = image ? "image" : "buffer";
+  j["gradients"] = mode_name(dv.gradient_storage());
+  j["density_fetch"] = mode_name(dv.density_fetch());
   j["device_type"] = info.type_name();
   j["preprocess_wall_ms"] = preprocess_wall_ms;
   j["warmup_wall_ms"] = warmup_wall_ms;

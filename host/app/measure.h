@@ -15,13 +15,13 @@ namespace vr::app {
 // Per-mode default tolerances of `compare` (README "Accuracy").
 Tolerance default_tolerance(const RenderSettings& s);
 
-// Renders the scene on the device and with the reference and compares the displayed images over
-// `background`. Keys in print order: device, density_fetch, gradients, max_abs_error,
-// mean_abs_error, frac_over_1_255, tolerance_max_abs, tolerance_frac_over_1_255,
-// within_tolerance (a boolean; printed yes|no).
+// Renders the scene on the device of `ctx` and with the reference and compares the raw
+// premultiplied RGBA. Keys in print order: device, density_fetch, gradients, max_abs_error,
+// mean_abs_error, max_alpha_error, mean_alpha_error, frac_over_1_255, tolerance_max_abs,
+// tolerance_frac_over_1_255, tolerance_mean_abs, within_tolerance (a boolean; printed yes|no).
 nlohmann::ordered_json compare_backends(const cl::Context& ctx, const Volume& volume, const RenderSettings& settings,
-                                        const Camera& camera, glm::vec3 background,
-                                        std::optional<Tolerance> tolerance, const std::string& diff_path = "");
+                                        const Camera& camera, std::optional<Tolerance> tolerance,
+                                        const std::string& diff_path = "");
 // --diff FILE and --tolerance MAX_ABS,MAX_FRAC of `compare`.
 void add_compare_options(CLI::App& cmd, std::string& diff, std::vector<double>& tolerance);
 // The tolerance given, else none (the per-mode default).

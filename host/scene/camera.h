@@ -9,12 +9,10 @@
 
 #include <glm/glm.hpp>
 
-#include "kernels/shared_types.h"
+#include "scene/modes.h"
 #include "volume/volume.h"
 
 namespace vr {
-
-enum class Projection { perspective, orthographic };
 
 struct Camera {
   glm::vec3 position{0.0f}, look_at{0.0f, 0.0f, 1.0f}, up{0.0f, 1.0f, 0.0f};
@@ -48,15 +46,7 @@ struct CameraSpec {
 // view direction, fov outside (0, 180), orbit combined with an explicit position).
 Camera make_camera(const CameraSpec& spec, const Volume& volume, int width, int height);
 
-// Orthonormal basis (forward, right, up) of the convention above.
-struct CameraBasis {
-  glm::vec3 forward, right, up;
-};
-CameraBasis camera_basis(const Camera& camera);
-
 // The distance at which the box's bounding sphere fits the view.
 float fitted_distance(const Volume& volume, float fov_degrees, int width, int height);
-
-gpu::CameraDesc make_camera_desc(const Camera& camera);
 
 }  // namespace vr
