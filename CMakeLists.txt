@@ -42,9 +42,20 @@ add_custom_command(
   COMMENT "Embedding OpenCL kernels"
   VERBATIM)
 
+# The default scene (data/README.md): one frame of `volrender simulate`, embedded like the kernels.
+set(VR_DEFAULT_SCENE ${CMAKE_SOURCE_DIR}/data/smoke_plume.nrrd)
+set(VR_EMBEDDED_SCENE ${CMAKE_BINARY_DIR}/generated/embedded_default_scene.cpp)
+add_custom_command(
+  OUTPUT ${VR_EMBEDDED_SCENE}
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${VR_EMBEDDED_SCENE} -DINPUT=${VR_DEFAULT_SCENE} -DSYMBOL=embedded_default_scene
+          -P ${CMAKE_SOURCE_DIR}/scripts/embed_data.cmake
+  DEPENDS ${VR_DEFAULT_SCENE} ${CMAKE_SOURCE_DIR}/scripts/embed_data.cmake
+  COMMENT "Embedding the default scene"
+  VERBATIM)
+
 # Libraries, each depending only on those below it (README "Code map"):
-#   vr_app (app/) -> vr_device (cl/, render/, embedded kernels) and vr_reference (reference/)
-#   -> vr_scene (scene/) -> vr_base (volume/, image/, util/).
+#   vr_app (app/) -> vr_device (cl/, render/, sim/, embedded kernels) and vr_reference (reference/)
+#   -> vr_scene (scene/) -> vr_base (volume/, image/, util/, the embedded default scene).
 # vr_scene and vr_reference find a poisoned CL/ folder first on their include path, so a stray
 # OpenCL header there fails the build: the reference cannot share code with the device path
 # through the OpenCL layer. vr_core is all of it, for the executable, the tests and the fuzzers.
@@ -67,7 +78,7 @@ endfunction()
 find_package(Threads REQUIRED)
 
 vr_folder_sources(VR_BASE_SOURCES volume image util)
-vr_library(vr_base ${VR_BASE_SOURCES})
+vr_library(vr_base ${VR_BASE_SOURCES} ${VR_EMBEDDED_SCENE})
 target_include_directories(vr_base SYSTEM PUBLIC ${STB_INCLUDE_DIR})
 target_link_libraries(vr_base PUBLIC glm::glm nlohmann_json::nlohmann_json ZLIB::ZLIB Threads::Threads)
 
@@ -82,7 +93,7 @@ vr_library(vr_reference ${VR_REFERENCE_SOURCES})
 target_include_directories(vr_reference BEFORE PRIVATE ${VR_NO_OPENCL_INCLUDE})
 target_link_libraries(vr_reference PUBLIC vr_scene)
 
-vr_folder_sources(VR_DEVICE_SOURCES cl render)
+vr_folder_sources(VR_DEVICE_SOURCES cl render sim)
 vr_library(vr_device ${VR_DEVICE_SOURCES} ${VR_EMBEDDED})
 target_link_libraries(vr_device PUBLIC vr_scene OpenCL::OpenCL PkgConfig::NETTLE)
 

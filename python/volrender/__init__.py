@@ -60,7 +60,7 @@ class Image(_np.ndarray):
 
 def load(path=None, **file_options):
     """A volume file (.bin, .nrrd/.nhdr, .mhd/.mha, .vtk, raw with dims=, dtype=) or, without a
-    path, procedural="NAME[:N]" (default: the plume); file_options are the CLI's volume options
+    path, procedural="NAME[:N]" (neither: the CLI's default scene); file_options are the CLI's volume options
     (range=(lo, hi), nan_as=, world="physical", dims=, dtype=, endian=, spacing=, header_bytes=,
     max_voxels=, seed=), mapped and placed as the CLI does."""
     return _volrender._load(path, file_options)
