@@ -188,7 +188,7 @@ std::unique_ptr<Command> parse(Kind kind, const py::dict& kwargs, const py::obje
   } else {
     app::add_render_options(app, c->render);
     c->keywords = names_of(app);
-    if (kind == Kind::encode) c->keywords = {"gamma", "background", "alpha"};
+    if (kind == Kind::encode) c->keywords = {"gamma", "background", "alpha", "bit-depth", "exr-type"};
     app::add_volume_options(app, c->volume);
     app::add_device_options(app, c->device);
     app::add_scene_file_options(app, c->scene_file);
@@ -244,7 +244,10 @@ py::object to_python(const nlohmann::ordered_json& j) { return py::module_::impo
 
 py::tuple vec3(glm::vec3 v) { return py::make_tuple(v.x, v.y, v.z); }
 
-py::dict encode_dict(const EncodeOptions& e) { return py::dict("gamma"_a = e.gamma, "background"_a = vec3(e.background), "alpha"_a = e.alpha); }
+py::dict encode_dict(const EncodeOptions& e) {
+  return py::dict("gamma"_a = e.gamma, "background"_a = vec3(e.background), "alpha"_a = e.alpha,
+                  "bit_depth"_a = e.bit_depth, "exr_type"_a = e.exr_type == ExrType::float32 ? "float" : "half");
+}
 
 // ---- volumes
 

@@ -7,8 +7,13 @@
 #include "app/options.h"
 #include "app/render_options.h"
 #include "app/scene_file.h"
+#include "image/compare.h"
+#include "image/video.h"
+#include "reference/backend.h"
+#include "render/device_backend.h"
 #include "util/error.h"
 #include "util/interrupt.h"
+#include "util/progress.h"
 #include "volume/load.h"
 
 namespace vr::app {
@@ -18,8 +23,9 @@ struct SceneArgs {
   VolumeOptions volume;
   DeviceOptions device;
   RenderOptions render;
+  std::string out;
   SceneFileOptions scene;
-  RenderRunOptions run;  // render only
+  RenderRunOptions run;  // render only: what it writes
 };
 
 void add_scene_args(CLI::App& cmd, SceneArgs& a) {
@@ -29,19 +35,55 @@ void add_scene_args(CLI::App& cmd, SceneArgs& a) {
   add_scene_file_options(cmd, a.scene);
 }
 
+// NAME.mp4 -> NAME.png (the base of --keep-frames' numbered PNGs).
+std::string png_beside(const std::string& out) {
+  const auto dot = out.find_last_of('.');
+  return out.substr(0, dot) + ".png";
+}
+
+// Checks the output flags before any work: the formats by extension, video only for several
+// frames, the video flags only with a video.
+void check_outputs(const SceneArgs& a) {
+  const auto codec = video_codec_for(a.run.out);
+  if (!codec && !is_image_path(a.run.out))
+    throw InputError(a.run.out + ": unknown output format '." + lower_extension(a.run.out) +
+                     "' (expected .png, .pfm, .exr, .mp4 or .webm)");
+  if (codec) {
+    if (a.run.frames == 0 && a.run.sequence.empty())
+      throw InputError(a.run.out + ": video output needs --frames N (an orbit) or --sequence FILE...");
+    validate_video_options(*codec, VideoOptions{a.run.fps.value_or(24), a.run.crf});
+  } else if (a.run.fps || a.run.crf || a.run.keep_frames) {
+    throw InputError("--fps, --crf and --keep-frames need a video --out (.mp4 or .webm)");
+  }
+  if (!a.run.depth.empty() && lower_extension(a.run.depth) != "pfm")
+    throw InputError(a.run.depth + ": --depth writes a one-channel .pfm (an .exr --out carries depth as its Z channel)");
+}
+
 // Renders one or more frames (a turntable when frames > 0, a time series with --sequence) on the
 // chosen backend, reusing the compiled kernels across frames and the preprocessed volume across
-// a turntable's. `first` is the volume of frame 0 (of a sequence: its first file).
+// a turntable's. `first` is the volume of frame 0 (of a sequence: its first file). Each frame
+// goes to its numbered image, or into the video.
 void render_frames(const SceneArgs& a, const Volume& first, RenderSettings s, const EncodeOptions& enc) {
   const bool turntable = a.run.frames > 0, sequence = !a.run.sequence.empty();
   const bool numbered = turntable || sequence;
   const int count = turntable ? a.run.frames : sequence ? int(a.run.sequence.size()) : 1;
+  const ProgressMode progress_mode =
+      a.run.quiet ? ProgressMode::never : a.run.progress ? ProgressMode::always : ProgressMode::automatic;
+  // The encoder starts (and is checked) before the first frame; it is stopped and its file
+  // removed if anything below throws, Ctrl-C included.
+  std::unique_ptr<VideoWriter> video;
+  if (video_codec_for(a.run.out))
+    video = std::make_unique<VideoWriter>(a.run.out, s.width, s.height, VideoOptions{a.run.fps.value_or(24), a.run.crf});
   const float base_azimuth = s.camera.azimuth.value_or(0.0f);
   // Compiled kernels stay across frames, the prepared volume across a turntable's.
   const std::unique_ptr<Backend> backend = make_backend(a.device);
   const Volume* v = &first;
   Volume loaded;  // a sequence's current file after the first
   backend->prepare(*v, s);
+  // Several frames show one line for the frames, not one per frame's tiles.
+  if (auto* device = dynamic_cast<DeviceBackend*>(backend.get()))
+    device->renderer().set_progress_mode(numbered ? ProgressMode::never : progress_mode);
+  Progress progress(video ? "encoding: frame" : "frame", count, numbered ? progress_mode : ProgressMode::never);
   for (int f = 0; f < count; ++f) {
     throw_if_interrupted();
     if (turntable) {
@@ -58,14 +100,16 @@ void render_frames(const SceneArgs& a, const Volume& first, RenderSettings s, co
     const Camera cam = make_camera(s.camera, *v, s.width, s.height);
     const Image img = backend->render(s, cam).rgba;
     throw_if_interrupted();
-    write_image(numbered ? frame_path(a.run.out, f) : a.run.out, img, enc);
-    if (numbered) {
-      const int width = 40, done = (f + 1) * width / count;
-      std::fprintf(stderr, "\rframes [%s%s] %d/%d", std::string(size_t(done), '#').c_str(),
-                   std::string(size_t(width - done), '.').c_str(), f + 1, count);
+    if (video) {
+      if (a.run.keep_frames) write_image(frame_path(png_beside(a.run.out), f), img, enc);
+      video->add_frame(encode_rgb8(img, enc));
+    } else {
+      write_image(numbered ? frame_path(a.run.out, f) : a.run.out, img, enc);
     }
+    if (!a.run.depth.empty()) write_depth_pfm(numbered ? frame_path(a.run.depth, f) : a.run.depth, img);
+    progress.update(f + 1);
   }
-  if (numbered) std::fprintf(stderr, "\n");
+  if (video) video->finish();
 }
 
 }  // namespace
@@ -85,6 +129,8 @@ void add_render_command(CLI::App& app) {
       a->volume.volume_file = a->run.sequence.front();
       a->volume.range = window ? std::vector<double>{(*window)[0], (*window)[1]} : std::vector<double>{};
     }
+    check_outputs(*a);
+    a->render.settings.depth = lower_extension(a->run.out) == "exr" || !a->run.depth.empty();
     const Scene scene = load_scene(a->volume, a->render);
     render_frames(*a, scene.volume, scene.settings, a->render.encode_options());
   });

@@ -128,6 +128,13 @@ void add_render_options(CLI::App& cmd, RenderOptions& o) {
   cmd.add_option("--frame", s.frame_index, "frame index (seeds the jitter)")->capture_default_str();
   cmd.add_option("--gamma", o.gamma, "display gamma of PNG output (1 = linear)")->capture_default_str();
   cmd.add_flag("--alpha", o.alpha, "PNG with alpha: un-premultiplied colour, no background");
+  cmd.add_option("--bit-depth", o.bit_depth, "PNG bits a channel")->check(CLI::IsMember({8, 16}))->capture_default_str();
+  cmd.add_option("--exr-type", o.exr_type, "EXR colour channels: half or float (Z is float)")
+      ->check(CLI::IsMember({"half", "float"}))
+      ->capture_default_str();
+  cmd.add_option("--depth-threshold", s.depth_threshold,
+                 "depth of compositing: the first sample where the accumulated opacity reaches this")
+      ->capture_default_str();
 }
 
 RenderSettings RenderOptions::resolve() const {
@@ -178,6 +185,8 @@ EncodeOptions RenderOptions::encode_options() const {
   if (!background.empty()) e.background = to_vec3(background);
   e.gamma = gamma;
   e.alpha = alpha;
+  e.bit_depth = bit_depth;
+  e.exr_type = exr_type == "float" ? ExrType::float32 : ExrType::half;
   if (!(gamma > 0.0f)) throw InputError("--gamma must be positive");
   return e;
 }
@@ -198,7 +207,15 @@ ResolvedRender resolve_for(const Volume& volume, const RenderOptions& render) {
 }
 
 void add_render_run_options(CLI::App& cmd, RenderRunOptions& a) {
-  cmd.add_option("--out", a.out, "output image (.png or .pfm); with --frames, NAME_0000.png ...");
+  cmd.add_option("--out", a.out,
+                 "output: image (.png, .pfm, .exr with depth as Z; with --frames or --sequence NAME_0000.png ...) "
+                 "or video (.mp4 H.264, .webm VP9; needs --frames or --sequence)");
+  cmd.add_option("--depth", a.depth, "also write the depth as a one-channel PFM (numbered like the frames)");
+  cmd.add_option("--fps", a.fps, "video frame rate (default 24)");
+  cmd.add_option("--crf", a.crf, "video quality, lower is better (default 18 for .mp4, 32 for .webm)");
+  cmd.add_flag("--keep-frames", a.keep_frames, "video: also write the frames as NAME_0000.png ...");
+  auto* progress = cmd.add_flag("--progress", a.progress, "show the progress line even when stderr is not a terminal");
+  cmd.add_flag("--quiet", a.quiet, "no progress line")->excludes(progress);
   cmd.add_option("--frames", a.frames, "turntable: render N frames orbiting the box centre")->check(CLI::Range(1, 100000));
   cmd.add_option("--orbit", a.orbit, "turntable: degrees turned over all frames")->capture_default_str();
   cmd.add_option("--sequence", a.sequence,

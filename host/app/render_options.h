@@ -23,6 +23,8 @@ struct RenderOptions {
   bool one_sided = false, no_shading = false, no_skipping = false;
   float gamma = 2.2f;
   bool alpha = false;
+  int bit_depth = 8;
+  std::string exr_type = "half";
   // Resolves the strings and vectors into `settings` (call after parsing).
   RenderSettings resolve() const;
   EncodeOptions encode_options() const;
@@ -47,10 +49,14 @@ struct ResolvedRender {
 };
 ResolvedRender resolve_for(const Volume& volume, const RenderOptions& render);
 
-// What `render` writes, not what it draws: --out, --frames, --orbit, --sequence (after the
-// volume options, which --sequence excludes).
+// What `render` writes, not what it draws: --out, --depth, the video flags, the progress line,
+// --frames, --orbit, --sequence (after the volume options, which --sequence excludes).
 struct RenderRunOptions {
   std::string out;
+  std::string depth;                  // one-channel PFM of the depth
+  std::optional<int> fps, crf;        // video
+  bool keep_frames = false;           // video: the PNGs too
+  bool progress = false, quiet = false;
   int frames = 0;
   float orbit = 360.0f;
   std::vector<std::string> sequence;  // a time series, one frame per file

@@ -35,6 +35,12 @@ void validate(const RenderSettings& s, const Volume& v) {
   if (!std::isfinite(s.iso_value)) throw InputError("--iso must be finite");
   if (s.frame_index < 0) throw InputError("frame index must be non-negative");
   if (s.light_volume_max_dim < 2 || s.light_volume_max_dim > 1024) throw InputError("--light-volume-size must be in [2, 1024]");
+  if (!(s.depth_threshold > 0.0f && s.depth_threshold <= 1.0f)) throw InputError("--depth-threshold must be in (0, 1]");
+  if (s.depth && s.blend == Blend::composite && s.composite == Composite::backward)
+    throw InputError("depth output needs --composite forward (back-to-front compositing cannot tell where the "
+                     "opacity from the front reaches --depth-threshold)");
+  if (s.depth && s.blend == Blend::composite && s.depth_threshold > s.early_termination)
+    throw InputError("--depth-threshold must not exceed --early-termination (the ray stops before reaching it)");
   for (const auto& c : s.clips)
     if (c.axis < 0 || c.axis > 2 || !(c.min <= c.max)) throw InputError("--clip needs AXIS:MIN:MAX with MIN <= MAX");
 }

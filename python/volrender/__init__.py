@@ -26,7 +26,7 @@ from . import _volrender
 __all__ = ["devices", "load", "Volume", "Renderer", "Image", "save", "compare", "Error", "InputError",
            "NoDeviceError", "KernelBuildError", "DeviceLimitError"]
 
-_DEFAULT_ENCODE = {"gamma": 2.2, "background": (0.0, 0.0, 0.0), "alpha": False}
+_DEFAULT_ENCODE = {"gamma": 2.2, "background": (0.0, 0.0, 0.0), "alpha": False, "bit_depth": 8, "exr_type": "half"}
 
 
 class Image(_np.ndarray):
@@ -91,11 +91,12 @@ def compare(volume, scene=None, /, **options):
     return _volrender._compare(volume, scene, options)
 
 
-def save(image, path, gamma=None, background=None, alpha=None):
-    """Writes .png or .pfm with the CLI's bytes; gamma, background and alpha default to the
-    render's own options (an Image's ``encode``), else 2.2, (0, 0, 0) and False."""
+def save(image, path, gamma=None, background=None, alpha=None, bit_depth=None, exr_type=None):
+    """Writes .png, .pfm or .exr with the CLI's bytes; the options default to the render's own
+    (an Image's ``encode``), else 2.2, (0, 0, 0), False, 8 and "half"."""
     encode = dict(getattr(image, "encode", None) or _DEFAULT_ENCODE)
-    for key, value in (("gamma", gamma), ("background", background), ("alpha", alpha)):
+    for key, value in (("gamma", gamma), ("background", background), ("alpha", alpha), ("bit_depth", bit_depth),
+                       ("exr_type", exr_type)):
         if value is not None:
             encode[key] = value
     _volrender._save(_np.asarray(image), _os.fspath(path), encode)
