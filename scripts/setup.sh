@@ -8,10 +8,10 @@ set -euo pipefail
 
 packages=(g++ make cmake pkg-config ocl-icd-opencl-dev opencl-headers pocl-opencl-icd clinfo
           libglm-dev libstb-dev catch2 libcli11-dev nlohmann-json3-dev zlib1g-dev nettle-dev
-          libpng-dev libopenexr-dev ffmpeg
+          libpng-dev libopenexr-dev ffmpeg python3-dev pybind11-dev python3-numpy
           openmpi-bin libopenmpi-dev)  # OpenMPI: volrender-mpi and its tests (README "MPI")
 if [[ "${1:-}" == "--test" ]]; then
-  packages+=(oclgrind clang libclang-rt-14-dev openexr)
+  packages+=(oclgrind clang libclang-rt-14-dev openexr python3-pytest)
 fi
 
 missing=()

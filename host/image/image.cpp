@@ -95,8 +95,7 @@ std::vector<unsigned char> encode_rgb8(const Image& img, const EncodeOptions& op
   return bytes;
 }
 
-void write_image(const std::string& path, const Image& img, const EncodeOptions& opt) {
-  const std::string ext = lower_extension(path);
+std::string encode_image(const Image& img, const EncodeOptions& opt, const std::string& ext) {
   if (ext == "png") {
     if (!(opt.gamma > 0)) throw InputError("--gamma must be positive");
     if (opt.bit_depth != 8 && opt.bit_depth != 16) throw InputError("--bit-depth must be 8 or 16");
@@ -116,19 +115,25 @@ void write_image(const std::string& path, const Image& img, const EncodeOptions&
       }
       for (int ch = 0; ch < 3; ++ch) samples[i * size_t(channels) + size_t(ch)] = encode(c[ch], inv_gamma);
     }
-    write_file_atomically(path, detail::encode_png(img.width, img.height, channels, opt.bit_depth, samples));
-  } else if (ext == "pfm") {
+    return detail::encode_png(img.width, img.height, channels, opt.bit_depth, samples);
+  }
+  if (ext == "pfm") {
     std::vector<float> rgb(img.pixels.size() * 3);
     for (size_t i = 0; i < img.pixels.size(); ++i) {
       const glm::vec3 c = over_background(img.pixels[i], opt.background);
       for (int ch = 0; ch < 3; ++ch) rgb[3 * i + size_t(ch)] = c[ch];
     }
-    write_file_atomically(path, encode_pfm(img.width, img.height, 3, rgb.data()));
-  } else if (ext == "exr") {
-    write_file_atomically(path, detail::encode_exr(img, opt.exr_type));
-  } else {
-    throw InputError(path + ": unknown image format '." + ext + "' (expected .png, .pfm or .exr)");
+    return encode_pfm(img.width, img.height, 3, rgb.data());
   }
+  if (ext == "exr") return detail::encode_exr(img, opt.exr_type);
+  throw InputError("unknown image format '." + ext + "' (expected .png, .pfm or .exr)");
+}
+
+void write_image(const std::string& path, const Image& img, const EncodeOptions& opt) {
+  const std::string ext = lower_extension(path);
+  if (ext != "png" && ext != "pfm" && ext != "exr")
+    throw InputError(path + ": unknown image format '." + ext + "' (expected .png, .pfm or .exr)");
+  write_file_atomically(path, encode_image(img, opt, ext));
 }
 
 void write_depth_pfm(const std::string& path, const Image& img) {
