@@ -3,11 +3,10 @@
  * voxel, the layout the ray marcher fetches (one 16-byte load per trilinear corner).
  * gradient_norm_max: per work-group maximum of |g|; the host takes the max of the partials.
  * gradient_norm_max_density: the same from the density alone, for volumes whose gradients are
- * computed on the fly (never stored). */
-
-#ifndef NORM_GROUP_SIZE
-#define NORM_GROUP_SIZE 64
-#endif
+ * computed on the fly (never stored).
+ * The reductions take any work-group size the host chooses (host/cl/launch_shape.h), 1 included
+ * and not only powers of two, with a __local scratch of one float per work-item sized at launch:
+ * drivers limit kernels with barriers very differently (rusticl on llvmpipe: 32). */
 
 __kernel void compute_gradients(__global const float* density, __constant VolumeDesc* vol,
                                 __global float4* gradient_density) {
@@ -19,14 +18,18 @@ __kernel void compute_gradients(__global const float* density, __constant Volume
   gradient_density[self] = (float4)(vol_voxel_gradient(density, vol, i, j, k), density[self]);
 }
 
-/* Work-group maximum of each work-item's m into partial_max[group] (local-memory tree). */
+/* Work-group maximum of each work-item's m into partial_max[group] (local-memory tree). Each
+ * round folds the upper ceil-half of the n live values onto the lower, so any n works; the
+ * maximum is exact, so the result does not depend on the group size. */
 inline void store_group_max(__local float* scratch, float m, __global float* partial_max) {
   const uint lid = (uint)get_local_id(0);
   scratch[lid] = m;
   barrier(CLK_LOCAL_MEM_FENCE);
-  for (uint s = NORM_GROUP_SIZE / 2; s > 0; s >>= 1) {
-    if (lid < s) scratch[lid] = fmax(scratch[lid], scratch[lid + s]);
+  for (uint n = (uint)get_local_size(0); n > 1;) {
+    const uint lower = (n + 1) / 2; /* live values after this round */
+    if (lid + lower < n) scratch[lid] = fmax(scratch[lid], scratch[lid + lower]);
     barrier(CLK_LOCAL_MEM_FENCE);
+    n = lower;
   }
   if (lid == 0) partial_max[get_group_id(0)] = scratch[0];
 }
@@ -34,10 +37,8 @@ inline void store_group_max(__local float* scratch, float m, __global float* par
 /* Each work-item scans a contiguous chunk (contiguous, not strided: on CPU devices a work-item
  * runs its whole loop before the next starts, so strided access would thrash), then the group
  * reduces in local memory. */
-__kernel __attribute__((reqd_work_group_size(NORM_GROUP_SIZE, 1, 1)))
-void gradient_norm_max(__global const float4* gradient_density, const uint count, const uint chunk,
-                       __global float* partial_max) {
-  __local float scratch[NORM_GROUP_SIZE];
+__kernel void gradient_norm_max(__global const float4* gradient_density, const uint count, const uint chunk,
+                                __global float* partial_max, __local float* scratch) {
   const uint begin = (uint)get_global_id(0) * chunk;
   const uint end = min(begin + chunk, count);
   float m = 0.0f;
@@ -45,10 +46,8 @@ void gradient_norm_max(__global const float4* gradient_density, const uint count
   store_group_max(scratch, m, partial_max);
 }
 
-__kernel __attribute__((reqd_work_group_size(NORM_GROUP_SIZE, 1, 1)))
-void gradient_norm_max_density(__global const float* density, __constant VolumeDesc* vol, const uint count,
-                               const uint chunk, __global float* partial_max) {
-  __local float scratch[NORM_GROUP_SIZE];
+__kernel void gradient_norm_max_density(__global const float* density, __constant VolumeDesc* vol, const uint count,
+                                        const uint chunk, __global float* partial_max, __local float* scratch) {
   const uint begin = (uint)get_global_id(0) * chunk;
   const uint end = min(begin + chunk, count);
   const uint nx = (uint)vol->dims.x, ny = (uint)vol->dims.y;

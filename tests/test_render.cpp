@@ -1,6 +1,7 @@
 // The renderer: device against reference for every mode, analytic and property checks
 // (constant-density opacity, empty volume, shadows never brighten, camera convention),
 // forward vs backward, determinism across runs, tiles and work-group shapes.
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -300,10 +301,32 @@ TEST_CASE("device renders are deterministic across runs, tiles and work-group sh
   CHECK(same_bytes(a, b));
   r.set_tile_size(16);
   CHECK(same_bytes(a, r.render(dv, s, cam)));
-  r.set_local_size(16, 4);
+  // Every shape the device allows for this kernel: 1x1, non-powers of two, a full row, a column,
+  // the largest group; each is honoured as asked (it fits) and gives the same bytes.
+  const std::array<size_t, 2> chosen = r.last_local_size();
+  const size_t limit = r.last_kernel_work_group_size();
+  INFO("default shape " << chosen[0] << "x" << chosen[1] << ", kernel limit " << limit);
+  REQUIRE(chosen[0] * chosen[1] <= limit);
+  std::vector<std::array<size_t, 2>> shapes = {{1, 1}, {16, 4}, {3, 5}, {7, 1}, {1, 7}, {5, 3}};
+  shapes.push_back({std::min<size_t>(limit, 70), 1});
+  shapes.push_back({1, std::min<size_t>(limit, 50)});
+  shapes.push_back({limit / 2 > 0 ? limit / 2 : 1, limit >= 2 ? 2 : 1});
+  for (int tile : {16, 256}) {
+    r.set_tile_size(tile);
+    for (const auto& shape : shapes) {
+      if (shape[0] * shape[1] > limit || shape[0] > ctx.device().max_work_item[0] ||
+          shape[1] > ctx.device().max_work_item[1])
+        continue;
+      r.set_local_size(shape[0], shape[1]);
+      const Image img = r.render(dv, s, cam);
+      INFO("tile " << tile << ", work-group " << shape[0] << "x" << shape[1]);
+      CHECK(r.last_local_size() == shape);
+      CHECK(same_bytes(a, img));
+    }
+  }
+  r.set_local_size(0, 0);  // back to the device's default
   CHECK(same_bytes(a, r.render(dv, s, cam)));
-  r.set_local_size(1, 1);
-  CHECK(same_bytes(a, r.render(dv, s, cam)));
+  CHECK(r.last_local_size() == chosen);
 }
 
 TEST_CASE("empty-space skipping leaves the image unchanged to the bit", "[device][render]") {

@@ -23,6 +23,8 @@ void add_devices_command(CLI::App& app) {
       std::printf("    compute_units: %u\n    global_memory_mib: %.1f\n    max_allocation_mib: %.1f\n",
                   d.compute_units, double(d.global_mem) / 1048576.0, double(d.max_alloc) / 1048576.0);
       std::printf("    max_work_group_size: %zu\n", d.max_work_group_size);
+      std::printf("    max_work_item_sizes: %zux%zux%zu\n", d.max_work_item[0], d.max_work_item[1], d.max_work_item[2]);
+      std::printf("    local_memory_kib: %.1f\n", double(d.local_mem) / 1024.0);
       if (d.image_support)
         std::printf("    image3d_max: %zux%zux%zu\n", d.image3d_max[0], d.image3d_max[1], d.image3d_max[2]);
       else

@@ -5,6 +5,7 @@
 #include <cctype>
 #include <cstdlib>
 #include <sstream>
+#include <tuple>
 
 #include "cl/kernel_source.h"
 #include "cl/program_cache.h"
@@ -144,6 +145,13 @@ std::vector<DeviceInfo> list_devices() {
       info.max_alloc = device_value<cl_ulong>(devices[d], CL_DEVICE_MAX_MEM_ALLOC_SIZE);
       info.local_mem = device_value<cl_ulong>(devices[d], CL_DEVICE_LOCAL_MEM_SIZE);
       info.max_work_group_size = device_value<size_t>(devices[d], CL_DEVICE_MAX_WORK_GROUP_SIZE);
+      {
+        const cl_uint item_dims = device_value<cl_uint>(devices[d], CL_DEVICE_MAX_WORK_ITEM_DIMENSIONS);
+        std::vector<size_t> items(std::max<cl_uint>(item_dims, 3), 1);
+        VR_CL_CHECK(clGetDeviceInfo(devices[d], CL_DEVICE_MAX_WORK_ITEM_SIZES, sizeof(size_t) * item_dims, items.data(),
+                                    nullptr));
+        for (int a = 0; a < 3; ++a) info.max_work_item[a] = std::max<size_t>(1, items[size_t(a)]);
+      }
       info.image_support = device_value<cl_bool>(devices[d], CL_DEVICE_IMAGE_SUPPORT) == CL_TRUE;
       if (info.image_support) {
         info.image3d_max[0] = device_value<size_t>(devices[d], CL_DEVICE_IMAGE3D_MAX_WIDTH);
@@ -169,27 +177,29 @@ std::vector<DeviceInfo> list_devices_or_throw() {
   return all;
 }
 
-DeviceInfo select_device(const DeviceSelector& sel) {
+std::vector<DeviceInfo> platform_devices(const std::string& platform) {
   const auto all = list_devices_or_throw();
-
-  // Filter by platform.
+  if (platform.empty()) return all;
   std::vector<DeviceInfo> candidates;
-  if (sel.platform.empty()) {
-    candidates = all;
-  } else if (is_index(sel.platform)) {
-    const int want = std::atoi(sel.platform.c_str());
+  if (is_index(platform)) {
+    const int want = std::atoi(platform.c_str());
     for (const auto& d : all)
       if (d.platform_index == want) candidates.push_back(d);
     if (candidates.empty())
-      throw NoDeviceError("OpenCL platform index " + sel.platform + " does not exist or has no device (see `volrender devices`)");
+      throw NoDeviceError("OpenCL platform index " + platform + " does not exist or has no device (see `volrender devices`)");
   } else {
-    const std::string want = lower(sel.platform);
+    const std::string want = lower(platform);
     for (const auto& d : all)
       if (lower(d.platform_name).find(want) != std::string::npos || lower(d.platform_vendor).find(want) != std::string::npos)
         candidates.push_back(d);
     if (candidates.empty())
-      throw NoDeviceError("no OpenCL platform matches '" + sel.platform + "' (see `volrender devices`)");
+      throw NoDeviceError("no OpenCL platform matches '" + platform + "' (see `volrender devices`)");
   }
+  return candidates;
+}
+
+DeviceInfo select_device(const DeviceSelector& sel) {
+  const std::vector<DeviceInfo> candidates = platform_devices(sel.platform);
 
   // Filter by device.
   if (!sel.device.empty()) {
@@ -209,11 +219,14 @@ DeviceInfo select_device(const DeviceSelector& sel) {
     }
     return picked.front();
   }
-  for (const auto& d : candidates)
-    if (d.type & CL_DEVICE_TYPE_GPU) return d;
-  for (const auto& d : candidates)
-    if (d.type & CL_DEVICE_TYPE_CPU) return d;
-  return candidates.front();
+  return *std::min_element(candidates.begin(), candidates.end(), default_device_before);
+}
+
+bool default_device_before(const DeviceInfo& a, const DeviceInfo& b) {
+  auto kind = [](const DeviceInfo& d) { return d.type & CL_DEVICE_TYPE_GPU ? 0 : d.type & CL_DEVICE_TYPE_CPU ? 1 : 2; };
+  auto not_pocl = [](const DeviceInfo& d) { return d.platform_name != "Portable Computing Language"; };
+  return std::make_tuple(kind(a), not_pocl(a), a.platform_name, a.platform_index, a.device_index) <
+         std::make_tuple(kind(b), not_pocl(b), b.platform_name, b.platform_index, b.device_index);
 }
 
 Context::Context(const DeviceInfo& device) : device_(device) {

@@ -58,6 +58,7 @@ struct DeviceInfo {
   cl_uint compute_units = 0;
   cl_ulong global_mem = 0, max_alloc = 0, local_mem = 0;
   size_t max_work_group_size = 0;
+  size_t max_work_item[3] = {1, 1, 1};  // CL_DEVICE_MAX_WORK_ITEM_SIZES, x y z
   bool image_support = false;
   size_t image3d_max[3] = {0, 0, 0};  // width, height, depth
   std::string type_name() const;  // "GPU", "CPU", "ACCELERATOR", ...
@@ -76,9 +77,18 @@ struct DeviceSelector {
   void fill_from_environment();
 };
 
-// Default: the first GPU of any platform, else the first CPU device, else the first device.
-// Throws NoDeviceError with a hint when nothing matches.
+// The devices of the platforms `platform` names (index, or case-insensitive substring of the
+// name or vendor; empty: every platform), or NoDeviceError.
+std::vector<DeviceInfo> platform_devices(const std::string& platform);
+
+// Default (no device given): a GPU, else a CPU device, else any device; among several of that
+// kind, PoCL's first, then the others by platform name, then device index. The rule does not
+// depend on the order the ICD loader lists platforms in (it reads /etc/OpenCL/vendors in
+// directory order), so the same machine always picks the same device: PoCL where it and
+// rusticl on llvmpipe are both CPUs. Throws NoDeviceError with a hint when nothing matches.
 DeviceInfo select_device(const DeviceSelector& selector);
+// The default rule's order: true when `a` is preferred to `b`.
+bool default_device_before(const DeviceInfo& a, const DeviceInfo& b);
 
 // A context on one device with one in-order, profiling-enabled queue.
 class Context {

@@ -5,11 +5,11 @@
 #include <atomic>
 #include <stdexcept>
 
+#include "cl/launch_shape.h"
 #include "render/settings.h"
 
 namespace vr {
 namespace {
-constexpr size_t kNormGroup = 64;   // must match NORM_GROUP_SIZE passed to gradient.cl
 constexpr size_t kNormGroups = 64;  // partial maxima reduced on the host
 std::atomic<unsigned long long> volume_serials{0};
 }  // namespace
@@ -45,7 +45,8 @@ DensityFetch resolve_density_fetch(DensityFetch requested, const cl::DeviceInfo&
   return gpu && fits ? DensityFetch::image : DensityFetch::buffer;
 }
 
-DeviceVolume::DeviceVolume(const cl::Context& ctx, const Volume& volume, GradientStorage gradients, DensityFetch fetch)
+DeviceVolume::DeviceVolume(const cl::Context& ctx, const Volume& volume, GradientStorage gradients, DensityFetch fetch,
+                           size_t norm_local_size)
     : ctx_(ctx),
       serial_(++volume_serials),
       desc_(make_volume_desc(volume)),
@@ -81,7 +82,7 @@ DeviceVolume::DeviceVolume(const cl::Context& ctx, const Volume& volume, Gradien
   desc_buffer_.write(ctx, &desc_, sizeof(desc_));
 
   static const std::vector<std::string> files = {"shared_types.h", "common.cl", "gradient.cl"};
-  const cl::Program program(ctx, files, {{"NORM_GROUP_SIZE", std::to_string(kNormGroup)}});
+  const cl::Program program(ctx, files);
 
   if (stored) {
     cl::Kernel grad(program, "compute_gradients");
@@ -89,14 +90,21 @@ DeviceVolume::DeviceVolume(const cl::Context& ctx, const Volume& volume, Gradien
     grad.set_arg(1, desc_buffer_);
     grad.set_arg(2, gradient_density_);
     const size_t global[3] = {size_t(volume.dims.x), size_t(volume.dims.y), size_t(volume.dims.z)};
-    grad.launch(ctx, 3, global, nullptr, &ev);
+    cl::launch_default(ctx, grad, 3, global, &ev);
     times_.gradient_ms = cl::event_milliseconds(ev);
   }
 
-  // The max norm from the stored gradients, or from the density with the same stencil.
+  // The max norm from the stored gradients, or from the density with the same stencil, in
+  // kNormGroups groups of a size the device allows (or the one asked for, cut to what it allows),
+  // with one float of local scratch per work-item.
   cl::Kernel norm(program, stored ? "gradient_norm_max" : "gradient_norm_max_density");
+  const cl::LaunchLimits limits = cl::query_launch_limits(ctx, norm);
+  const size_t group = norm_local_size > 0
+                           ? cl::choose_local_size(limits, {norm_local_size, 1, 1}, sizeof(cl_float))[0]
+                           : cl::choose_local_size(limits, cl::default_local_size(limits, 1), sizeof(cl_float))[0];
+  norm_local_size_ = group;
   const cl_uint n = cl_uint(count);
-  const cl_uint chunk = cl_uint((count + kNormGroup * kNormGroups - 1) / (kNormGroup * kNormGroups));
+  const cl_uint chunk = cl_uint((count + group * kNormGroups - 1) / (group * kNormGroups));
   cl_uint arg = 0;
   if (stored) {
     norm.set_arg(arg++, gradient_density_);
@@ -107,7 +115,8 @@ DeviceVolume::DeviceVolume(const cl::Context& ctx, const Volume& volume, Gradien
   norm.set_arg(arg++, n);
   norm.set_arg(arg++, chunk);
   norm.set_arg(arg++, partial);
-  const size_t nglobal = kNormGroup * kNormGroups, nlocal = kNormGroup;
+  norm.set_local_arg(arg++, group * sizeof(cl_float));
+  const size_t nglobal = group * kNormGroups, nlocal = group;
   norm.launch(ctx, 1, &nglobal, &nlocal, &ev);
   times_.norm_ms = cl::event_milliseconds(ev);
   std::vector<float> parts(kNormGroups);
@@ -128,7 +137,7 @@ DeviceVolume::DeviceVolume(const cl::Context& ctx, const Volume& volume, Gradien
   build.set_arg(2, grid);
   build.set_arg(3, min_max);
   const size_t cglobal[3] = {size_t(macro_dims_.x), size_t(macro_dims_.y), size_t(macro_dims_.z)};
-  build.launch(ctx, 3, cglobal, nullptr, &ev);
+  cl::launch_default(ctx, build, 3, cglobal, &ev);
   times_.macrocell_ms = cl::event_milliseconds(ev);
   macro_min_max_.resize(cells);
   min_max.read(ctx, macro_min_max_.data(), cells * sizeof(cl_float2));

@@ -32,9 +32,10 @@ DensityFetch resolve_density_fetch(DensityFetch requested, const cl::DeviceInfo&
 class DeviceVolume {
  public:
   // An `image` fetch the device cannot provide throws DeviceLimitError; `automatic` then falls
-  // back to the buffer.
+  // back to the buffer. `norm_local_size`: the max-norm reduction's work-group size (0: chosen
+  // from the device, cl/launch_shape.h; else this, cut to what the device allows; for tests).
   DeviceVolume(const cl::Context& ctx, const Volume& volume, GradientStorage gradients = GradientStorage::automatic,
-               DensityFetch fetch = DensityFetch::automatic);
+               DensityFetch fetch = DensityFetch::automatic, size_t norm_local_size = 0);
 
   const gpu::VolumeDesc& desc() const { return desc_; }
   float max_gradient_norm() const { return desc_.max_gradient_norm; }
@@ -48,6 +49,8 @@ class DeviceVolume {
   // The packed (gx, gy, gz, density) buffer; only with GradientStorage::stored.
   const cl::Buffer& gradient_density() const;
   const PreprocessTimes& times() const { return times_; }
+  // The work-group size the max-norm reduction ran with.
+  size_t norm_local_size() const { return norm_local_size_; }
   // Min and max density per macrocell (built on the device), x-fastest over macrocell_dims().
   const std::vector<glm::vec2>& macrocell_min_max() const { return macro_min_max_; }
   glm::ivec3 macrocell_grid() const { return macro_dims_; }
@@ -65,6 +68,7 @@ class DeviceVolume {
   cl::Image3D density_image_;
   cl::Buffer density_, gradient_density_, desc_buffer_;
   PreprocessTimes times_;
+  size_t norm_local_size_ = 0;
   glm::ivec3 macro_dims_{1};
   std::vector<glm::vec2> macro_min_max_;
 };

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <limits>
 
+#include "cl/launch_shape.h"
 #include "render/macrocells.h"
 #include "util/interrupt.h"
 
@@ -69,7 +70,7 @@ const cl::Buffer& DeviceRenderer::light_volume(const DeviceVolume& volume, const
   k.set_arg(2, light_volume_);
   const size_t global[3] = {size_t(g.dims.s[0]), size_t(g.dims.s[1]), size_t(g.dims.s[2])};
   cl_event ev = nullptr;
-  k.launch(ctx_, 3, global, nullptr, &ev);
+  cl::launch_default(ctx_, k, 3, global, &ev);
   times_.light_volume_ms = cl::event_milliseconds(ev);
   light_volume_key_ = key;
   return light_volume_;
@@ -147,6 +148,14 @@ Image DeviceRenderer::render(const DeviceVolume& volume, const RenderSettings& s
   kernel.set_arg(7, count_buffer);
   if (volume.density_fetch() == DensityFetch::image) kernel.set_arg(8, volume.density_image().get());
 
+  // The work-group shape: the one asked for, or the default for this kernel on this device, cut
+  // to what they allow (cl/launch_shape.h).
+  const cl::LaunchLimits limits = cl::query_launch_limits(ctx_, kernel);
+  const std::array<size_t, 3> shape = local_[0] > 0 ? cl::choose_local_size(limits, {local_[0], local_[1], 1})
+                                                    : cl::default_local_size(limits, 2);
+  last_local_ = {shape[0], shape[1]};
+  last_kernel_work_group_ = limits.kernel_work_group;
+
   const int tiles_x = (W + tile_ - 1) / tile_, tiles_y = (H + tile_ - 1) / tile_;
   const int total = tiles_x * tiles_y;
   const bool progress = progress_threshold_ > 0 && total > progress_threshold_;
@@ -156,7 +165,7 @@ Image DeviceRenderer::render(const DeviceVolume& volume, const RenderSettings& s
       // Global offsets place the tile; the kernel guards pixels beyond the image.
       const size_t offset[2] = {size_t(tx) * size_t(tile_), size_t(ty) * size_t(tile_)};
       const size_t global[2] = {size_t(std::min(tile_, W - tx * tile_)), size_t(std::min(tile_, H - ty * tile_))};
-      kernel.launch(ctx_, 2, global, local_.data(), &ev, offset);
+      kernel.launch(ctx_, 2, global, shape.data(), &ev, offset);
       times_.kernel_ms += timed(ev);
       ++times_.tiles;
       if (progress) std::fprintf(stderr, "\rrendering: %3d%%", 100 * times_.tiles / total);

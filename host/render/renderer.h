@@ -34,9 +34,14 @@ class DeviceRenderer {
  public:
   explicit DeviceRenderer(const cl::Context& ctx);
 
-  // Tile side in pixels (default 256) and the work-group shape (default 8x8).
+  // Tile side in pixels (default 256) and the work-group shape: by default chosen for the
+  // kernel on the device (cl/launch_shape.h: 8x8 on PoCL), else the one set here, cut to what
+  // the device allows (0, 0: back to the default).
   void set_tile_size(int pixels) { tile_ = pixels; }
   void set_local_size(size_t x, size_t y) { local_ = {x, y}; }
+  // The shape the last render launched with, and its kernel's CL_KERNEL_WORK_GROUP_SIZE.
+  std::array<size_t, 2> last_local_size() const { return last_local_; }
+  size_t last_kernel_work_group_size() const { return last_kernel_work_group_; }
   // Progress on stderr for renders of more than this many tiles (0: never).
   void set_progress_threshold(int tiles) { progress_threshold_ = tiles; }
 
@@ -67,7 +72,8 @@ class DeviceRenderer {
   cl::Buffer params_buffer_, image_buffer_, count_buffer_, lut_buffer_, dummy_light_buffer_;
   std::vector<cl_uint2> counts_;
   int tile_ = 256;
-  std::array<size_t, 2> local_{8, 8};
+  std::array<size_t, 2> local_{0, 0}, last_local_{0, 0};
+  size_t last_kernel_work_group_ = 0;
   int progress_threshold_ = 16;
   FrameTimes times_;
 };
