@@ -1,10 +1,16 @@
 /* Test-only kernels: a layout probe that reports sizeof/offsetof of the shared structs as the
  * device compiler sees them (tests/test_layout.cpp compares them with the host's). */
 
-#define VR_PROBE_OFFSET(type, member) ((int)(size_t)(&(((type*)0)->member)))
+/* A member's offset as the distance between two addresses in one object. The classic
+ * &((type*)0)->member is arithmetic on a null pointer (undefined), and rusticl 22.3 gave every
+ * offset one less that way (seen in tests/test_layout.cpp; its renders agree with the host). */
+#define VR_PROBE_OFFSET(type, member) ((int)((__private char*)&probe_##type.member - (__private char*)&probe_##type))
 
 __kernel void layout_probe(__global int* out) {
   if (get_global_id(0) != 0) return;
+  VolumeDesc probe_VolumeDesc;
+  CameraDesc probe_CameraDesc;
+  RenderParams probe_RenderParams;
   out[0] = (int)sizeof(VolumeDesc);
   out[1] = VR_PROBE_OFFSET(VolumeDesc, origin);
   out[2] = VR_PROBE_OFFSET(VolumeDesc, box_max);

@@ -2,7 +2,9 @@
 # Builds volrender and its tests with AddressSanitizer + UndefinedBehaviorSanitizer (RelWithDebInfo,
 # build-asan/ or $1) and runs the whole ctest suite with them: any memory error, undefined
 # behaviour or leak in project code fails the test it happens in. Leaks inside PoCL and LLVM
-# (process-lifetime driver state) are suppressed by library name in tests/lsan.supp.
+# (process-lifetime driver state) are suppressed by library name in tests/lsan.supp. The pass
+# runs on PoCL alone: the ICD loader is pointed at a folder holding only PoCL's vendor file, so
+# other installed drivers (Mesa's rusticl and Clover leak at exit) are never loaded.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$root/build-asan}
@@ -11,6 +13,14 @@ cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVOLRENDER_SANIT
 cmake --build "$build" -j"$(nproc)"
 
 export POCL_CACHE_DIR=$build/pocl-cache  # its own: kernels compile once per build
+# OCL_ICD_VENDORS (ocl-icd) replaces /etc/OpenCL/vendors: only PoCL's .icd, copied from there.
+pocl_icd=$(grep -l 'libpocl' /etc/OpenCL/vendors/*.icd 2>/dev/null | head -1 || true)
+[[ -n "$pocl_icd" ]] || { echo "sanitize.sh: no PoCL vendor file in /etc/OpenCL/vendors (scripts/setup.sh installs pocl-opencl-icd)" >&2; exit 1; }
+rm -rf "$build/icd-pocl-only"
+mkdir -p "$build/icd-pocl-only"
+cp "$pocl_icd" "$build/icd-pocl-only/"
+export OCL_ICD_VENDORS=$build/icd-pocl-only
+unset VOLRENDER_PLATFORM VOLRENDER_DEVICE RUSTICL_ENABLE
 # Inherited by the volrender processes the CLI tests start.
 # intercept_tls_get_addr=0: the sanitizer runtime of GCC <= 13 (LLVM <= 16; Debian 12 has GCC 12)
 # takes a dynamic TLS block that starts 16 bytes into a page for a pre-2.25 glibc header and hands

@@ -3,12 +3,14 @@
 # non-interactive, works as root (or through sudo).
 #   scripts/setup.sh          build and run dependencies
 #   scripts/setup.sh --test   also the test tools (Oclgrind, clang with libFuzzer/sanitizer runtimes)
+#                             and Mesa's OpenCL ICD (rusticl on llvmpipe: a second implementation the
+#                             device tests run on)
 set -euo pipefail
 
 packages=(g++ make cmake pkg-config ocl-icd-opencl-dev opencl-headers pocl-opencl-icd clinfo
           libglm-dev libstb-dev catch2 libcli11-dev nlohmann-json3-dev zlib1g-dev nettle-dev)
 if [[ "${1:-}" == "--test" ]]; then
-  packages+=(oclgrind clang libclang-rt-14-dev)
+  packages+=(oclgrind clang libclang-rt-14-dev mesa-opencl-icd)
 fi
 
 missing=()

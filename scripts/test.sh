@@ -1,15 +1,20 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds, and runs every test pass: the whole test suite on the default
-# OpenCL device (PoCL on a machine without a GPU; device tests fail, never skip, without one), the
-# same suite under ASan+UBSan, every kernel under Oclgrind, and a short fuzz of every parser.
-#   VOLRENDER_PASSES="release asan oclgrind fuzz" (default: all)  VOLRENDER_FUZZ_SECONDS=20 (per target)
+# Installs what is missing, builds, and runs every test pass: the whole test suite on PoCL (device
+# tests fail, never skip, without a device), the device tests again on every other OpenCL
+# platform that has a device (rusticl on llvmpipe: RUSTICL_ENABLE=llvmpipe; Release build only),
+# the suite under ASan+UBSan, every kernel under Oclgrind, and a short fuzz of every parser.
+#   VOLRENDER_PASSES="release platforms asan oclgrind fuzz" (default: all)  VOLRENDER_FUZZ_SECONDS=20 (per target)
 # Every pass runs even after one fails; the script fails if any did. See docs/reliability.md.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-passes=" ${VOLRENDER_PASSES:-release asan oclgrind fuzz} "
+passes=" ${VOLRENDER_PASSES:-release platforms asan oclgrind fuzz} "
 "$root/scripts/setup.sh" --test
 "$root/scripts/build.sh"
 export POCL_CACHE_DIR=${POCL_CACHE_DIR:-$root/build/pocl-cache}
+# Mesa's rusticl shows its llvmpipe (CPU) device only when asked for; PoCL stays the default
+# device where both are CPUs (README "Portability"), and each pass pins its platform.
+export RUSTICL_ENABLE=${RUSTICL_ENABLE:-llvmpipe}
+pocl="Portable Computing Language"
 echo "== OpenCL devices"
 "$root/build/volrender" devices || echo "(none: the device tests will fail)"
 
@@ -39,7 +44,35 @@ fuzz_all() {
   return $rc
 }
 
-run_pass release "test suite (Release)" ctest --test-dir "$root/build" -j"$(nproc)" --output-on-failure
+# Device tests on another platform: the Release suite's [device] cases through vr_tests, with
+# the tests that platform cannot pass for a documented reason (tests/quirks.h, tag
+# [quirk-KEY]) and the PoCL-only ones ([pocl]) left out and listed in the summary.
+device_pass() {  # KEY PLATFORM_NAME
+  local key=$1 name=$2
+  local spec="[device]~[quirk-$key]~[pocl]"
+  VOLRENDER_PLATFORM=$name VOLRENDER_CACHE_DIR=$root/build/volrender-cache \
+    "$root/build/vr_tests" "$spec" --reporter compact --durations no
+}
+excluded_on() {  # KEY: the test names a platform's pass leaves out, for the summary
+  local key=$1 name
+  while IFS= read -r name; do
+    [[ -n "$name" ]] && summary+=("        excluded on $key (quirk, tests/quirks.h): $name")
+  done < <("$root/build/vr_tests" "[device][quirk-$key]" --list-test-names-only 2>/dev/null || true)
+  while IFS= read -r name; do
+    [[ -n "$name" ]] && summary+=("        not run on $key (tests PoCL itself, [pocl]): $name")
+  done < <("$root/build/vr_tests" "[device][pocl]" --list-test-names-only 2>/dev/null || true)
+}
+
+run_pass release "test suite (Release) on $pocl" env VOLRENDER_PLATFORM="$pocl" \
+  ctest --test-dir "$root/build" -j"$(nproc)" --output-on-failure
+# Every other platform that has a device, by the name `volrender devices` prints
+# ("platform N: NAME (VENDOR)"); the key of its quirk tag is the name's first word, lowercased.
+while IFS= read -r platform; do
+  [[ "$platform" == "$pocl" || -z "$platform" ]] && continue
+  key=$(echo "${platform%% *}" | tr '[:upper:]' '[:lower:]')
+  run_pass platforms "device tests (Release) on $platform" device_pass "$key" "$platform"
+  [[ "$passes" == *" platforms "* ]] && excluded_on "$key"
+done < <("$root/build/volrender" devices 2>/dev/null | sed -n 's/^platform [0-9]*: \(.*\) (.*)$/\1/p')
 run_pass asan "test suite (ASan+UBSan, build-asan)" "$root/scripts/sanitize.sh" "$root/build-asan"
 run_pass oclgrind "kernels under Oclgrind (memory, uninitialised values, data races, API)" "$root/scripts/oclgrind.sh" "$root/build"
 run_pass fuzz "fuzzing every parser for ${VOLRENDER_FUZZ_SECONDS:-20}s (libFuzzer+ASan+UBSan, build-fuzz)" fuzz_all

@@ -15,6 +15,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "device_fixture.h"
 #include "run_cli.h"
 #include "tests/fuzz/fuzz_volume.h"
 
@@ -143,14 +144,11 @@ TEST_CASE("a volume beyond the device's largest allocation: exit 5 before alloca
 
 TEST_CASE("a volume beyond the device's 3-D image limit: exit 5 with one line, no output", "[device][cli][failure]") {
   TempDir dir;
-  // One texel wider than the device's 3-D image width, as `volrender devices` reports it.
-  const auto devices = run_volrender("devices");
-  REQUIRE(devices.exit_code == 0);
-  const auto at = devices.out.find("image3d_max: ");
-  REQUIRE(at != std::string::npos);
-  const std::string limit = devices.out.substr(at + 13, devices.out.find('x', at) - at - 13);
-  INFO("image3d_max line: " << devices.out.substr(at, 40));
-  const long width = limit.rfind("none", 0) == 0 ? 8 : std::stol(limit) + 1;
+  // One texel wider than the 3-D image width of the device the volrender runs pick (the same
+  // selection, VOLRENDER_PLATFORM included, as the test fixture's).
+  const auto& dev = vr::test::device_context().device();
+  INFO("device " << dev.name << ", image3d_max width " << dev.image3d_max[0]);
+  const long width = dev.image_support ? long(dev.image3d_max[0]) + 1 : 8;
   REQUIRE(width < 100000);  // a raw file of width x 2 x 2 floats stays small
   const fs::path raw = dir.path / "long.raw";
   {

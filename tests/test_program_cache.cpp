@@ -20,6 +20,7 @@
 #include "cl/program_cache.h"
 #include "cl/runtime.h"
 #include "device_fixture.h"
+#include "quirks.h"
 
 namespace fs = std::filesystem;
 using vr::cl::CacheEntry;
@@ -264,7 +265,7 @@ TEST_CASE("different defines and options get different cache entries", "[device]
   CHECK(files_in(dir.path).size() == 3);
 }
 
-TEST_CASE("a corrupt, foreign or refused cache entry falls back to a source build and is repaired",
+TEST_CASE("a corrupt or foreign cache entry falls back to a source build and is repaired",
           "[device][cache]") {
   const auto& ctx = vr::test::device_context();
   TempDir dir;
@@ -302,12 +303,29 @@ TEST_CASE("a corrupt, foreign or refused cache entry falls back to a source buil
   foreign.key[0] ^= 1;
   REQUIRE(vr::cl::write_cache_entry(path.string(), foreign));
   check_fallback_and_repair("entry of another key");
+}
 
-  // A well-formed entry whose binary the driver refuses (another driver's, or garbage).
+// Its own case: rusticl aborts the process on such a binary (tests/quirks.h).
+TEST_CASE("a cache entry whose binary the driver refuses falls back to a source build and is repaired",
+          "[device][cache]" VR_QUIRK_RUSTICL_BINARY_PANIC) {
+  const auto& ctx = vr::test::device_context();
+  TempDir dir;
+  const Program reference = Program::from_source(ctx, kProbeSource, "", dir.str());
+  const auto want = run_probe(ctx, reference);
+  const auto path = only_entry(dir);
+  const auto entry = vr::cl::read_cache_entry(path.string());
+  REQUIRE(entry);
+  // A well-formed entry (key and payload digest right) whose binary is another driver's, or garbage.
   CacheEntry refused = *entry;
   refused.binary.assign(4096, 0x5a);
   REQUIRE(vr::cl::write_cache_entry(path.string(), refused));
-  check_fallback_and_repair("binary refused by the driver");
+  const Program rebuilt = Program::from_source(ctx, kProbeSource, "", dir.str());
+  CHECK_FALSE(rebuilt.from_cache());
+  CHECK(same_bits(run_probe(ctx, rebuilt), want));
+  const auto repaired = vr::cl::read_cache_entry(path.string());
+  REQUIRE(repaired);
+  CHECK(repaired->binary != refused.binary);
+  CHECK(Program::from_source(ctx, kProbeSource, "", dir.str()).from_cache());
 }
 
 TEST_CASE("an unwritable cache directory still builds, from source each time", "[device][cache]") {
