@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   vr::app::add_convert_command(app);
   vr::app::add_render_command(app);
   vr::app::add_compare_command(app);
+  vr::app::add_check_command(app);
   vr::app::add_bench_command(app);
   vr::app::add_diff_command(app);
   vr::app::add_montage_command(app);

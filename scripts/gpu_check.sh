@@ -8,7 +8,9 @@
 #                                      lists the devices, runs every [device] test on the default
 #                                      device (the first GPU) and times the benchmark variants
 #                                      that decide buffers or images and stored or on-the-fly
-#                                      gradients. Logs, bench JSON and summary.txt go to OUT
+#                                      gradients, and runs `volrender check` (every device of
+#                                      every platform against the reference: check.txt,
+#                                      check.json). Logs, bench JSON and summary.txt go to OUT
 #                                      (default $OUT, else gpu-out/).
 # The tests read data files through the source path compiled into vr_tests, so both steps use
 # the fixed paths below: the build sees the repository as $src and is made in $bin, and `run`
@@ -39,7 +41,7 @@ bundle)
 run)
   out=${2:-${OUT:-$root/gpu-out}}
   mkdir -p "$out"
-  rm -f "$out"/devices.txt "$out"/tests.txt "$out"/bench_*.json "$out"/bench_*.txt "$out"/summary.txt  # no stale figures
+  rm -f "$out"/devices.txt "$out"/tests.txt "$out"/check.txt "$out"/check.json "$out"/bench_*.json "$out"/bench_*.txt "$out"/summary.txt  # no stale figures
   [[ -x "$bundle/bin/volrender" ]] || { echo "gpu_check: no bundle; run 'scripts/gpu_check.sh bundle' first" >&2; exit 1; }
   ln -sfn "$root" "$src"
   mkdir -p "$bin"
@@ -70,6 +72,9 @@ run)
   echo "gpu_check: vr_tests \"$spec\""
   (cd "$bin" && ./vr_tests "$spec" --reporter compact --durations yes) >"$out/tests.txt" 2>&1 || status=1
   tail -n 3 "$out/tests.txt"
+  # The device-agreement table: every scene of `check` on every device, against the reference.
+  "$vr" check --json "$out/check.json" >"$out/check.txt" 2>&1 || status=1
+  tail -n 1 "$out/check.txt"
 
   # One warm-up frame compiles the kernels; medians over 9 frames.
   bench() {  # name flags...

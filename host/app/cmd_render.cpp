@@ -19,15 +19,6 @@
 namespace vr::app {
 namespace {
 
-// Per-mode default tolerances of `compare` (README "Accuracy"). Trilinear: the same samples on
-// both sides, so only float rounding differs (measured ~3e-6 on PoCL); no channel may be off by
-// more than 1/255, the 8-bit display step. Nearest: a sample exactly between two voxels may
-// round to either, so the difference is unbounded on a few pixels: bound their fraction.
-Tolerance default_tolerance(const RenderSettings& s) {
-  if (s.interp == Interp::nearest) return {1.0, 0.005};
-  return {1.0 / 255.0, 0.0};
-}
-
 struct SceneArgs {
   VolumeOptions volume;
   DeviceOptions device;
@@ -171,7 +162,7 @@ void add_compare_command(CLI::App& app) {
     const bool image_fetch = dv.density_fetch() == DensityFetch::image;
     throw_if_interrupted();
     const ImageDiff d = compare_images(ref, dev, enc.background);
-    const Tolerance tol = tolerance->size() == 2 ? Tolerance{(*tolerance)[0], (*tolerance)[1]} : default_tolerance(s);
+    const Tolerance tol = tolerance->size() == 2 ? Tolerance{(*tolerance)[0], (*tolerance)[1]} : compare_tolerance(s);
     if (!diff->empty()) write_diff_heatmap(*diff, d, 4.0 / 255.0);
     const bool ok = within(d, tol);
     std::printf("device: %s (%s)\n", info.name.c_str(), info.platform_name.c_str());

@@ -11,6 +11,7 @@ void add_slice_command(CLI::App& app);
 void add_convert_command(CLI::App& app);  // host/app/cmd_convert.cpp
 void add_render_command(CLI::App& app);   // host/app/cmd_render.cpp
 void add_compare_command(CLI::App& app);  // host/app/cmd_render.cpp
+void add_check_command(CLI::App& app);    // host/app/cmd_check.cpp
 void add_bench_command(CLI::App& app);    // host/app/cmd_bench.cpp
 void add_diff_command(CLI::App& app);     // host/app/cmd_tools.cpp
 void add_montage_command(CLI::App& app);  // host/app/cmd_tools.cpp

@@ -196,4 +196,13 @@ Scene load_scene(const VolumeOptions& volume, const RenderOptions& render) {
   return scene;
 }
 
+// Trilinear: the same samples on both sides, so only float rounding differs (measured ~3e-6 on
+// PoCL); no channel may be off by more than 1/255, the 8-bit display step. Nearest: a sample
+// exactly between two voxels may round to either, so the difference is unbounded on a few
+// pixels: bound their fraction.
+Tolerance compare_tolerance(const RenderSettings& s, bool gpu_sampler) {
+  if (s.interp == Interp::nearest) return {1.0, 0.005};
+  return {(gpu_sampler ? 4.0 : 1.0) / 255.0, 0.0};
+}
+
 }  // namespace vr::app

@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include "app/options.h"
+#include "image/compare.h"
 #include "image/image.h"
 #include "render/settings.h"
 
@@ -38,5 +39,10 @@ struct Scene {
   Camera camera;
 };
 Scene load_scene(const VolumeOptions& volume, const RenderOptions& render);
+
+// The default device-vs-reference tolerance for a scene's modes (README "Accuracy"), shared by
+// `compare` and `check`. `gpu_sampler`: trilinear densities came from a GPU's texture filter,
+// which may quantise weights to 8 bits: 4/255, the bound the test suite holds GPUs to (`check`).
+Tolerance compare_tolerance(const RenderSettings& settings, bool gpu_sampler = false);
 
 }  // namespace vr::app
