@@ -1,5 +1,6 @@
 // The work-group shape rule (host/cl/launch_shape.h) on the limits real drivers report, and the
 // max-norm reduction on every work-group size a device allows, powers of two or not, 1 included.
+#include <algorithm>
 #include <array>
 #include <cstring>
 #include <random>
@@ -108,6 +109,48 @@ TEST_CASE("the max-norm reduction gives the same bits for every work-group size 
       if (want <= chosen.norm_local_size()) CHECK(dv.norm_local_size() == want);  // what fits is honoured
       const float a = dv.max_gradient_norm(), b = chosen.max_gradient_norm();
       CHECK(std::memcmp(&a, &b, sizeof(float)) == 0);
+    }
+  }
+}
+
+TEST_CASE("every work-group's partial maximum is its chunk's maximum, for group sizes 1 to the widest",
+          "[device][gradient][launch]") {
+  // The reduction kernel itself on |g| values known on the host (g = (v, 0, 0), v > 0 random), so a
+  // work-item whose value a group size drops shows in that group's partial.
+  const auto& ctx = test::device_context();
+  const cl::Program program(ctx, {"shared_types.h", "common.cl", "gradient.cl"});
+  cl::Kernel norm(program, "gradient_norm_max");
+  const cl::LaunchLimits lim = cl::query_launch_limits(ctx, norm);
+  const size_t widest = cl::choose_local_size(lim, {1u << 20, 1, 1}, sizeof(cl_float))[0];
+  const cl_uint count = 5000, groups = 16;
+  std::vector<cl_float4> values(count);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(0.5f, 2.0f);
+  for (auto& v : values) v = {{u(rng), 0.0f, 0.0f, 0.0f}};
+  cl::Buffer input(ctx, count * sizeof(cl_float4), CL_MEM_READ_ONLY);
+  input.write(ctx, values.data(), count * sizeof(cl_float4));
+  cl::Buffer partial(ctx, groups * sizeof(cl_float), CL_MEM_WRITE_ONLY);
+  std::vector<size_t> sizes = {1, 2, 3, 5, 6, 7, 12, 13, 31, 33, 64, 100, widest};
+  for (size_t group : sizes) {
+    if (group > widest) continue;
+    const cl_uint chunk = cl_uint((count + group * groups - 1) / (group * groups));
+    norm.set_arg(0, input);
+    norm.set_arg(1, count);
+    norm.set_arg(2, chunk);
+    norm.set_arg(3, partial);
+    norm.set_local_arg(4, group * sizeof(cl_float));
+    const size_t global = group * groups;
+    norm.launch(ctx, 1, &global, &group);
+    std::vector<float> got(groups);
+    partial.read(ctx, got.data(), groups * sizeof(float));
+    for (cl_uint g = 0; g < groups; ++g) {
+      float want = 0.0f;
+      for (size_t i = g * group * chunk; i < std::min<size_t>((g + 1) * group * chunk, count); ++i)
+        want = std::max(want, values[i].s[0]);
+      INFO("group size " << group << ", group " << g);
+      // length() of (v, 0, 0) is v up to the device's sqrt rounding; a dropped work-item would
+      // give another value of the chunk, far more than 1e-6 away.
+      CHECK(got[g] == Approx(want).epsilon(1e-6));
     }
   }
 }
