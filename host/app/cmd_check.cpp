@@ -16,9 +16,8 @@
 #include "app/options.h"
 #include "app/render_options.h"
 #include "image/compare.h"
-#include "render/device_volume.h"
-#include "render/frame.h"
-#include "render/renderer.h"
+#include "reference/backend.h"
+#include "render/device_backend.h"
 #include "util/error.h"
 #include "util/interrupt.h"
 
@@ -84,37 +83,36 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
 }
 
 // One scene on one device: a warm-up frame (it compiles the kernels), then the timed one.
-Result check_on_device(const cl::Context& ctx, DeviceRenderer& renderer, const CheckScene& c, const Scene& scene,
-                       const Image& reference) {
+Result check_on_device(DeviceBackend& device, const CheckScene& c, const Scene& scene, const Image& reference) {
   Result r;
   r.scene = c.name;
   const RenderSettings& s = scene.settings;
+  const cl::DeviceInfo& info = device.context().device();
   try {
-    if (s.density_fetch == DensityFetch::image && !ctx.device().image_support) {
+    if (s.density_fetch == DensityFetch::image && !info.image_support) {
       r.status = "n/a";
       r.message = "no image support";
       return r;
     }
-    std::optional<DeviceVolume> dv;
     try {
-      dv.emplace(ctx, scene.volume, s.gradients, s.density_fetch);
+      device.prepare(scene.volume, s);
     } catch (const cl::DeviceLimitError& e) {
       if (s.density_fetch != DensityFetch::image) throw;
       r.status = "n/a";  // e.g. no CL_R/CL_FLOAT 3-D images: the buffer serves such devices
       r.message = e.what();
       return r;
     }
-    renderer.render(*dv, s, scene.camera);
+    device.render(s, scene.camera);
     const auto t0 = std::chrono::steady_clock::now();
-    const Image img = renderer.render(*dv, s, scene.camera);
+    const Image img = device.render(s, scene.camera).rgba;
     r.frame_ms = ms_since(t0);
     throw_if_interrupted();
-    const bool sampler = dv->density_fetch() == DensityFetch::image;
-    const cl_device_type type = ctx.device().type;
-    const bool gpu = (type & CL_DEVICE_TYPE_GPU) && !(type & CL_DEVICE_TYPE_CPU);
+    const DeviceVolume& dv = device.volume();
+    const bool sampler = dv.density_fetch() == DensityFetch::image;
+    const bool gpu = (info.type & CL_DEVICE_TYPE_GPU) && !(info.type & CL_DEVICE_TYPE_CPU);
     r.density_fetch = sampler ? "image" : "buffer";
-    r.gradients = dv->gradient_storage() == GradientStorage::stored ? "stored" : "on-the-fly";
-    r.diff = compare_images(reference, img, glm::vec3(0.0f));  // the scenes keep the default black background
+    r.gradients = dv.gradient_storage() == GradientStorage::stored ? "stored" : "on-the-fly";
+    r.diff = compare_images(reference, img);
     r.tolerance = compare_tolerance(s, sampler && gpu);
     r.status = within(r.diff, r.tolerance) ? "yes" : "no";
   } catch (const Error& e) {
@@ -147,7 +145,9 @@ void add_check_command(CLI::App& app) {
       scenes.push_back(load_check_scene(c));
       const Scene& sc = scenes.back();
       const auto t0 = std::chrono::steady_clock::now();
-      references.push_back(render_frame_reference(sc.volume, sc.settings, sc.camera));
+      reference::ReferenceBackend ref;
+      ref.prepare(sc.volume, sc.settings);
+      references.push_back(ref.render(sc.settings, sc.camera).rgba);
       reference_ms.push_back(ms_since(t0));
       // The fraction of pixels the volume shows in (a colour channel or the opacity above 2/255;
       // the report classifier's opacity is often 0 where it adds colour): a scene that renders
@@ -166,11 +166,10 @@ void add_check_command(CLI::App& app) {
     for (size_t d = 0; d < devices.size(); ++d) {
       const std::string label = device_label(devices[d]);
       try {
-        const cl::Context ctx(devices[d]);
-        DeviceRenderer renderer(ctx);
-        renderer.set_progress_threshold(0);
+        DeviceBackend device(devices[d]);
+        device.renderer().set_progress_threshold(0);
         for (size_t i = 0; i < scenes.size(); ++i)
-          results[d].push_back(check_on_device(ctx, renderer, kScenes[i], scenes[i], references[i]));
+          results[d].push_back(check_on_device(device, kScenes[i], scenes[i], references[i]));
       } catch (const Error& e) {
         if (e.exit_code() == kExitInterrupted) throw;
         // No context on this device: every scene counts as an error.

@@ -9,7 +9,7 @@
 #include "app/options.h"
 #include "image/compare.h"
 #include "image/image.h"
-#include "render/settings.h"
+#include "scene/settings.h"
 
 namespace vr::app {
 

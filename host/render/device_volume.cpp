@@ -6,7 +6,8 @@
 #include <stdexcept>
 
 #include "cl/launch_shape.h"
-#include "render/settings.h"
+#include "render/params.h"
+#include "scene/settings.h"
 
 namespace vr {
 namespace {

@@ -7,7 +7,9 @@
 #include <limits>
 
 #include "cl/launch_shape.h"
+#include "render/lut.h"
 #include "render/macrocells.h"
+#include "render/params.h"
 #include "util/interrupt.h"
 
 namespace vr {
