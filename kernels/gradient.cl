@@ -6,7 +6,7 @@
  * computed on the fly (never stored).
  * The reductions take any work-group size the host chooses (host/cl/launch_shape.h), 1 included
  * and not only powers of two, with a __local scratch of one float per work-item sized at launch:
- * drivers limit kernels with barriers very differently (rusticl on llvmpipe: 32). */
+ * drivers limit kernels very differently (rusticl on llvmpipe: 32 for these). */
 
 __kernel void compute_gradients(__global const float* density, __constant VolumeDesc* vol,
                                 __global float4* gradient_density) {

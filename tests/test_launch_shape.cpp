@@ -37,7 +37,7 @@ TEST_CASE("launch shapes: the default on the limits PoCL, rusticl and a GPU repo
   CHECK(cl::default_local_size(pocl, 1) == Shape{64, 1, 1});
   CHECK(cl::default_local_size(pocl, 2) == Shape{8, 8, 1});
   CHECK(cl::default_local_size(pocl, 3) == Shape{8, 8, 1});
-  // rusticl on llvmpipe: 1024 per group, but 32 for a kernel with barriers; multiple 32.
+  // rusticl on llvmpipe: 1024 per group, but 32 for the max-norm kernels; multiple 32.
   const auto rusticl_reduce = limits(32, 32, {1024, 1024, 1024}, 32768);
   CHECK(cl::default_local_size(rusticl_reduce, 1) == Shape{32, 1, 1});
   CHECK(cl::default_local_size(rusticl_reduce, 2) == Shape{32, 1, 1});

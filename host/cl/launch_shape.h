@@ -2,7 +2,7 @@
 // every launch of volrender (ray-march tiles, gradient and max-norm reductions, macrocell and
 // light-volume builds) takes its local size from here, never a fixed number (README
 // "Portability"). Drivers differ widely: PoCL's CPU device takes 4096 work-items per group,
-// rusticl on llvmpipe limits a kernel with barriers to 32, a GPU wants multiples of 32 or 64.
+// rusticl on llvmpipe limited the max-norm kernels to 32, a GPU wants multiples of 32 or 64.
 #pragma once
 #include <array>
 #include <cstddef>
