@@ -30,16 +30,6 @@ Stats stats(std::vector<double> v) {
 
 }  // namespace
 
-// Per-mode default tolerances of `compare` on raw premultiplied RGBA (README "Accuracy").
-// Trilinear: the same samples on both sides, so only float rounding differs (measured ~3e-6 on
-// PoCL); no channel may be off by more than 1/255, the 8-bit display step. Nearest: a sample
-// exactly between two voxels may round to either, so the difference is unbounded on a few
-// pixels: bound their fraction (0.5 %) and the mean error over the image.
-Tolerance default_tolerance(const RenderSettings& s) {
-  if (s.interp == Interp::nearest) return {std::numeric_limits<double>::max(), kNearestMaxFracOver, kNearestMaxMean};  // NaN still fails
-  return {1.0 / 255.0, 0.0, 1.0 / 255.0};
-}
-
 nlohmann::ordered_json compare_backends(const cl::Context& ctx, const Volume& v, const RenderSettings& s,
                                         const Camera& cam, std::optional<Tolerance> tolerance,
                                         const std::string& diff_path) {
@@ -53,7 +43,7 @@ nlohmann::ordered_json compare_backends(const cl::Context& ctx, const Volume& v,
   const cl::DeviceInfo& info = ctx.device();
   throw_if_interrupted();
   const ImageDiff d = compare_images(ref, dev);
-  const Tolerance tol = tolerance.value_or(default_tolerance(s));
+  const Tolerance tol = tolerance.value_or(compare_tolerance(s));
   if (!diff_path.empty()) write_diff_heatmap(diff_path, d, 4.0 / 255.0);
   nlohmann::ordered_json r;
   r["device"] = info.name + " (" + info.platform_name + ")";

@@ -2,6 +2,7 @@
 #include "app/render_options.h"
 
 #include <cctype>
+#include <limits>
 #include <stdexcept>
 
 #include "scene/colormaps.h"
@@ -223,6 +224,17 @@ void add_render_run_options(CLI::App& cmd, RenderRunOptions& a) {
       ->excludes(cmd.get_option("--volume"))
       ->excludes(cmd.get_option("--procedural"))
       ->excludes(cmd.get_option("--frames"));
+}
+
+// On raw premultiplied RGBA (README "Accuracy"). Trilinear: the same samples on both sides, so
+// only float rounding differs (measured ~3e-6 on PoCL); no channel may be off by more than 1/255,
+// the 8-bit display step. Nearest: a sample exactly between two voxels may round to either, so
+// the difference is unbounded on a few pixels: bound their fraction (0.5 %) and the mean error
+// over the image.
+Tolerance compare_tolerance(const RenderSettings& s, bool gpu_sampler) {
+  if (s.interp == Interp::nearest) return {std::numeric_limits<double>::max(), kNearestMaxFracOver, kNearestMaxMean};  // NaN still fails
+  const double max_abs = (gpu_sampler ? 4.0 : 1.0) / 255.0;
+  return {max_abs, 0.0, max_abs};
 }
 
 }  // namespace vr::app
