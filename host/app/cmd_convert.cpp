@@ -7,6 +7,7 @@
 #include "app/commands.h"
 #include "app/options.h"
 #include "util/error.h"
+#include "util/path.h"
 #include "volume/header_io.h"
 #include "volume/write.h"
 
@@ -31,8 +32,7 @@ void add_convert_command(CLI::App& app) {
   add_volume_file_options(*cmd, opt->volume);
   cmd->callback([opt, encoding] {
     const std::string& out = opt->output;
-    const auto dot = out.find_last_of('.');
-    const std::string ext = dot == std::string::npos || out.find('/', dot) != std::string::npos ? "" : io::lower(out.substr(dot + 1));
+    const std::string ext = lower_extension(out);
     const bool to_nrrd = ext == "nrrd" || ext == "nhdr";
     if (!to_nrrd && ext != "bin")
       throw InputError(out + ": unknown output format" + (ext.empty() ? std::string() : " '." + ext + "'") +

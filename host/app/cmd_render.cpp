@@ -14,6 +14,7 @@
 #include "render/device_backend.h"
 #include "util/error.h"
 #include "util/interrupt.h"
+#include "util/path.h"
 #include "util/progress.h"
 #include "volume/load.h"
 
@@ -37,10 +38,7 @@ void add_scene_args(CLI::App& cmd, SceneArgs& a) {
 }
 
 // NAME.mp4 -> NAME.png (the base of --keep-frames' numbered PNGs).
-std::string png_beside(const std::string& out) {
-  const auto dot = out.find_last_of('.');
-  return out.substr(0, dot) + ".png";
-}
+std::string png_beside(const std::string& out) { return without_extension(out) + ".png"; }
 
 // Checks the output flags before any work: the formats by extension, video only for several
 // frames, the video flags only with a video.

@@ -17,15 +17,6 @@ cl::DeviceInfo DeviceOptions::select() const {
   return cl::select_device(s);
 }
 
-std::string frame_path(const std::string& out, int frame) {
-  const auto dot = out.find_last_of('.');
-  const auto slash = out.find_last_of('/');
-  const bool has_ext = dot != std::string::npos && (slash == std::string::npos || dot > slash);
-  char number[16];
-  std::snprintf(number, sizeof(number), "_%04d", frame);
-  return has_ext ? out.substr(0, dot) + number + out.substr(dot) : out + number;
-}
-
 std::unique_ptr<Backend> make_backend(const DeviceOptions& options) {
   if (options.reference()) return std::make_unique<reference::ReferenceBackend>();
   return std::make_unique<DeviceBackend>(options.select());

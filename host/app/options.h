@@ -9,6 +9,7 @@
 
 #include "cl/runtime.h"
 #include "scene/backend.h"
+#include "util/path.h"  // frame_path, for the commands that write frame series
 #include "volume/load.h"
 
 namespace vr::app {
@@ -45,9 +46,7 @@ struct VolumeOptions {
 
 void add_device_options(CLI::App& cmd, DeviceOptions& opt);
 
-// The numbered outputs of one run (render --frames/--sequence, simulate): NAME.png ->
-// NAME_0007.png; a name without an extension gets the number at its end.
-std::string frame_path(const std::string& out, int frame);
+
 // --volume or --procedural, --world, --seed, and the file options below.
 void add_volume_options(CLI::App& cmd, VolumeOptions& opt, bool required = false);
 // How a file is read and mapped: raw layout (--dims ...), --range, --nan-as, --max-voxels.

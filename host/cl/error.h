@@ -59,6 +59,14 @@ void log_cl_error(cl_int status, const char* call_text) noexcept;
     if (vr_cl_status_ != CL_SUCCESS) ::vr::cl::throw_cl_error(vr_cl_status_, #call); \
   } while (0)
 
+// For a call whose status arrives separately (an errcode_ret out-parameter, or a status looked at
+// before checking): names the call all the same.
+#define VR_CL_CHECK_STATUS(status, call_name)                                          \
+  do {                                                                                \
+    const cl_int vr_cl_status_ = (status);                                            \
+    if (vr_cl_status_ != CL_SUCCESS) ::vr::cl::throw_cl_error(vr_cl_status_, call_name); \
+  } while (0)
+
 // Destructor variant: logs to stderr, never throws.
 #define VR_CL_CHECK_DTOR(call)                                            \
   do {                                                                    \

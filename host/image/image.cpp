@@ -14,6 +14,7 @@
 
 #include "image/encoders.h"
 #include "util/error.h"
+#include "util/path.h"
 
 namespace vr {
 namespace {
@@ -42,15 +43,6 @@ std::string encode_pfm(int w, int h, int channels, const float* values) {
 }
 
 }  // namespace
-
-std::string lower_extension(const std::string& path) {
-  const auto dot = path.find_last_of('.');
-  const auto slash = path.find_last_of('/');
-  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
-  std::string e = path.substr(dot + 1);
-  for (auto& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return e;
-}
 
 bool is_image_path(const std::string& path) {
   const std::string e = lower_extension(path);

@@ -37,8 +37,6 @@ struct EncodeOptions {
 
 // True for the extensions write_image knows (.png, .pfm, .exr), case-insensitive.
 bool is_image_path(const std::string& path);
-// The lower-case extension of a path without the dot ("" when none).
-std::string lower_extension(const std::string& path);
 
 // The bytes write_image() writes for `format` ("png", "pfm" or "exr"), in memory (the Python
 // module's save() and Jupyter display go through here too).

@@ -16,6 +16,7 @@
 #include "image/image.h"
 #include "util/error.h"
 #include "util/interrupt.h"
+#include "util/path.h"
 
 extern char** environ;
 

@@ -11,6 +11,7 @@
 
 #include "util/error.h"
 #include "util/interrupt.h"
+#include "util/path.h"
 #include "volume/formats.h"
 #include "volume/header_io.h"
 #include "volume/payload.h"
@@ -18,12 +19,6 @@
 namespace vr {
 namespace {
 
-std::string extension(const std::string& path) {
-  const auto slash = path.find_last_of('/');
-  const auto dot = path.find_last_of('.');
-  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
-  return io::lower(path.substr(dot + 1));
-}
 
 // Little-endian decode, independent of the host's byte order.
 int32_t le_i32(const unsigned char* p) { return int32_t(uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24); }
@@ -60,13 +55,13 @@ std::string sniff_format(const std::string& path, const LoadOptions& options) {
     const long long max = options.limits.max_dim;
     if (nx > 0 && ny > 0 && nz > 0 && nx <= max && ny <= max && nz <= max && kBinHeader + 4 * nx * ny * nz == size) return "bin";
   }
-  const std::string ext = extension(path);
+  const std::string ext = lower_extension(path);
   throw InputError(path + ": unknown volume format" + (ext.empty() ? std::string() : " '." + ext + "'") +
                    " (not NRRD, MetaImage, VTK or .bin by its content; for headerless raw data give --dims and --dtype)");
 }
 
 std::string detect_format(const std::string& path, const LoadOptions& options) {
-  const std::string ext = extension(path);
+  const std::string ext = lower_extension(path);
   if (ext == "bin") return "bin";
   if (ext == "nrrd" || ext == "nhdr") return "nrrd";
   if (ext == "mhd" || ext == "mha") return "metaimage";
