@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include "app/commands.h"
+#include "app/options.h"
 #include "cl/error.h"
 
 int main(int argc, char** argv) {
@@ -20,6 +21,7 @@ int main(int argc, char** argv) {
   vr::app::add_bench_command(app);
   vr::app::add_diff_command(app);
   vr::app::add_montage_command(app);
+  vr::app::require_finite_numbers(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {
@@ -39,8 +41,13 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "volrender: error: out of host memory\n");
     return vr::kExitDeviceLimit;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "volrender: error: %s\n", e.what());
-    return vr::kExitFailure;
+    // Anything else is a bug or a failing library, never the user's input: exit 70, so that a
+    // script can tell it from `compare`'s exit 1 (out of tolerance).
+    std::fprintf(stderr, "volrender: internal error: %s\n", e.what());
+    return vr::kExitInternal;
+  } catch (...) {
+    std::fprintf(stderr, "volrender: internal error: unknown exception\n");
+    return vr::kExitInternal;
   }
   return vr::kExitOk;
 }

@@ -14,8 +14,11 @@
 
 /* Slab test, all three axes at once. Axis-parallel rays (d == 0 on an axis) are handled
  * explicitly: the quotients of such an axis are replaced, not trusted to be +-inf (fast-math
- * builds may not honour inf/NaN arithmetic). Returns 0 on a miss. */
+ * builds may not honour inf/NaN arithmetic). An empty box (bmin > bmax on some axis: clipping
+ * intervals that do not meet, or lie outside the volume) is missed by every ray; fmin/fmax below
+ * would otherwise swap its inverted interval into a slab. Returns 0 on a miss. */
 inline int ray_box_intersect(float3 o, float3 d, float3 bmin, float3 bmax, float* t_near, float* t_far) {
+  if (any(bmin > bmax)) return 0;
   const int3 parallel = d == 0.0f;
   if (any(parallel & (o < bmin | o > bmax))) return 0;
   const float3 ta = (bmin - o) / d, tb = (bmax - o) / d;

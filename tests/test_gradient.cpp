@@ -88,7 +88,7 @@ void check_device_matches_reference(const Volume& v) {
 
 }  // namespace
 
-TEST_CASE("reference gradient is exact on linear fields, boundary included", "[gradient]") {
+TEST_CASE("reference gradient recovers the slope of linear fields to 1e-3, boundary included", "[gradient]") {
   const glm::vec3 a(0.7f, -1.3f, 2.1f);
   const Volume v = linear_volume({37, 53, 29}, {0.01f, 0.02f, 0.015f}, a, 0.5f);
   const auto g = reference::central_difference_gradient(v);

@@ -95,7 +95,7 @@ TEST_CASE("device matches reference for the tf classifier and every blend mode",
       if (s.interp == Interp::nearest) {
         CHECK(d.frac_over_1_255 <= 0.01);
       } else {
-        // The device reads the TF from a 4096-entry table, the reference evaluates it exactly.
+        // The device reads the TF from its table (kDefaultLutSize entries), the reference evaluates it exactly.
         CHECK(d.max_abs_error <= 1.0 / 255.0);
         CHECK(d.frac_over_1_255 == 0.0);
       }

@@ -182,7 +182,7 @@ void add_compare_command(CLI::App& app) {
     std::printf("tolerance_max_abs: %.9g\ntolerance_frac_over_1_255: %.9g\n", tol.max_abs, tol.max_frac_over);
     std::printf("within_tolerance: %s\n", ok ? "yes" : "no");
     if (!ok)
-      throw Error(kExitFailure, std::string("device and reference images differ beyond the tolerance") +
+      throw Error(kExitOutOfTolerance, std::string("device and reference images differ beyond the tolerance") +
                                     (image_fetch ? " (densities came from a 3-D image, filtered by the device's sampler, "
                                                    "which may quantise weights; --density-fetch buffer compares the "
                                                    "interpolation in code)"

@@ -1,6 +1,11 @@
 // Shared option definitions and the volume loading they drive.
 #include "app/options.h"
 
+#include <cerrno>
+#include <cfloat>
+#include <cmath>
+#include <cstdlib>
+
 #include "util/error.h"
 #include "volume/procedural.h"
 
@@ -10,6 +15,24 @@ cl::DeviceInfo DeviceOptions::select() const {
   cl::DeviceSelector s = selector;
   s.fill_from_environment();
   return cl::select_device(s);
+}
+
+void require_finite_numbers(CLI::App& app) {
+  // CLI11 names the type of every float/double option (scalars, lists, optionals) "FLOAT", so one
+  // loop covers all of them, including options added to the commands later.
+  static const CLI::Validator finite(
+      [](std::string& text) -> std::string {
+        errno = 0;
+        char* end = nullptr;
+        const long double v = std::strtold(text.c_str(), &end);
+        if (end == text.c_str()) return {};  // not a number at all: CLI11's conversion reports it
+        if (!std::isfinite(v) || std::fabs(v) > FLT_MAX) return "'" + text + "' is not a finite number";
+        return {};
+      },
+      "FINITE");
+  for (CLI::Option* opt : app.get_options({}))
+    if (opt->get_type_name().find("FLOAT") != std::string::npos) opt->check(finite);
+  for (CLI::App* sub : app.get_subcommands({})) require_finite_numbers(*sub);
 }
 
 void add_device_options(CLI::App& cmd, DeviceOptions& opt) {

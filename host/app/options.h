@@ -41,6 +41,12 @@ struct VolumeOptions {
 };
 
 void add_device_options(CLI::App& cmd, DeviceOptions& opt);
+// The one home of the finiteness rule for numbers given by the user: every floating-point option
+// of every subcommand of `app` (command line and scene files, which feed the same options) is
+// refused unless finite as a float, so "inf", "nan" or 1e39 exit 2 instead of rendering NaN.
+// Call once, after every option is registered; options added later get it too only if they are
+// registered before this call.
+void require_finite_numbers(CLI::App& app);
 // --volume or --procedural, --world, --seed, and the file options below.
 void add_volume_options(CLI::App& cmd, VolumeOptions& opt, bool required = false);
 // How a file is read and mapped: raw layout (--dims ...), --range, --nan-as, --max-voxels.

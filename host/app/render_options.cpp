@@ -2,6 +2,7 @@
 #include "app/render_options.h"
 
 #include <cctype>
+#include <cmath>
 #include <stdexcept>
 
 #include "render/colormaps.h"
@@ -19,7 +20,7 @@ glm::vec3 to_vec3(const std::vector<float>& v) { return {v[0], v[1], v[2]}; }
 // "x:0.1:0.6" -> keep x in [0.1, 0.6].
 ClipRange parse_clip(const std::string& text) {
   ClipRange c;
-  const std::string bad = "--clip '" + text + "': expected AXIS:MIN:MAX with AXIS x, y or z and MIN <= MAX";
+  const std::string bad = "--clip '" + text + "': expected AXIS:MIN:MAX with AXIS x, y or z and finite MIN <= MAX";
   if (text.size() < 5 || text[1] != ':') throw InputError(bad);
   const std::string axes = "xyz";
   const auto axis = axes.find(char(std::tolower(static_cast<unsigned char>(text[0]))));
@@ -38,7 +39,7 @@ ClipRange parse_clip(const std::string& text) {
   } catch (const std::logic_error&) {
     throw InputError(bad);
   }
-  if (!(c.min <= c.max)) throw InputError(bad);
+  if (!(c.min <= c.max) || !std::isfinite(c.min) || !std::isfinite(c.max)) throw InputError(bad);
   return c;
 }
 

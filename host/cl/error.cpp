@@ -94,7 +94,7 @@ std::string error_name(cl_int status) {
 }
 
 Error::Error(cl_int status, const std::string& call)
-    : vr::Error(is_resource_status(status) ? kExitDeviceLimit : kExitFailure,
+    : vr::Error(is_resource_status(status) ? kExitDeviceLimit : kExitInternal,
                 "OpenCL call " + call + " failed with " + error_name(status)),
       status_(status) {}
 

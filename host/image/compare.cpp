@@ -10,7 +10,7 @@
 namespace vr {
 
 ImageDiff compare_images(const Image& a, const Image& b, glm::vec3 background) {
-  if (a.width != b.width || a.height != b.height) throw Error(kExitFailure, "images differ in size");
+  if (a.width != b.width || a.height != b.height) throw Error(kExitInternal, "images differ in size");
   ImageDiff d;
   d.width = a.width;
   d.height = a.height;

@@ -50,7 +50,7 @@ void append_to_string(void* context, void* data, int size) {
 std::string encode_png(int w, int h, int channels, const std::vector<unsigned char>& bytes) {
   std::string out;
   if (!stbi_write_png_to_func(append_to_string, &out, w, h, channels, bytes.data(), w * channels))
-    throw Error(kExitFailure, "PNG encoding failed");
+    throw Error(kExitInternal, "PNG encoding failed");
   return out;
 }
 

@@ -1,4 +1,5 @@
-// Central differences on the host, one voxel at a time, in double precision for the quotient.
+// Central differences on the host, one voxel at a time, in float like the kernel (the maximum
+// norm is accumulated in double).
 #include "reference/gradient.h"
 
 #include <algorithm>

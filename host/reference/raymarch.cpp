@@ -95,6 +95,7 @@ bool ray_box_intersect(glm::vec3 o, glm::vec3 d, glm::vec3 box_min, glm::vec3 bo
   t_near = -INFINITY;
   t_far = INFINITY;
   for (int a = 0; a < 3; ++a) {
+    if (!(box_min[a] <= box_max[a])) return false;  // an empty (clipped-away) box: never swapped
     if (d[a] == 0.0f) {
       // Parallel to this slab: inside it for every t, or never.
       if (o[a] < box_min[a] || o[a] > box_max[a]) return false;

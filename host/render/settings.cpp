@@ -5,12 +5,47 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "util/error.h"
 
 namespace vr {
 
+namespace {
+// Every float of the settings, named by its flag: one list, checked for finiteness at once (the
+// command line refuses non-finite numbers too, app/options.h; this guards settings built in code).
+void require_finite(const RenderSettings& s) {
+  const CameraSpec& c = s.camera;
+  std::vector<std::pair<const char*, float>> values = {
+      {"--dt", s.dt}, {"--shadow-dt", s.shadow_dt}, {"--gain", s.gain}, {"--gradient-boost", s.gradient_boost},
+      {"--gradient-max", s.gradient_max}, {"--ambient", s.ambient}, {"--kappa", s.kappa},
+      {"--early-termination", s.early_termination}, {"--opacity-unit-distance", s.opacity_unit_distance},
+      {"--diffuse", s.diffuse}, {"--specular", s.specular}, {"--iso", s.iso_value}, {"--fov", c.fov_degrees}};
+  auto add3 = [&](const char* name, const std::optional<glm::vec3>& p) {
+    if (p)
+      for (int a = 0; a < 3; ++a) values.emplace_back(name, (*p)[a]);
+  };
+  add3("--light", s.light_position);
+  add3("--light-offset", s.light_offset);
+  add3("--light-color", s.light_color);
+  add3("--camera-pos", c.position);
+  add3("--look-at", c.look_at);
+  add3("--up", c.up);
+  for (const auto& o : {std::pair{"--ortho-height", c.ortho_height}, std::pair{"--azimuth", c.azimuth},
+                        std::pair{"--elevation", c.elevation}, std::pair{"--distance", c.distance}})
+    if (o.second) values.emplace_back(o.first, *o.second);
+  for (const auto& clip : s.clips) {
+    values.emplace_back("--clip", clip.min);
+    values.emplace_back("--clip", clip.max);
+  }
+  for (const auto& [name, x] : values)
+    if (!std::isfinite(x)) throw InputError(std::string(name) + " must be finite");
+}
+}  // namespace
+
 void validate(const RenderSettings& s, const Volume& v) {
+  require_finite(s);
   if (s.width < 1 || s.height < 1 || s.width > kMaxImageSide || s.height > kMaxImageSide)
     throw InputError("image size " + std::to_string(s.width) + "x" + std::to_string(s.height) + " must be within 1.." +
                      std::to_string(kMaxImageSide) + " per side");
@@ -24,7 +59,8 @@ void validate(const RenderSettings& s, const Volume& v) {
   if (!(s.kappa >= 0.0f)) throw InputError("--kappa must be non-negative");
   if (!(s.gradient_max >= 0.0f) || !std::isfinite(s.gradient_max))
     throw InputError("--gradient-max must be finite and non-negative (0: the volume's own largest gradient norm)");
-  if (!(s.early_termination > 0.0f)) throw InputError("--early-termination must be in (0, 1]");
+  if (!(s.early_termination > 0.0f && s.early_termination <= 1.0f))
+    throw InputError("--early-termination must be in (0, 1] (1: no early termination)");
   for (float x : {s.gain, s.gradient_boost, s.ambient, s.diffuse, s.specular})
     if (!std::isfinite(x)) throw InputError("classifier constants must be finite");
   if (s.specular_power < 0 || s.specular_power > 4096) throw InputError("--specular-power must be an integer in [0, 4096]");

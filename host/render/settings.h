@@ -51,7 +51,8 @@ struct RenderSettings {
   float ambient = 0.05f;
   int shininess = 32;
   float kappa = 5.0f;
-  // Forward compositing stops once the accumulated opacity reaches this; >= 1 disables.
+  // Forward compositing stops once the accumulated opacity reaches this, in (0, 1]; 1 disables it
+  // (an opacity of 1 leaves nothing for later samples to add).
   float early_termination = 0.99f;
   // Composite blending jumps over macrocells whose samples cannot contribute (conservative:
   // the image does not change).
@@ -97,7 +98,9 @@ void validate(const RenderSettings& settings, const Volume& volume);
 // World position of the light for a camera.
 glm::vec3 light_position(const RenderSettings& settings, const Camera& camera);
 
-// Cuts a box by the clipping planes (the result may be empty: min > max on some axis).
+// Cuts a box by the clipping planes. The result may be empty (min > max on some axis: disjoint
+// intervals, or an interval outside the box); both slab tests treat such a box as missed, so the
+// image is the background, never the interval swapped.
 void clip_box(const std::vector<ClipRange>& clips, glm::vec3& box_min, glm::vec3& box_max);
 
 // The opacity of a TF value after correction for the step: 1 - (1 - a)^(dt / unit distance).

@@ -8,11 +8,12 @@ namespace vr {
 
 enum ExitCode : int {
   kExitOk = 0,
-  kExitFailure = 1,      // unexpected error, or `compare` outside its tolerance
+  kExitOutOfTolerance = 1,  // `compare`: device and reference differ beyond the tolerance (only this)
   kExitBadInput = 2,     // bad command line, malformed input file, unwritable output
   kExitNoDevice = 3,     // no OpenCL platform/device, or the requested one does not exist
   kExitKernelBuild = 4,  // an OpenCL program failed to build (the log is printed)
   kExitDeviceLimit = 5,  // the device cannot hold the volume/image, or ran out of resources
+  kExitInternal = 70,    // an unexpected (internal) error: a bug or a failing driver (BSD EX_SOFTWARE)
   kExitInterrupted = 130,
 };
 
