@@ -1,5 +1,9 @@
-/* Test-only kernels: a layout probe that reports sizeof/offsetof of the shared structs as the
- * device compiler sees them (tests/test_layout.cpp compares them with the host's). */
+/* Test-only kernels, assembled after shared_types.h, common.cl and raymarch.cl (default modes):
+ * - a layout probe that reports sizeof/offsetof of the shared structs as the device compiler
+ *   sees them (tests/test_layout.cpp compares them with the host's);
+ * - stage entries, one per stage of the ray march, each calling the kernels' own function on
+ *   inputs chosen by the host, so tests/test_stages.cpp compares every stage with the
+ *   reference's function on its own (scripts/mutants.sh relies on them). */
 
 #define VR_PROBE_OFFSET(type, member) ((int)(size_t)(&(((type*)0)->member)))
 
@@ -23,4 +27,55 @@ __kernel void layout_probe(__global int* out) {
   out[15] = VR_PROBE_OFFSET(RenderParams, frame_index);
   out[16] = VR_PROBE_OFFSET(RenderParams, macro_dims);
   out[17] = VR_PROBE_OFFSET(RenderParams, light_grid);
+}
+
+/* Trilinear and nearest density, and the stored and on-the-fly gradient, at points[i]:
+ * out[4i] = (trilinear, nearest, 0, 0), out[4i+1] = stored gradient interpolated,
+ * out[4i+2] = on-the-fly gradient, out[4i+3] = nearest voxel's gradient (on the fly). */
+__kernel void stage_sample(__global const float* density, __global const float4* gradient_density,
+                           __constant RenderParams* P, __global const float4* points, __global float4* out) {
+  const size_t i = get_global_id(0);
+  const float3 p = points[i].xyz;
+  const VolCell c = vol_cell(&P->volume, p);
+  out[4 * i] = (float4)(vol_sample_trilinear(density, &P->volume, p), density[vol_nearest_index(&P->volume, p)], 0.0f, 0.0f);
+  out[4 * i + 1] = (float4)(vol_interpolate4(gradient_density, &P->volume, c).xyz, 0.0f);
+  out[4 * i + 2] = (float4)(vol_gradient_on_the_fly(density, &P->volume, c), 0.0f);
+  out[4 * i + 3] = (float4)(vol_voxel_gradient(density, &P->volume, c.i0 + (c.di && c.f.x >= 0.5f ? 1 : 0),
+                                               c.j0 + (c.dj && c.f.y >= 0.5f ? 1 : 0),
+                                               c.k0 + (c.dk && c.f.z >= 0.5f ? 1 : 0)),
+                            0.0f);
+}
+
+/* The transfer-function table's lookup at density x[i]. */
+__kernel void stage_tf_lookup(__global const float4* lut, int size, __global const float* x, __global float4* out) {
+  const size_t i = get_global_id(0);
+  out[i] = tf_lookup(lut, size, x[i]);
+}
+
+/* Shadow-ray transmittance from points[i] towards P->light_position, and its sample count. */
+__kernel void stage_shadow(__global const float* density, __constant RenderParams* P, __global const float4* points,
+                           __global float2* out) {
+  const size_t i = get_global_id(0);
+  uint samples = 0;
+  const float T = shadow_transmittance(density, P, points[i].xyz, &samples);
+  out[i] = (float2)(T, (float)samples);
+}
+
+/* The report's classifier on in[3i] = position, in[3i+1] = view direction, in[3i+2] = (gradient,
+ * density); no shadows (the default mode), so the light volume argument is unused. */
+__kernel void stage_classify_report(__global const float* density, __global const float4* lut, __constant RenderParams* P,
+                                    __global const float4* in, __global float4* out) {
+  const size_t i = get_global_id(0);
+  uint samples = 0;
+  out[i] = classify_report(density, density, lut, P, in[3 * i].xyz, in[3 * i + 1].xyz, in[3 * i + 2].w,
+                           in[3 * i + 2].xyz, &samples);
+}
+
+/* Ray-box intersection of ray i: in[4i] = origin, in[4i+1] = direction, in[4i+2] = box min,
+ * in[4i+3] = box max; out = (hit, t_near, t_far, 0), the t values only where hit. */
+__kernel void stage_ray_box(__global const float4* in, __global float4* out) {
+  const size_t i = get_global_id(0);
+  float t_near = 0.0f, t_far = 0.0f;
+  const int hit = ray_box_intersect(in[4 * i].xyz, in[4 * i + 1].xyz, in[4 * i + 2].xyz, in[4 * i + 3].xyz, &t_near, &t_far);
+  out[i] = hit ? (float4)(1.0f, t_near, t_far, 0.0f) : (float4)(0.0f);
 }

@@ -240,6 +240,7 @@ TEST_CASE("fuzzer regression inputs load or fail cleanly", "[failure][fuzz]") {
         ++replayed;
       }
     }
-  INFO(replayed << " regression inputs replayed");
-  SUCCEED();
+  // A replay that finds nothing (the folder moved, renamed, or emptied) proves nothing: fail.
+  INFO(replayed << " regression inputs replayed from " << root.string());
+  CHECK(replayed > 0);
 }
