@@ -39,7 +39,13 @@ fuzz_all() {
   return $rc
 }
 
-run_pass release "test suite (Release)" ctest --test-dir "$root/build" -j"$(nproc)" --output-on-failure
+# The Release suite, then three planted kernel faults (scripts/mutants.sh --canaries), the way
+# oclgrind.sh plants its canary: if the tests no longer catch them, a green suite proves nothing.
+release_pass() {
+  ctest --test-dir "$root/build" -j"$(nproc)" --output-on-failure || return 1
+  "$root/scripts/mutants.sh" --canaries "$root/build"
+}
+run_pass release "test suite (Release) and 3 mutant canaries" release_pass
 run_pass asan "test suite (ASan+UBSan, build-asan)" "$root/scripts/sanitize.sh" "$root/build-asan"
 run_pass oclgrind "kernels under Oclgrind (memory, uninitialised values, data races, API)" "$root/scripts/oclgrind.sh" "$root/build"
 run_pass fuzz "fuzzing every parser for ${VOLRENDER_FUZZ_SECONDS:-20}s (libFuzzer+ASan+UBSan, build-fuzz)" fuzz_all

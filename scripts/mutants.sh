@@ -1,0 +1,301 @@
+#!/usr/bin/env bash
+# Mutation testing: plants one fault at a time in a copy of kernels/ (loaded through
+# VOLRENDER_KERNEL_DIR, no rebuild), runs the tests that should see it, and counts the mutants the
+# tests kill. A mutant that survives is a hole in the tests, unless the table argues that it is
+# equivalent (the same image by construction). `--full` also plants faults in host code that
+# derives data for the device path only (rebuilding vr_tests in a scratch copy per fault).
+#   scripts/mutants.sh [BUILD_DIR]              every kernel mutant (default BUILD_DIR: build/)
+#   scripts/mutants.sh --full [BUILD_DIR]       ... and the host-side mutants
+#   scripts/mutants.sh --canaries [BUILD_DIR]   three kernel mutants (test.sh's release pass)
+#   scripts/mutants.sh --only ID[,ID...] [BUILD_DIR]   scripts/mutants.sh --list
+# Prints one line per mutant, then "mutants: killed K/T" and the survivors; exits 1 if any mutant
+# survives without an argument, or if a planted fault no longer matches its file (each must
+# change the text exactly once: a stale table is an error, not a pass).
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+
+mode=kernel
+only=""
+while (($#)); do
+  case $1 in
+    --full) mode=full; shift ;;
+    --canaries) mode=canaries; shift ;;
+    --only) only=",${2:?--only needs IDs},"; shift 2 ;;
+    --list) mode=list; shift ;;
+    -h|--help) sed -n '2,14p' "$0"; exit 0 ;;
+    *) break ;;
+  esac
+done
+build=${1:-$root/build}
+
+# --- The table. mutant ID FILE TAGS FROM TO WHAT: in FILE (under kernels/, or host/... for the
+# --- host mutants), the literal text FROM (which must occur exactly once) becomes TO; TAGS is the
+# --- vr_tests test spec that must fail (tags, or a test's name; no commas inside one spec). `equivalent ID "argument"` marks a survivor as equivalent.
+ids=() files=() tags=() froms=() tos=() whats=()
+declare -A equivalent=()
+mutant() { ids+=("$1"); files+=("$2"); tags+=("$3"); froms+=("$4"); tos+=("$5"); whats+=("$6"); }
+equivalent() { equivalent[$1]=$2; }
+
+# Sampling (common.cl)
+mutant cell-index common.cl "[stage]" \
+  'const int3 c = clamp(convert_int3(u), (int3)(0), max(n - 2, (int3)(0)));' \
+  'const int3 c = clamp(convert_int3(u) + (int3)(1, 0, 0), (int3)(0), max(n - 2, (int3)(0)));' \
+  "off-by-one cell index on x"
+mutant lerp-weights common.cl "[stage]" \
+  'inline float lerp(float a, float b, float t) { return a + t * (b - a); }' \
+  'inline float lerp(float a, float b, float t) { return b + t * (a - b); }' \
+  "scalar lerp with swapped weights"
+mutant lerp4-weights common.cl "[stage]" \
+  'inline float4 lerp4(float4 a, float4 b, float t) { return a + t * (b - a); }' \
+  'inline float4 lerp4(float4 a, float4 b, float t) { return b + t * (a - b); }' \
+  "vector lerp (gradients, TF table) with swapped weights"
+mutant trilinear-axis common.cl "[stage]" \
+  'return lerp(lerp(x00, x10, c.f.y), lerp(x01, x11, c.f.y), c.f.z);' \
+  'return lerp(lerp(x00, x10, c.f.y), lerp(x01, x11, c.f.y), c.f.y);' \
+  "trilinear density weighs z by the y fraction"
+mutant nearest-tie common.cl "[stage]" \
+  '(c.f.y >= 0.5f ? (size_t)c.dj : 0)' \
+  '(c.f.y >= 0.25f ? (size_t)c.dj : 0)' \
+  "nearest rounds y at a quarter"
+mutant gradient-sign common.cl "[stage]" \
+  'n.y >= 3 ? (density[at + sy] - density[at - sy]) / (2.0f * v->spacing.y) : 0.0f,' \
+  'n.y >= 3 ? (density[at - sy] - density[at + sy]) / (2.0f * v->spacing.y) : 0.0f,' \
+  "stored/voxel gradient: y component's sign flipped"
+mutant gradient-spacing common.cl "[stage]" \
+  'n.z >= 3 ? (density[at + sz] - density[at - sz]) / (2.0f * v->spacing.z) : 0.0f);' \
+  'n.z >= 3 ? (density[at + sz] - density[at - sz]) / (2.0f * v->spacing.x) : 0.0f);' \
+  "voxel gradient divides z by the x spacing (equivalent on isotropic volumes)"
+mutant otf-spacing common.cl "[stage]" \
+  'return diff / (2.0f * v->spacing.xyz);' \
+  'return diff / (2.0f * v->spacing.yxz);' \
+  "on-the-fly interior gradient: x and y spacing swapped"
+mutant otf-stencil common.cl "[stage]" \
+  'trilerp2(r10.yz - ym0, yp0 - r00.yz, r11.yz - ym1, yp1 - r01.yz, c.f),' \
+  'trilerp2(r10.yz - ym0, yp0 - r00.yz, yp1 - r01.yz, r11.yz - ym1, c.f),' \
+  "on-the-fly interior gradient: y differences of two corners swapped"
+mutant slab-far-face common.cl "[stage],[clip]" \
+  'const float t0 = fmax(fmax(lo.x, lo.y), lo.z), t1 = fmin(fmin(hi.x, hi.y), hi.z);' \
+  'const float t0 = fmax(fmax(lo.x, lo.y), lo.z), t1 = fmin(hi.x, hi.y);' \
+  "slab test ignores the far z face (a clip face ignored)"
+mutant slab-parallel common.cl "[stage]" \
+  'if (any(parallel & (o < bmin | o > bmax))) return 0;' \
+  '' \
+  "axis-parallel rays outside a slab are not rejected"
+mutant slab-empty-box common.cl "[clip]" \
+  'if (any(bmin > bmax)) return 0;' \
+  '' \
+  "an empty (clipped-away) box is swapped into a slab again (the bug of issue 12)"
+mutant shadow-step common.cl "[shadow]" \
+  'depth += vol_sample_trilinear(density, &P->volume, p + ((float)j * step) * L);' \
+  'depth += vol_sample_trilinear(density, &P->volume, p + ((float)j * 2.0f * step) * L);' \
+  "shadow samples at twice the step"
+mutant shadow-count common.cl "[shadow]" \
+  'for (int j = 1; j <= count; ++j)' \
+  'for (int j = 1; j < count; ++j)' \
+  "the last shadow sample dropped"
+mutant shadow-dt common.cl "[shadow]" \
+  'return exp(-P->kappa * step * depth);' \
+  'return exp(-P->kappa * depth);' \
+  "optical depth without the step length"
+mutant pow-int common.cl "[stage]" \
+  'VR_POW_INT_STEP(0) VR_POW_INT_STEP(1)' \
+  'VR_POW_INT_STEP(1)' \
+  "x^n loses bit 0 of n (odd exponents wrong)"
+
+# Classification, shading and compositing (raymarch.cl)
+mutant jet-channels raymarch.cl "[stage]" \
+  'return clamp((float3)(1.5f - fabs(4.0f * x - 3.0f), 1.5f - fabs(4.0f * x - 2.0f), 1.5f - fabs(4.0f * x - 1.0f)),' \
+  'return clamp((float3)(1.5f - fabs(4.0f * x - 1.0f), 1.5f - fabs(4.0f * x - 2.0f), 1.5f - fabs(4.0f * x - 3.0f)),' \
+  "jet with red and blue swapped"
+mutant tf-entry raymarch.cl "[stage]" \
+  'return lerp4(lut[i], lut[i + 1], t - (float)i);' \
+  'return lerp4(lut[max(i - 1, 0)], lut[i], t - (float)i);' \
+  "TF lookup one entry low"
+mutant report-boost raymarch.cl "[stage]" \
+  'const float boost = 1.0f + (g_max > 0.0f ? P->gradient_boost * g_norm / g_max : 0.0f);' \
+  'const float boost = 1.0f + (g_max > 0.0f ? P->gradient_boost * g_norm : 0.0f);' \
+  "gradient boost not normalised by the largest norm"
+mutant report-shadow raymarch.cl "[aniso]" \
+  'phong += T * P->light_color.xyz * (diffuse * base + (float3)(specular));' \
+  'phong += P->light_color.xyz * (diffuse * base + (float3)(specular));' \
+  "report classifier ignores the transmittance (shadows dropped)"
+mutant phong-light-dir raymarch.cl "[stage]" \
+  'return (float2)(n_dot_l, dot(2.0f * n_dot_l * N - L, -view_dir));' \
+  'return (float2)(n_dot_l, dot(2.0f * n_dot_l * N + L, -view_dir));' \
+  "reflection vector R = 2(N.L)N + L"
+mutant two-sided raymarch.cl "[tf]" \
+  'if ((P->shading_flags & VR_SHADE_TWO_SIDED) && dot(N, V) < 0.0f) N = -N;' \
+  'if ((P->shading_flags & VR_SHADE_TWO_SIDED) && dot(N, V) > 0.0f) N = -N;' \
+  "two-sided lighting flips the normals that face the viewer"
+mutant surface-normal raymarch.cl "[tf]" \
+  'float3 N = -g / g_norm;' \
+  'float3 N = g / g_norm;' \
+  "surface normal along +gradient"
+mutant gradient-opacity raymarch.cl "[tf]" \
+  'a *= g_max > 0.0f ? fmin(fast_norm(g) / g_max, 1.0f) : 0.0f;' \
+  'a *= g_max > 0.0f ? fmin(fast_norm(g) / g_max, 0.5f) : 0.0f;' \
+  "gradient opacity capped at 0.5"
+mutant ray-aspect raymarch.cl "[aniso]" \
+  'const float x = (2.0f * ((float)px + 0.5f) / (float)W - 1.0f) * P->camera.aspect;' \
+  'const float x = (2.0f * ((float)px + 0.5f) / (float)W - 1.0f);' \
+  "primary rays ignore the aspect ratio"
+mutant ortho-offset raymarch.cl "[tf]" \
+  'const float3 o = P->camera.position.xyz + P->ortho_half_height * (x * P->camera.right.xyz + y * P->camera.up.xyz);' \
+  'const float3 o = P->camera.position.xyz + P->ortho_half_height * (x * P->camera.right.xyz + y * P->camera.forward.xyz);' \
+  "orthographic rays offset along the view direction instead of up"
+mutant sample-count raymarch.cl "[mip]" \
+  'const int count = span >= 0.0f ? (int)span + 1 : 0;' \
+  'const int count = span >= 0.0f ? (int)span : 0;' \
+  "the last sample of every ray dropped"
+mutant jitter-dropped raymarch.cl "[tf]" \
+  'const float j = jitter_offset((uint)px, (uint)py, (uint)P->frame_index);' \
+  'const float j = 0.0f * jitter_offset((uint)px, (uint)py, (uint)P->frame_index);' \
+  "jitter dropped"
+mutant early-termination-backward raymarch.cl "[composite]" \
+  'A = src.w + (1.0f - src.w) * A;' \
+  'A = src.w + (1.0f - src.w) * A;
+        if (A >= P->early_termination) { terminated = 1; break; }' \
+  "backward compositing stops early (its first samples are the farthest)"
+mutant early-termination-forward raymarch.cl "early ray termination changes a premultiplied image by at most 1 - threshold" \
+  'if (A >= P->early_termination) {' \
+  'if (A >= 0.5f * P->early_termination) {' \
+  "forward compositing stops at half the threshold"
+mutant forward-over raymarch.cl "[aniso]" \
+  'C += (1.0f - A) * src.xyz;' \
+  'C += src.xyz;' \
+  "forward compositing without the (1 - A) factor"
+mutant mip-first raymarch.cl "[mip]" \
+  'v = fmax(v, rho);' \
+  'v = k == 0 ? rho : v;' \
+  "MIP keeps the first sample"
+mutant minip-max raymarch.cl "[mip]" \
+  'v = fmin(v, rho);' \
+  'v = fmax(v == INFINITY ? rho : v, rho);' \
+  "MinIP takes the maximum"
+mutant average-count raymarch.cl "[mip]" \
+  'v /= (float)count;' \
+  'v /= (float)(count + 1);' \
+  "average divides by one sample too many"
+mutant iso-refine raymarch.cl "[tf]" \
+  'if (rho_mid >= P->iso_value) {' \
+  'if (rho_mid < P->iso_value) {' \
+  "isosurface bisection keeps the wrong half"
+mutant light-volume-shift raymarch.cl "[aniso],[shadow]" \
+  'return vol_sample_trilinear(light_volume, &P->light_grid, p);' \
+  'return vol_sample_trilinear(light_volume, &P->light_grid, p + P->light_grid.spacing.xyz);' \
+  "light volume sampled one cell off"
+mutant leap-radius raymarch.cl "empty-space skipping leaves the image unchanged to the bit" \
+  'const float r = (float)(code < 128 ? code - 1 : code - 128);' \
+  'const float r = (float)(code < 128 ? code : code - 128);' \
+  "empty-space leap one cube too large"
+mutant report-extinction raymarch.cl "[stage]" \
+  'return lerp(lut[i].x, lut[i + 1].x, t - (float)i);' \
+  'return lut[i].x;' \
+  "report extinction from the table without interpolation"
+
+# Preprocessing (gradient.cl, macrocell.cl)
+mutant macrocell-apron macrocell.cl "empty-space skipping leaves the image unchanged to the bit" \
+  'const int x0 = max(cx * B - 1, 0), y0 = max(cy * B - 1, 0), z0 = max(cz * B - 1, 0);' \
+  'const int x0 = max(cx * B + 1, 0), y0 = max(cy * B - 1, 0), z0 = max(cz * B - 1, 0);' \
+  "macrocell min/max misses its first two x planes"
+mutant light-volume-build macrocell.cl "[aniso],[shadow]" \
+  'const float3 p = P->light_grid.origin.xyz + (float3)((float)i, (float)j, (float)k) * P->light_grid.spacing.xyz;' \
+  'const float3 p = P->light_grid.origin.xyz + (float3)((float)i, (float)k, (float)j) * P->light_grid.spacing.xyz;' \
+  "light volume built with y and z swapped"
+mutant norm-max gradient.cl "[gradient]" \
+  'for (uint idx = begin; idx < end; ++idx) m = fmax(m, length(gradient_density[idx].xyz));' \
+  'for (uint idx = begin + 1; idx < end; ++idx) m = fmax(m, length(gradient_density[idx].xyz));' \
+  "max gradient norm skips the first voxel of every chunk"
+
+# The three canaries of test.sh's release pass: one per kernel file the render path loads.
+canaries=(lerp-weights mip-first macrocell-apron)
+
+if [[ $mode == list ]]; then
+  for i in "${!ids[@]}"; do printf '%-28s %-12s %-22s %s\n' "${ids[$i]}" "${files[$i]}" "${tags[$i]}" "${whats[$i]}"; done
+  exit 0
+fi
+
+tests=$build/vr_tests
+[[ -x "$tests" ]] || { echo "mutants.sh: no vr_tests in $build (build it first)" >&2; exit 2; }
+work=$(mktemp -d "${TMPDIR:-/tmp}/vr_mutants.XXXXXX")
+trap 'rm -rf "$work"' EXIT
+export POCL_CACHE_DIR=${POCL_CACHE_DIR:-$build/pocl-cache}
+# Every program is built from the mutated text, never taken from volrender's binary cache.
+export VOLRENDER_CACHE_DIR=off
+
+# plant DIR FILE FROM TO: the literal replacement, which must match exactly once and change the text.
+plant() {
+  local file=$1/$2
+  [[ -f "$file" ]] || { echo "no file $2"; return 1; }
+  cp "$file" "$work/before"
+  FROM=$3 TO=$4 perl -0pi -e 'BEGIN { $f = $ENV{FROM}; $t = $ENV{TO} } $n = () = /\Q$f\E/g;
+    die "matches $n times (want 1)\n" unless $n == 1; s/\Q$f\E/$t/' "$file" || return 1
+  if cmp -s "$file" "$work/before"; then echo "the replacement leaves the text unchanged"; return 1; fi
+}
+
+# run_tests LOG TAGS [ENV...]: 0 when every selected test passes.
+run_tests() {
+  local log=$1 spec=$2
+  shift 2
+  env "$@" timeout 900 "$tests" "$spec" >"$log" 2>&1
+}
+
+selected=()
+for i in "${!ids[@]}"; do
+  id=${ids[$i]}
+  [[ $mode == canaries && " ${canaries[*]} " != *" $id "* ]] && continue
+  [[ -n "$only" && "$only" != *",$id,"* ]] && continue
+  selected+=("$i")
+done
+
+# The tests must pass on the real kernels first, or a "kill" means nothing.
+all_tags=$(for i in "${selected[@]}"; do echo "${tags[$i]}"; done | tr ',' '\n' | sort -u | paste -sd, -)
+start=$SECONDS
+if ! run_tests "$work/baseline.log" "$all_tags"; then
+  tail -n 30 "$work/baseline.log" >&2
+  echo "mutants.sh: the selected tests ($all_tags) fail without any mutant" >&2
+  exit 1
+fi
+echo "mutants: baseline $all_tags passes ($((SECONDS - start))s)"
+
+killed=0 total=0 stale=0
+survivors=() equivalents=()
+for i in "${selected[@]}"; do
+  id=${ids[$i]}
+  rm -rf "$work/kernels"
+  cp -r "$root/kernels" "$work/kernels"
+  if ! why=$(plant "$work/kernels" "${files[$i]}" "${froms[$i]}" "${tos[$i]}" 2>&1); then
+    echo "mutants: STALE    $id: ${files[$i]}: $why" >&2
+    stale=$((stale + 1))
+    continue
+  fi
+  total=$((total + 1))
+  t0=$SECONDS
+  log=$work/$id.log
+  if run_tests "$log" "${tags[$i]}" VOLRENDER_KERNEL_DIR="$work/kernels"; then
+    if [[ -n "${equivalent[$id]:-}" ]]; then
+      equivalents+=("$id")
+      printf 'mutants: equiv.   %-28s %3ds  %s (%s)\n' "$id" $((SECONDS - t0)) "${whats[$i]}" "${equivalent[$id]}"
+    else
+      survivors+=("$id")
+      printf 'mutants: SURVIVED %-28s %3ds  %s  [%s]\n' "$id" $((SECONDS - t0)) "${whats[$i]}" "${tags[$i]}"
+    fi
+  elif grep -q "OpenCL kernel build failed" "$log"; then
+    # A mutant that does not compile proves nothing about the tests: the table is wrong.
+    echo "mutants: STALE    $id: the mutated kernels do not build" >&2
+    grep -m 3 "error:" "$log" >&2 || true
+    stale=$((stale + 1))
+    total=$((total - 1))
+  else
+    killed=$((killed + 1))
+    failed=$(grep -c "FAILED:" "$log" || true)
+    printf 'mutants: killed   %-28s %3ds  %s (%s failures in %s)\n' "$id" $((SECONDS - t0)) "${whats[$i]}" "$failed" "${tags[$i]}"
+  fi
+done
+echo "mutants: killed $killed/$total kernel mutants in $((SECONDS - start))s"
+((${#equivalents[@]})) && echo "mutants: equivalent (argued in the table): ${equivalents[*]}"
+((${#survivors[@]})) && echo "mutants: survivors: ${survivors[*]}"
+rc=0
+((${#survivors[@]} == 0)) || rc=1
+((stale == 0)) || { echo "mutants.sh: $stale stale mutants (the table no longer matches the code)" >&2; rc=1; }
+exit $rc
