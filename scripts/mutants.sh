@@ -3,7 +3,8 @@
 # VOLRENDER_KERNEL_DIR, no rebuild), runs the tests that should see it, and counts the mutants the
 # tests kill. A mutant that survives is a hole in the tests, unless the table argues that it is
 # equivalent (the same image by construction). `--full` also plants faults in host code that
-# derives data for the device path only (rebuilding vr_tests in a scratch copy per fault).
+# derives data for the device path only (in place, rebuilding BUILD_DIR per fault, then restoring
+# each file with git checkout: commit first).
 #   scripts/mutants.sh [BUILD_DIR]              every kernel mutant (default BUILD_DIR: build/)
 #   scripts/mutants.sh --full [BUILD_DIR]       ... and the host-side mutants
 #   scripts/mutants.sh --canaries [BUILD_DIR]   three kernel mutants (test.sh's release pass)
@@ -207,11 +208,56 @@ mutant norm-max gradient.cl "[gradient]" \
   'for (uint idx = begin + 1; idx < end; ++idx) m = fmax(m, length(gradient_density[idx].xyz));' \
   "max gradient norm skips the first voxel of every chunk"
 
+# Host code that derives data for the device path only (render/params.cpp, render/lut.cpp and the
+# TF model's evaluate(), which only the device's table bakes; the reference derives its rays,
+# light, clip box, grids and TF values itself). --full only: each needs a rebuild of BUILD_DIR.
+host_ids=() host_files=() host_tags=() host_froms=() host_tos=() host_whats=()
+host_mutant() { host_ids+=("$1"); host_files+=("$2"); host_tags+=("$3"); host_froms+=("$4"); host_tos+=("$5"); host_whats+=("$6"); }
+host_mutant camera-right host/render/params.cpp "[aniso]" \
+  'b.right = glm::normalize(glm::cross(b.forward, c.up));' \
+  'b.right = glm::normalize(glm::cross(c.up, b.forward));' \
+  "camera basis mirrored: right = up x forward"
+host_mutant camera-fov host/render/params.cpp "[aniso]" \
+  'd.tan_half_fov = std::tan(0.5f * glm::radians(c.fov_degrees));' \
+  'd.tan_half_fov = std::tan(0.55f * glm::radians(c.fov_degrees));' \
+  "field of view 10 % too wide in the camera descriptor"
+host_mutant clip-min host/render/params.cpp "[aniso],[clip]" \
+  'lo[c.axis] = std::max(lo[c.axis], c.min);' \
+  '(void)c.min;' \
+  "clip interval: the minimum ignored"
+host_mutant light-offset host/render/params.cpp "[aniso]" \
+  'return s.light_position ? *s.light_position : c.position + s.light_offset;' \
+  'return s.light_position ? *s.light_position : c.position - s.light_offset;' \
+  "light position: the camera offset subtracted"
+host_mutant light-grid-spacing host/render/params.cpp "[aniso]" \
+  'g.spacing.s[a] = ln[a] > 1 ? (bmax[a] - bmin[a]) / float(ln[a] - 1) : 0.0f;' \
+  'g.spacing.s[a] = ln[a] > 1 ? (bmax[a] - bmin[a]) / float(ln[a]) : 0.0f;' \
+  "light grid spacing one cell short of the box"
+host_mutant lut-entries host/render/lut.cpp "[stage]" \
+  'static_cast<double>(i) / static_cast<double>(size - 1)' \
+  'static_cast<double>(i) / static_cast<double>(size)' \
+  "TF table: entry i baked at i/size instead of i/(size-1)"
+host_mutant opacity-correction host/render/lut.cpp "[tf]" \
+  'e.w = corrected_opacity(e.w, s.dt, s.opacity_unit_distance);' \
+  'e.w = corrected_opacity(e.w, s.opacity_unit_distance, s.opacity_unit_distance);' \
+  "TF table: opacity correction for the step dropped"
+host_mutant report-table host/render/lut.cpp "[stage]" \
+  'table[size_t(i)].x = float(std::exp(-double(i) / double(s.lut_size - 1) * double(s.dt)));' \
+  'table[size_t(i)].x = float(std::exp(-double(i) / double(s.lut_size) * double(s.dt)));' \
+  "report extinction table over [0, 1 - 1/size]"
+host_mutant tf-evaluate host/scene/transfer_function.cpp "[stage]" \
+  'const glm::vec3 rgb = colors.empty() ? glm::vec3(0.0f) : interpolate(colors, x, &ColorPoint::rgb);' \
+  'const glm::vec3 rgb = colors.empty() ? glm::vec3(0.0f) : interpolate(colors, std::sqrt(x), &ColorPoint::rgb);' \
+  "TF model's colour evaluated at sqrt(density) (only the device table bakes it)"
+
 # The three canaries of test.sh's release pass: one per kernel file the render path loads.
 canaries=(lerp-weights mip-first macrocell-apron)
 
 if [[ $mode == list ]]; then
   for i in "${!ids[@]}"; do printf '%-28s %-12s %-22s %s\n' "${ids[$i]}" "${files[$i]}" "${tags[$i]}" "${whats[$i]}"; done
+  for i in "${!host_ids[@]}"; do
+    printf '%-28s %-12s %-22s %s\n' "${host_ids[$i]}" "${host_files[$i]##*/}" "${host_tags[$i]}" "${host_whats[$i]} (--full)"
+  done
   exit 0
 fi
 
@@ -251,12 +297,12 @@ done
 # The tests must pass on the real kernels first, or a "kill" means nothing.
 all_tags=$(for i in "${selected[@]}"; do echo "${tags[$i]}"; done | tr ',' '\n' | sort -u | paste -sd, -)
 start=$SECONDS
-if ! run_tests "$work/baseline.log" "$all_tags"; then
+if ((${#selected[@]})) && ! run_tests "$work/baseline.log" "$all_tags"; then
   tail -n 30 "$work/baseline.log" >&2
   echo "mutants.sh: the selected tests ($all_tags) fail without any mutant" >&2
   exit 1
 fi
-echo "mutants: baseline $all_tags passes ($((SECONDS - start))s)"
+((${#selected[@]})) && echo "mutants: baseline $all_tags passes ($((SECONDS - start))s)"
 
 killed=0 total=0 stale=0
 survivors=() equivalents=()
@@ -293,6 +339,56 @@ for i in "${selected[@]}"; do
   fi
 done
 echo "mutants: killed $killed/$total kernel mutants in $((SECONDS - start))s"
+
+# --- Host mutants (--full): planted in place in the source tree, one at a time, BUILD_DIR rebuilt
+# --- (volrender + vr_tests) and the tests run, then the file is restored with `git checkout` (also
+# --- on exit or interrupt; each file must have no uncommitted changes, so that restore loses
+# --- nothing). A scratch copy would cost a whole extra build on a 2-core machine.
+host_killed=0 host_total=0
+if [[ $mode == full ]]; then
+  hstart=$SECONDS
+  for f in $(printf '%s\n' "${host_files[@]}" | sort -u); do
+    git -C "$root" diff --quiet HEAD -- "$f" || { echo "mutants.sh: $f has uncommitted changes: commit them first (--full restores it with git checkout)" >&2; exit 2; }
+  done
+  planted=""
+  restore() { [[ -n "$planted" ]] && git -C "$root" checkout -q -- "$planted"; planted=""; }
+  trap 'restore; rm -rf "$work"' EXIT
+  trap 'exit 130' INT TERM
+  rebuild() { cmake --build "$build" -j"$(nproc)" --target volrender vr_tests >"$1" 2>&1; }
+  for i in "${!host_ids[@]}"; do
+    id=${host_ids[$i]}
+    [[ -n "$only" && "$only" != *",$id,"* ]] && continue
+    planted=${host_files[$i]}
+    if ! why=$(plant "$root" "${host_files[$i]}" "${host_froms[$i]}" "${host_tos[$i]}" 2>&1); then
+      restore
+      echo "mutants: STALE    $id: ${host_files[$i]}: $why (does the function still live there?)" >&2
+      stale=$((stale + 1))
+      continue
+    fi
+    t0=$SECONDS
+    log=$work/$id.log
+    if ! rebuild "$log"; then
+      echo "mutants: STALE    $id: the mutated host code does not build" >&2
+      grep -m 3 "error" "$log" >&2 || true
+      stale=$((stale + 1))
+    else
+      host_total=$((host_total + 1))
+      if run_tests "$log" "${host_tags[$i]}"; then
+        survivors+=("$id")
+        printf 'mutants: SURVIVED %-28s %3ds  %s  [%s]\n' "$id" $((SECONDS - t0)) "${host_whats[$i]}" "${host_tags[$i]}"
+      else
+        host_killed=$((host_killed + 1))
+        printf 'mutants: killed   %-28s %3ds  %s (%s failures in %s)\n' "$id" $((SECONDS - t0)) "${host_whats[$i]}" \
+          "$(grep -c "FAILED:" "$log" || true)" "${host_tags[$i]}"
+      fi
+    fi
+    restore
+  done
+  # Leave BUILD_DIR built from the real sources again.
+  rebuild "$work/restore-build.log" || { tail -n 20 "$work/restore-build.log" >&2; echo "mutants.sh: rebuilding $build failed" >&2; exit 1; }
+  echo "mutants: killed $host_killed/$host_total host mutants in $((SECONDS - hstart))s"
+  echo "mutants: killed $((killed + host_killed))/$((total + host_total)) in all"
+fi
 ((${#equivalents[@]})) && echo "mutants: equivalent (argued in the table): ${equivalents[*]}"
 ((${#survivors[@]})) && echo "mutants: survivors: ${survivors[*]}"
 rc=0

@@ -11,7 +11,6 @@
 #include <catch2/catch.hpp>
 
 #include "device_fixture.h"
-#include "render/frame.h"
 #include "run_cli.h"
 #include "util/error.h"
 #include "volume/procedural.h"
@@ -59,14 +58,14 @@ TEST_CASE("clip intervals that do not meet, or lie outside the box, render exact
       s.light_offset = {5.0f, 0.0f, 0.0f};
       const Camera cam = make_camera(s.camera, v, s.width, s.height);
       // The scene is not empty without the clips (the check below could not fail otherwise).
-      REQUIRE(total(render_frame_reference(v, s, cam)) > 1.0);
-      REQUIRE(total(render_frame_device(test::device_context(), v, s, cam)) > 1.0);
+      REQUIRE(total(test::render_reference(v, s, cam)) > 1.0);
+      REQUIRE(total(test::render_device(test::device_context(), v, s, cam)) > 1.0);
       for (const auto& clips : empty_clips) {
         s.clips = clips;
         INFO("blend " << int(blend) << " shadows " << int(sh) << " clip axis " << clips[0].axis << " ["
                       << clips[0].min << ", " << clips[0].max << "]");
         for (const Image& img :
-             {render_frame_reference(v, s, cam), render_frame_device(test::device_context(), v, s, cam)})
+             {test::render_reference(v, s, cam), test::render_device(test::device_context(), v, s, cam)})
           for (const auto& p : img.pixels) REQUIRE(p == glm::vec4(0.0f));
       }
     }
@@ -75,7 +74,7 @@ TEST_CASE("clip intervals that do not meet, or lie outside the box, render exact
   s.width = s.height = 16;
   s.clips = {{0, 0.3f, 0.6f}};
   const Camera cam = make_camera(s.camera, v, s.width, s.height);
-  CHECK(total(render_frame_device(test::device_context(), v, s, cam)) > 1.0);
+  CHECK(total(test::render_device(test::device_context(), v, s, cam)) > 1.0);
 }
 
 TEST_CASE("every float field of the settings must be finite", "[render][validate]") {

@@ -15,17 +15,18 @@
 #include "reference/gradient.h"
 #include "reference/raymarch.h"
 #include "render/device_volume.h"
-#include "render/frame.h"
-#include "render/transfer_function.h"
+#include "render/lut.h"
+#include "render/params.h"
+#include "scene/transfer_function.h"
 #include "volume/procedural.h"
 
 using namespace vr;
 
 namespace {
 
-Image ref(const Volume& v, const RenderSettings& s, const Camera& c) { return render_frame_reference(v, s, c); }
+Image ref(const Volume& v, const RenderSettings& s, const Camera& c) { return test::render_reference(v, s, c); }
 Image dev(const Volume& v, const RenderSettings& s, const Camera& c) {
-  return render_frame_device(test::device_context(), v, s, c);
+  return test::render_device(test::device_context(), v, s, c);
 }
 
 struct RawDiff {

@@ -15,7 +15,9 @@
 #include "reference/gradient.h"
 #include "reference/raymarch.h"
 #include "render/device_volume.h"
-#include "render/transfer_function.h"
+#include "render/lut.h"
+#include "render/params.h"
+#include "scene/transfer_function.h"
 
 using namespace vr;
 
@@ -118,7 +120,7 @@ TEST_CASE("stage: trilinear and nearest samples and gradients match the referenc
   CHECK(bad == 0);
 }
 
-TEST_CASE("stage: the TF table lookup equals the TF where its knots are table entries", "[device][stage][tf]") {
+TEST_CASE("stage: the TF table lookup equals the reference TF where its knots are table entries", "[device][stage][tf]") {
   // Knots at multiples of 1/8 and a 9-entry table: the table's linear interpolation is the TF.
   TransferFunction tf;
   tf.colors = {{0.0f, {0.0f, 0.2f, 1.0f}}, {0.5f, {1.0f, 0.0f, 0.3f}}, {0.875f, {0.1f, 1.0f, 0.0f}}};
@@ -138,7 +140,7 @@ TEST_CASE("stage: the TF table lookup equals the TF where its knots are table en
   size_t bad = 0;
   for (size_t i = 0; i < x.size(); ++i)
     for (int c = 0; c < 4; ++c) {
-      const float want = tf.evaluate(x[i])[c];
+      const float want = reference::tf_evaluate(tf, x[i])[c];
       if (!test::near(want, out[i][c], 1e-6, 1e-6) && bad++ < 8)
         UNSCOPED_INFO("density " << x[i] << " channel " << c << ": TF " << want << ", device table " << out[i][c]);
     }

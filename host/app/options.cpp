@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "reference/backend.h"
+#include "render/device_backend.h"
 #include "util/error.h"
 #include "volume/procedural.h"
 
@@ -33,6 +35,11 @@ void require_finite_numbers(CLI::App& app) {
   for (CLI::Option* opt : app.get_options({}))
     if (opt->get_type_name().find("FLOAT") != std::string::npos) opt->check(finite);
   for (CLI::App* sub : app.get_subcommands({})) require_finite_numbers(*sub);
+}
+
+std::unique_ptr<Backend> make_backend(const DeviceOptions& options) {
+  if (options.reference()) return std::make_unique<reference::ReferenceBackend>();
+  return std::make_unique<DeviceBackend>(options.select());
 }
 
 void add_device_options(CLI::App& cmd, DeviceOptions& opt) {
