@@ -23,7 +23,9 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(NETTLE REQUIRED IMPORTED_TARGET nettle)  # SHA-256 of the kernel binary cache
-find_path(STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
+find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)  # montage's PNG reader, captions
+find_package(PNG REQUIRED)          # PNG output, 8 and 16 bits (libpng-dev)
+find_package(OpenEXR 3 REQUIRED)    # EXR output with depth (libopenexr-dev)
 
 set(VR_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 if(VOLRENDER_SANITIZE)
@@ -78,7 +80,7 @@ find_package(Threads REQUIRED)
 vr_folder_sources(VR_BASE_SOURCES volume image util)
 vr_library(vr_base ${VR_BASE_SOURCES} ${VR_EMBEDDED_SCENE})
 target_include_directories(vr_base SYSTEM PUBLIC ${STB_INCLUDE_DIR})
-target_link_libraries(vr_base PUBLIC glm::glm nlohmann_json::nlohmann_json ZLIB::ZLIB Threads::Threads)
+target_link_libraries(vr_base PUBLIC glm::glm nlohmann_json::nlohmann_json ZLIB::ZLIB Threads::Threads PNG::PNG OpenEXR::OpenEXR)
 
 set(VR_NO_OPENCL_INCLUDE ${CMAKE_SOURCE_DIR}/host/build_checks/no_opencl)
 vr_folder_sources(VR_SCENE_SOURCES scene)
