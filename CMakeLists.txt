@@ -74,6 +74,8 @@ function(vr_library name)
   target_include_directories(${name} PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR})
   target_compile_options(${name} PRIVATE ${VR_WARNINGS})
   target_compile_definitions(${name} PUBLIC VOLRENDER_VERSION="${PROJECT_VERSION}" GLM_FORCE_XYZW_ONLY)
+  # Position-independent so the Python module (a shared object) can link the same libraries.
+  set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endfunction()
 find_package(Threads REQUIRED)
 
@@ -108,6 +110,19 @@ add_executable(volrender host/main.cpp)
 target_link_libraries(volrender PRIVATE vr_core)
 target_compile_options(volrender PRIVATE ${VR_WARNINGS})
 
+# volrender-mpi (README "MPI"): built where MPI is found; a build without MPI has the rest.
+# host/mpi/ is the only code that includes mpi.h.
+find_package(MPI COMPONENTS CXX)
+if(MPI_CXX_FOUND)
+  vr_library(vr_mpi host/mpi/compositor.cpp host/mpi/agree.cpp host/mpi/bench.cpp)
+  target_link_libraries(vr_mpi PUBLIC vr_app MPI::MPI_CXX)
+  add_executable(volrender-mpi host/mpi/main.cpp)
+  target_link_libraries(volrender-mpi PRIVATE vr_mpi)
+  target_compile_options(volrender-mpi PRIVATE ${VR_WARNINGS})
+else()
+  message(STATUS "MPI not found: volrender-mpi is not built (scripts/setup.sh installs OpenMPI)")
+endif()
+
 if(VOLRENDER_TESTS)
   find_package(Catch2 2 REQUIRED)
   include(CTest)
@@ -131,6 +146,51 @@ if(VOLRENDER_TESTS)
                        PROPERTIES LABELS host ENVIRONMENT "${VR_TEST_ENVIRONMENT}")
 endif()
 
+# MPI tests (ctest label "mpi"): Release only (mpirun under the sanitizers reports OpenMPI's own
+# leaks), one MPI job at a time, oversubscribed 2-core CI, one PoCL thread per rank. Running as
+# root (CI containers) needs OpenMPI's two opt-ins; vader's single-copy mechanism (CMA) is
+# refused inside containers, hence "none".
+if(VOLRENDER_TESTS AND MPI_CXX_FOUND AND CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT VOLRENDER_SANITIZE)
+  add_executable(vr_mpi_tests tests/mpi/test_compositor.cpp)
+  target_link_libraries(vr_mpi_tests PRIVATE vr_mpi)
+  target_compile_options(vr_mpi_tests PRIVATE ${VR_WARNINGS})
+  set(VR_MPI_ENVIRONMENT OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+      OMPI_MCA_btl_vader_single_copy_mechanism=none OMPI_MCA_rmaps_base_oversubscribe=1
+      POCL_MAX_PTHREAD_COUNT=1 ${VR_TEST_ENVIRONMENT})
+  foreach(P 1 2 3 4 5)
+    add_test(NAME "mpi: compositor P=${P}"
+             COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${P} --oversubscribe $<TARGET_FILE:vr_mpi_tests>)
+  endforeach()
+  add_test(NAME "mpi: render --distribute"
+           COMMAND bash ${CMAKE_SOURCE_DIR}/tests/mpi/test_render.sh ${MPIEXEC_EXECUTABLE}
+                   $<TARGET_FILE:volrender-mpi> $<TARGET_FILE:volrender> ${CMAKE_BINARY_DIR}/mpi-test)
+  set_tests_properties("mpi: compositor P=1" "mpi: compositor P=2" "mpi: compositor P=3" "mpi: compositor P=4"
+                       "mpi: compositor P=5" "mpi: render --distribute"
+                       PROPERTIES LABELS mpi RESOURCE_LOCK mpi TIMEOUT 120 ENVIRONMENT "${VR_MPI_ENVIRONMENT}")
+endif()
+
 if(VOLRENDER_FUZZ)
   add_subdirectory(tests/fuzz)
+endif()
+
+# The Python module (python/, `import volrender`), built by default when a Python with its headers
+# and pybind11 are found. scripts/build.sh passes Python3_EXECUTABLE=/usr/bin/python3 where it
+# exists (Debian's interpreter, whose python3-numpy the tests use); `pip install .` passes its own.
+# NumPy is needed at run time only: pybind11's numpy.h loads its C API when the module imports.
+find_package(Python3 3.8 COMPONENTS Interpreter Development.Module QUIET)
+if(Python3_FOUND)
+  find_package(pybind11 2.10 CONFIG QUIET)
+endif()
+if(Python3_FOUND AND pybind11_FOUND)
+  set(VR_PYTHON_DEFAULT ON)
+else()
+  set(VR_PYTHON_DEFAULT OFF)
+endif()
+option(VOLRENDER_PYTHON "Build the Python module (needs pybind11 and the Python headers)" ${VR_PYTHON_DEFAULT})
+if(VOLRENDER_PYTHON)
+  if(NOT Python3_FOUND OR NOT pybind11_FOUND)
+    message(FATAL_ERROR "VOLRENDER_PYTHON needs Python 3 with its headers (python3-dev) and pybind11 (pybind11-dev)")
+  endif()
+  message(STATUS "Python module for ${Python3_EXECUTABLE} (${Python3_VERSION}), pybind11 ${pybind11_VERSION}")
+  add_subdirectory(python)
 endif()

@@ -1,10 +1,11 @@
 // `volrender render` and `volrender compare`.
 #include <cstdio>
-#include <limits>
 #include <memory>
 
 #include "app/commands.h"
+#include "app/measure.h"
 #include "app/options.h"
+#include "app/render_group.h"
 #include "app/render_options.h"
 #include "app/scene_file.h"
 #include "image/compare.h"
@@ -19,30 +20,13 @@
 namespace vr::app {
 namespace {
 
-// Per-mode default tolerances of `compare` on raw premultiplied RGBA (README "Accuracy").
-// Trilinear: the same samples on both sides, so only float rounding differs (measured ~3e-6 on
-// PoCL); no channel may be off by more than 1/255, the 8-bit display step. Nearest: a sample
-// exactly between two voxels may round to either, so the difference is unbounded on a few
-// pixels: bound their fraction (0.5 %) and the mean error over the image.
-Tolerance default_tolerance(const RenderSettings& s) {
-  if (s.interp == Interp::nearest) return {std::numeric_limits<double>::max(), kNearestMaxFracOver, kNearestMaxMean};  // NaN still fails
-  return {1.0 / 255.0, 0.0, 1.0 / 255.0};
-}
-
 struct SceneArgs {
   VolumeOptions volume;
   DeviceOptions device;
   RenderOptions render;
   std::string out;
   SceneFileOptions scene;
-  int frames = 0;
-  float orbit = 360.0f;
-  std::vector<std::string> sequence;  // render: a time series, one frame per file
-  // render's outputs besides --out
-  std::string depth;                 // one-channel PFM of the depth
-  std::optional<int> fps, crf;       // video
-  bool keep_frames = false;          // video: the PNGs too
-  bool progress = false, quiet = false;
+  RenderRunOptions run;  // render only: what it writes
 };
 
 void add_scene_args(CLI::App& cmd, SceneArgs& a) {
@@ -60,37 +44,44 @@ std::string png_beside(const std::string& out) {
 
 // Checks the output flags before any work: the formats by extension, video only for several
 // frames, the video flags only with a video.
-void check_outputs(const SceneArgs& a) {
-  const auto codec = video_codec_for(a.out);
-  if (!codec && !is_image_path(a.out))
-    throw InputError(a.out + ": unknown output format '." + lower_extension(a.out) +
+void check_outputs(const SceneArgs& a, const RenderGroup& group) {
+  const auto codec = video_codec_for(a.run.out);
+  if (codec && group.size() > 1)
+    throw InputError(a.run.out + ": one video cannot be written by several processes: render numbered .png frames "
+                                 "and encode them afterwards");
+  if (!codec && !is_image_path(a.run.out))
+    throw InputError(a.run.out + ": unknown output format '." + lower_extension(a.run.out) +
                      "' (expected .png, .pfm, .exr, .mp4 or .webm)");
   if (codec) {
-    if (a.frames == 0 && a.sequence.empty())
-      throw InputError(a.out + ": video output needs --frames N (an orbit) or --sequence FILE...");
-    validate_video_options(*codec, VideoOptions{a.fps.value_or(24), a.crf});
-  } else if (a.fps || a.crf || a.keep_frames) {
+    if (a.run.frames == 0 && a.run.sequence.empty())
+      throw InputError(a.run.out + ": video output needs --frames N (an orbit) or --sequence FILE...");
+    validate_video_options(*codec, VideoOptions{a.run.fps.value_or(24), a.run.crf});
+  } else if (a.run.fps || a.run.crf || a.run.keep_frames) {
     throw InputError("--fps, --crf and --keep-frames need a video --out (.mp4 or .webm)");
   }
-  if (!a.depth.empty() && lower_extension(a.depth) != "pfm")
-    throw InputError(a.depth + ": --depth writes a one-channel .pfm (an .exr --out carries depth as its Z channel)");
+  if (!a.run.depth.empty() && lower_extension(a.run.depth) != "pfm")
+    throw InputError(a.run.depth + ": --depth writes a one-channel .pfm (an .exr --out carries depth as its Z channel)");
 }
 
 // Renders one or more frames (a turntable when frames > 0, a time series with --sequence) on the
 // chosen backend, reusing the compiled kernels across frames and the preprocessed volume across
 // a turntable's. `first` is the volume of frame 0 (of a sequence: its first file). Each frame
-// goes to its numbered image, or into the video.
-void render_frames(const SceneArgs& a, const Volume& first, RenderSettings s, const EncodeOptions& enc) {
-  const bool turntable = a.frames > 0, sequence = !a.sequence.empty();
+// goes to its numbered image, or into the video. Of several processes, each renders and writes
+// only the frames group.mine() gives it (images only: check_outputs refuses a video).
+void render_frames(const SceneArgs& a, const Volume& first, RenderSettings s, const EncodeOptions& enc,
+                   RenderGroup& group) {
+  const bool turntable = a.run.frames > 0, sequence = !a.run.sequence.empty();
   const bool numbered = turntable || sequence;
-  const int count = turntable ? a.frames : sequence ? int(a.sequence.size()) : 1;
-  const ProgressMode progress_mode =
-      a.quiet ? ProgressMode::never : a.progress ? ProgressMode::always : ProgressMode::automatic;
+  const int count = turntable ? a.run.frames : sequence ? int(a.run.sequence.size()) : 1;
+  // Of several processes none shows progress: their lines would interleave.
+  const ProgressMode progress_mode = a.run.quiet || group.size() > 1 ? ProgressMode::never
+                                     : a.run.progress                ? ProgressMode::always
+                                                                     : ProgressMode::automatic;
   // The encoder starts (and is checked) before the first frame; it is stopped and its file
   // removed if anything below throws, Ctrl-C included.
   std::unique_ptr<VideoWriter> video;
-  if (video_codec_for(a.out))
-    video = std::make_unique<VideoWriter>(a.out, s.width, s.height, VideoOptions{a.fps.value_or(24), a.crf});
+  if (video_codec_for(a.run.out))
+    video = std::make_unique<VideoWriter>(a.run.out, s.width, s.height, VideoOptions{a.run.fps.value_or(24), a.run.crf});
   const float base_azimuth = s.camera.azimuth.value_or(0.0f);
   // Compiled kernels stay across frames, the prepared volume across a turntable's.
   const std::unique_ptr<Backend> backend = make_backend(a.device);
@@ -102,15 +93,16 @@ void render_frames(const SceneArgs& a, const Volume& first, RenderSettings s, co
     device->renderer().set_progress_mode(numbered ? ProgressMode::never : progress_mode);
   Progress progress(video ? "encoding: frame" : "frame", count, numbered ? progress_mode : ProgressMode::never);
   for (int f = 0; f < count; ++f) {
+    if (!group.mine(f)) continue;
     throw_if_interrupted();
     if (turntable) {
-      s.camera.azimuth = base_azimuth + a.orbit * float(f) / float(count);
+      s.camera.azimuth = base_azimuth + a.run.orbit * float(f) / float(count);
       s.frame_index = f;
     }
     if (sequence && f > 0) {
       // The window sequence_window() chose is in a.volume.range: every file maps the same way.
       loaded = Volume{};  // at most two volumes in memory: the first file's and this one
-      loaded = load_volume_file(a.sequence[size_t(f)], a.volume.load_options());
+      loaded = load_volume_file(a.run.sequence[size_t(f)], a.volume.load_options());
       v = &loaded;
       backend->prepare(*v, s);
     }
@@ -118,12 +110,18 @@ void render_frames(const SceneArgs& a, const Volume& first, RenderSettings s, co
     const Image img = backend->render(s, cam).rgba;
     throw_if_interrupted();
     if (video) {
-      if (a.keep_frames) write_image(frame_path(png_beside(a.out), f), img, enc);
+      if (a.run.keep_frames) write_image(frame_path(png_beside(a.run.out), f), img, enc);
       video->add_frame(encode_rgb8(img, enc));
     } else {
-      write_image(numbered ? frame_path(a.out, f) : a.out, img, enc);
+      const std::string path = numbered ? frame_path(a.run.out, f) : a.run.out;
+      write_image(path, img, enc);
+      group.written.push_back(path);  // only once written: a failed write leaves the old file
     }
-    if (!a.depth.empty()) write_depth_pfm(numbered ? frame_path(a.depth, f) : a.depth, img);
+    if (!a.run.depth.empty()) {
+      const std::string path = numbered ? frame_path(a.run.depth, f) : a.run.depth;
+      write_depth_pfm(path, img);
+      group.written.push_back(path);
+    }
     progress.update(f + 1);
   }
   if (video) video->finish();
@@ -131,41 +129,33 @@ void render_frames(const SceneArgs& a, const Volume& first, RenderSettings s, co
 
 }  // namespace
 
-void add_render_command(CLI::App& app) {
+CLI::App* add_render_command(CLI::App& app, RenderGroup* group) {
+  // Alone, the command owns its one-process group; volrender-mpi's outlives the parse.
+  std::shared_ptr<RenderGroup> alone = group ? nullptr : std::make_shared<RenderGroup>();
+  if (!group) group = alone.get();
   auto* cmd = app.add_subcommand("render", "Ray-cast a volume into a .png or .pfm image");
   auto a = std::make_shared<SceneArgs>();
   add_scene_args(*cmd, *a);
-  cmd->add_option("--out", a->out,
-                  "output: image (.png, .pfm, .exr with depth as Z; with --frames or --sequence NAME_0000.png ...) "
-                  "or video (.mp4 H.264, .webm VP9; needs --frames or --sequence)")
-      ->required();
-  cmd->add_option("--depth", a->depth, "also write the depth as a one-channel PFM (numbered like the frames)");
-  cmd->add_option("--fps", a->fps, "video frame rate (default 24)");
-  cmd->add_option("--crf", a->crf, "video quality, lower is better (default 18 for .mp4, 32 for .webm)");
-  cmd->add_flag("--keep-frames", a->keep_frames, "video: also write the frames as NAME_0000.png ...");
-  auto* progress = cmd->add_flag("--progress", a->progress, "show the progress line even when stderr is not a terminal");
-  cmd->add_flag("--quiet", a->quiet, "no progress line")->excludes(progress);
-  cmd->add_option("--frames", a->frames, "turntable: render N frames orbiting the box centre")->check(CLI::Range(1, 100000));
-  cmd->add_option("--orbit", a->orbit, "turntable: degrees turned over all frames")->capture_default_str();
-  cmd->add_option("--sequence", a->sequence,
-                  "time series: one frame per file, NAME_0000.png ... (all on one grid, mapped by one value window)")
-      ->excludes(cmd->get_option("--volume"))
-      ->excludes(cmd->get_option("--procedural"))
-      ->excludes(cmd->get_option("--frames"));
-  cmd->callback([cmd, a] {
+  add_render_run_options(*cmd, a->run);
+  cmd->get_option("--out")->required();
+  cmd->callback([cmd, a, group, alone] {
     install_interrupt_handler();
+    group->check_mode();
     apply_scene_file(*cmd, a->scene);
-    if (!a->sequence.empty()) {
+    if (!a->run.sequence.empty()) {
       // Every file is read and checked before the first frame; frame 0 is the first file.
-      const auto window = sequence_window(a->sequence, a->volume.load_options());
-      a->volume.volume_file = a->sequence.front();
+      const auto window = sequence_window(a->run.sequence, a->volume.load_options());
+      a->volume.volume_file = a->run.sequence.front();
       a->volume.range = window ? std::vector<double>{(*window)[0], (*window)[1]} : std::vector<double>{};
     }
-    check_outputs(*a);
-    a->render.settings.depth = lower_extension(a->out) == "exr" || !a->depth.empty();
+    check_outputs(*a, *group);
+    a->render.settings.depth = lower_extension(a->run.out) == "exr" || !a->run.depth.empty();
     const Scene scene = load_scene(a->volume, a->render);
-    render_frames(*a, scene.volume, scene.settings, a->render.encode_options());
+    const EncodeOptions enc = a->render.encode_options();
+    group->inputs_checked();
+    render_frames(*a, scene.volume, scene.settings, enc, *group);
   });
+  return cmd;
 }
 
 void add_compare_command(CLI::App& app) {
@@ -174,47 +164,24 @@ void add_compare_command(CLI::App& app) {
   auto diff = std::make_shared<std::string>();
   auto tolerance = std::make_shared<std::vector<double>>();
   add_scene_args(*cmd, *a);
-  cmd->add_option("--diff", *diff, "write a difference heat map PNG (full scale 4/255)");
-  cmd->add_option("--tolerance", *tolerance, "MAX_ABS,MAX_FRAC_OVER_1_255 (default per mode, see README)")
-      ->delimiter(',')
-      ->expected(2);
+  add_compare_options(*cmd, *diff, *tolerance);
   cmd->callback([cmd, a, diff, tolerance] {
     install_interrupt_handler();
     apply_scene_file(*cmd, a->scene);
     const Scene scene = load_scene(a->volume, a->render);
-    const Volume& v = scene.volume;
-    const RenderSettings& s = scene.settings;
-    const Camera& cam = scene.camera;
     a->render.encode_options();  // checks the output flags (compare writes no image of the render)
     if (a->device.reference()) throw InputError("compare renders on a device and with the reference: drop --backend reference");
-    DeviceBackend device(a->device.select());
-    device.prepare(v, s);
-    const Image dev = device.render(s, cam).rgba;
-    reference::ReferenceBackend reference;
-    reference.prepare(v, s);
-    const Image ref = reference.render(s, cam).rgba;
-    const DeviceVolume& dv = device.volume();
-    const cl::DeviceInfo& info = device.context().device();
-    const bool image_fetch = dv.density_fetch() == DensityFetch::image;
-    throw_if_interrupted();
-    const ImageDiff d = compare_images(ref, dev);
-    const Tolerance tol = tolerance->size() == 2 ? Tolerance{(*tolerance)[0], (*tolerance)[1]} : default_tolerance(s);
-    if (!diff->empty()) write_diff_heatmap(*diff, d, 4.0 / 255.0);
-    const bool ok = within(d, tol);
-    std::printf("device: %s (%s)\n", info.name.c_str(), info.platform_name.c_str());
-    std::printf("density_fetch: %s\ngradients: %s\n", mode_name(dv.density_fetch()), mode_name(dv.gradient_storage()));
-    std::printf("max_abs_error: %.9g\nmean_abs_error: %.9g\nmax_alpha_error: %.9g\nmean_alpha_error: %.9g\n"
-                "frac_over_1_255: %.9g\n",
-                d.max_abs_error, d.mean_abs_error, d.max_alpha_error, d.mean_alpha_error, d.frac_over_1_255);
-    std::printf("tolerance_max_abs: %.9g\ntolerance_frac_over_1_255: %.9g\ntolerance_mean_abs: %.9g\n", tol.max_abs,
-                tol.max_frac_over, tol.max_mean);
-    std::printf("within_tolerance: %s\n", ok ? "yes" : "no");
-    if (!ok)
+    const cl::Context ctx(a->device.select());
+    const auto report =
+        compare_backends(ctx, scene.volume, scene.settings, scene.camera, tolerance_from(*tolerance), *diff);
+    print_compare(report);
+    if (!report["within_tolerance"].get<bool>())
       throw Error(kExitOutOfTolerance, std::string("device and reference images differ beyond the tolerance") +
-                                    (image_fetch ? " (densities came from a 3-D image, filtered by the device's sampler, "
-                                                   "which may quantise weights; --density-fetch buffer compares the "
-                                                   "interpolation in code)"
-                                                 : ""));
+                                    (report["density_fetch"] == "image"
+                                         ? " (densities came from a 3-D image, filtered by the device's sampler, "
+                                           "which may quantise weights; --density-fetch buffer compares the "
+                                           "interpolation in code)"
+                                         : ""));
   });
 }
 

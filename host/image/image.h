@@ -40,6 +40,10 @@ bool is_image_path(const std::string& path);
 // The lower-case extension of a path without the dot ("" when none).
 std::string lower_extension(const std::string& path);
 
+// The bytes write_image() writes for `format` ("png", "pfm" or "exr"), in memory (the Python
+// module's save() and Jupyter display go through here too).
+std::string encode_image(const Image& image, const EncodeOptions& options, const std::string& format);
+
 // Writes by extension: .png (8 or 16 bits, gamma-encoded, over the background or with alpha),
 // .pfm (float32 linear RGB over the background) or .exr (linear premultiplied RGBA, half or
 // float, plus a float32 Z channel when the image has depth). The file is written next to the

@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "kernels/shared_types.h"
+#include "util/interrupt.h"
 
 namespace vr::reference {
 namespace {
@@ -507,7 +508,8 @@ Image render(const SampledVolume& sampled, const RenderSettings& s, const Camera
     v.light_volume = &light_grid;
   }
   if (s.depth) img.depth.resize(img.pixels.size());
-  for (int py = 0; py < camera.height; ++py)
+  for (int py = 0; py < camera.height; ++py) {
+    throw_if_interrupted();  // a row at a time: Ctrl-C stops a long reference render too
     for (int px = 0; px < camera.width; ++px) {
       glm::vec3 o, d;
       primary_ray(camera, px, py, o, d);
@@ -518,6 +520,7 @@ Image render(const SampledVolume& sampled, const RenderSettings& s, const Camera
         img.depth[size_t(py) * size_t(camera.width) + size_t(px)] = depth;
       }
     }
+  }
   return img;
 }
 
