@@ -3,7 +3,8 @@
 # non-interactive, works as root (or through sudo).
 #   scripts/setup.sh          build and run dependencies (ffmpeg: the encoder of video output)
 #   scripts/setup.sh --test   also the test tools (Oclgrind, clang with libFuzzer/sanitizer runtimes,
-#                             OpenEXR's exrheader)
+#                             OpenEXR's exrheader) and Mesa's OpenCL ICD (rusticl on llvmpipe: a
+#                             second implementation the device tests run on)
 set -euo pipefail
 
 packages=(g++ make cmake pkg-config ocl-icd-opencl-dev opencl-headers pocl-opencl-icd clinfo
@@ -11,7 +12,7 @@ packages=(g++ make cmake pkg-config ocl-icd-opencl-dev opencl-headers pocl-openc
           libpng-dev libopenexr-dev ffmpeg python3-dev pybind11-dev python3-numpy
           openmpi-bin libopenmpi-dev)  # OpenMPI: volrender-mpi and its tests (README "MPI")
 if [[ "${1:-}" == "--test" ]]; then
-  packages+=(oclgrind clang libclang-rt-14-dev openexr python3-pytest)
+  packages+=(oclgrind clang libclang-rt-14-dev openexr python3-pytest mesa-opencl-icd)
 fi
 
 missing=()

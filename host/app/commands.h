@@ -13,6 +13,7 @@ class RenderGroup;  // app/render_group.h
 // `render`; of several processes, `group` says which frames this one renders (null: all).
 CLI::App* add_render_command(CLI::App& app, RenderGroup* group = nullptr);  // host/app/cmd_render.cpp
 void add_compare_command(CLI::App& app);  // host/app/cmd_render.cpp
+void add_check_command(CLI::App& app);    // host/app/cmd_check.cpp
 void add_bench_command(CLI::App& app);    // host/app/cmd_bench.cpp
 void add_diff_command(CLI::App& app);     // host/app/cmd_tools.cpp
 void add_montage_command(CLI::App& app);  // host/app/cmd_tools.cpp

@@ -12,9 +12,6 @@
 
 namespace vr::app {
 
-// Per-mode default tolerances of `compare` (README "Accuracy").
-Tolerance default_tolerance(const RenderSettings& s);
-
 // Renders the scene on the device of `ctx` and with the reference and compares the raw
 // premultiplied RGBA. Keys in print order: device, density_fetch, gradients, max_abs_error,
 // mean_abs_error, max_alpha_error, mean_alpha_error, frac_over_1_255, tolerance_max_abs,
@@ -24,7 +21,7 @@ nlohmann::ordered_json compare_backends(const cl::Context& ctx, const Volume& vo
                                         const std::string& diff_path = "");
 // --diff FILE and --tolerance MAX_ABS,MAX_FRAC of `compare`.
 void add_compare_options(CLI::App& cmd, std::string& diff, std::vector<double>& tolerance);
-// The tolerance given, else none (the per-mode default).
+// The tolerance given, else none (the per-mode default, compare_tolerance).
 std::optional<Tolerance> tolerance_from(const std::vector<double>& tolerance);
 // `compare`'s stdout: one "key: value" line per key.
 void print_compare(const nlohmann::ordered_json& report);

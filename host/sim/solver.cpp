@@ -7,6 +7,7 @@
 #include <map>
 #include <utility>
 
+#include "cl/launch_shape.h"
 #include "util/error.h"
 
 namespace vr::sim {
@@ -56,21 +57,16 @@ struct SmokeSolver::Impl {
   }
 
   // Work-groups of the kernel's preferred multiple along x (the driver's SIMD width on CPUs, a
-  // warp or wavefront on GPUs; at least 8) and up to 4 rows along y, within the kernel's limit. Left to the
-  // driver (nullptr), PoCL picks a divisor of the global size, often 1 for the odd face grids.
+  // warp or wavefront on GPUs; at least 8) and up to 4 rows along y, cut to the kernel's and
+  // device's limits by the one launch-shape rule (cl/launch_shape.h). Left to the driver
+  // (nullptr), PoCL picks a divisor of the global size, often 1 for the odd face grids.
   std::map<cl_kernel, std::array<size_t, 3>> locals;
   const size_t* local_size(const cl::Kernel& k) {
     auto it = locals.find(k.get());
     if (it == locals.end()) {
-      size_t multiple = 1, limit = 1;
-      VR_CL_CHECK(clGetKernelWorkGroupInfo(k.get(), ctx.device().device, CL_KERNEL_PREFERRED_WORK_GROUP_SIZE_MULTIPLE,
-                                           sizeof multiple, &multiple, nullptr));
-      VR_CL_CHECK(clGetKernelWorkGroupInfo(k.get(), ctx.device().device, CL_KERNEL_WORK_GROUP_SIZE, sizeof limit, &limit,
-                                           nullptr));
-      limit = std::min(limit, ctx.device().max_work_group_size);
-      const size_t x = std::clamp<size_t>(std::max<size_t>(multiple, 8), 1, std::max<size_t>(limit, 1));
-      const size_t y = std::clamp<size_t>(limit / x, 1, 4);
-      it = locals.emplace(k.get(), std::array<size_t, 3>{x, y, 1}).first;
+      const cl::LaunchLimits limits = cl::query_launch_limits(ctx, k);
+      const size_t x = std::max<size_t>(limits.preferred_multiple, 8);
+      it = locals.emplace(k.get(), cl::choose_local_size(limits, {x, 4, 1})).first;
     }
     return it->second.data();
   }
