@@ -180,12 +180,13 @@ TEST_CASE("a missing ffmpeg or encoder is exit 2 naming the package; a failing e
     CHECK(r.err.find(c.expect) != std::string::npos);
     CHECK_FALSE(fs::exists(out));
   }
-  // An encoder that starts and then fails: exit 1 with its message, no partial video.
+  // An encoder that starts and then fails: exit 70 (an unexpected failure, not the input's; exit
+  // 1 is compare's "out of tolerance" only) with its message, no partial video.
   const std::string failing = dir / "ffmpeg-failing";
   write_executable(failing, "#!/bin/sh\ncase \"$*\" in *-encoders*) echo ' V....D libx264  H.264';; "
                             "*) cat >/dev/null; echo 'disk on fire' >&2; exit 1;; esac\n");
   const auto r = run_volrender(render, "VOLRENDER_FFMPEG=" + failing);
-  CHECK(r.exit_code == 1);
+  CHECK(r.exit_code == 70);
   CHECK(line_count(r.err) == 1);
   CHECK(r.err.find("disk on fire") != std::string::npos);
   fs::remove(no_x264);

@@ -241,7 +241,7 @@ void add_check_command(CLI::App& app) {
       write_file_atomically(*json, j.dump(2) + "\n");
     }
     if (!ok)
-      throw Error(kExitFailure, std::to_string(disagree) + " device x scene result(s) disagree with the reference or failed");
+      throw Error(kExitOutOfTolerance, std::to_string(disagree) + " device x scene result(s) disagree with the reference or failed");
   });
 }
 

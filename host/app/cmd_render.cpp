@@ -174,7 +174,7 @@ void add_compare_command(CLI::App& app) {
         compare_backends(ctx, scene.volume, scene.settings, scene.camera, tolerance_from(*tolerance), *diff);
     print_compare(report);
     if (!report["within_tolerance"].get<bool>())
-      throw Error(kExitFailure, std::string("device and reference images differ beyond the tolerance") +
+      throw Error(kExitOutOfTolerance, std::string("device and reference images differ beyond the tolerance") +
                                     (report["density_fetch"] == "image"
                                          ? " (densities came from a 3-D image, filtered by the device's sampler, "
                                            "which may quantise weights; --density-fetch buffer compares the "

@@ -2,12 +2,16 @@
 
 #include <new>
 
+#include "app/options.h"
 #include "cl/error.h"
 #include "util/error.h"
 
 namespace vr::app {
 
 Outcome run_command_line(CLI::App& app, int argc, char** argv) {
+  // Every floating-point option of every command must be finite (options.h), whichever entry
+  // point registered the commands.
+  require_finite_numbers(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {
@@ -23,7 +27,11 @@ Outcome run_command_line(CLI::App& app, int argc, char** argv) {
   } catch (const std::bad_alloc&) {
     return {kExitDeviceLimit, "volrender: error: out of host memory"};
   } catch (const std::exception& e) {
-    return {kExitFailure, std::string("volrender: error: ") + e.what()};
+    // Anything else is a bug or a failing library, never the user's input: exit 70, so that a
+    // script can tell it from `compare`'s exit 1 (out of tolerance).
+    return {kExitInternal, std::string("volrender: internal error: ") + e.what()};
+  } catch (...) {
+    return {kExitInternal, "volrender: internal error: unknown exception"};
   }
   return {kExitOk, {}};
 }

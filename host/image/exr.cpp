@@ -71,7 +71,7 @@ std::string encode_exr(const Image& img, ExrType type) {
     file.setFrameBuffer(fb);
     file.writePixels(img.height);
   } catch (const std::exception& e) {
-    throw Error(kExitFailure, std::string("EXR encoding failed: ") + e.what());
+    throw Error(kExitInternal, std::string("EXR encoding failed: ") + e.what());
   }
   return stream.take();
 }

@@ -130,7 +130,7 @@ void write_image(const std::string& path, const Image& img, const EncodeOptions&
 
 void write_depth_pfm(const std::string& path, const Image& img) {
   if (lower_extension(path) != "pfm") throw InputError(path + ": --depth writes a .pfm (one float channel)");
-  if (img.depth.size() != img.pixels.size()) throw Error(kExitFailure, "the render has no depth to write");
+  if (img.depth.size() != img.pixels.size()) throw Error(kExitInternal, "the render has no depth to write");
   write_file_atomically(path, encode_pfm(img.width, img.height, 1, img.depth.data()));
 }
 

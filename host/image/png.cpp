@@ -42,11 +42,11 @@ std::string encode_png(int w, int h, int channels, int bit_depth, const std::vec
 
   std::string out, error;
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &error, on_error, on_warning);
-  if (!png) throw Error(kExitFailure, "PNG encoding failed: out of memory");
+  if (!png) throw Error(kExitInternal, "PNG encoding failed: out of memory");
   png_infop info = png_create_info_struct(png);
   if (!info || setjmp(png_jmpbuf(png))) {
     png_destroy_write_struct(&png, &info);
-    throw Error(kExitFailure, "PNG encoding failed: " + error);
+    throw Error(kExitInternal, "PNG encoding failed: " + error);
   }
   png_set_write_fn(png, &out, append, no_flush);
   png_set_IHDR(png, info, png_uint_32(w), png_uint_32(h), bit_depth, kColourType[channels - 1], PNG_INTERLACE_NONE,

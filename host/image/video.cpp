@@ -73,7 +73,7 @@ std::string not_found(const std::string& program, int error) {
 // `ffmpeg -encoders` must list the codec's encoder.
 void check_encoder(const std::string& program, VideoCodec codec) {
   int fds[2];
-  if (::pipe2(fds, O_CLOEXEC) != 0) throw Error(kExitFailure, std::string("pipe: ") + std::strerror(errno));
+  if (::pipe2(fds, O_CLOEXEC) != 0) throw Error(kExitInternal, std::string("pipe: ") + std::strerror(errno));
   int error = 0;
   const pid_t pid = spawn({program, "-hide_banner", "-encoders"}, -1, fds[1], "", error);
   ::close(fds[1]);
@@ -157,7 +157,7 @@ VideoWriter::VideoWriter(const std::string& path, int width, int height, const V
   int fds[2];
   if (::pipe2(fds, O_CLOEXEC) != 0) {
     std::remove(tmp_.c_str());
-    throw Error(kExitFailure, std::string("pipe: ") + std::strerror(errno));
+    throw Error(kExitInternal, std::string("pipe: ") + std::strerror(errno));
   }
   int error = 0;
   pid_ = spawn(args, fds[0], -1, log_, error);
@@ -191,11 +191,11 @@ void VideoWriter::abort_encoder() noexcept {
 void VideoWriter::fail(const std::string& what) {
   const std::string detail = last_line(log_);
   abort_encoder();
-  throw Error(kExitFailure, path_ + ": " + what + (detail.empty() ? "" : " (ffmpeg: " + detail + ")"));
+  throw Error(kExitInternal, path_ + ": " + what + (detail.empty() ? "" : " (ffmpeg: " + detail + ")"));
 }
 
 void VideoWriter::add_frame(const std::vector<unsigned char>& rgb) {
-  if (rgb.size() != frame_bytes_) throw Error(kExitFailure, "video frame of the wrong size");
+  if (rgb.size() != frame_bytes_) throw Error(kExitInternal, "video frame of the wrong size");
   size_t done = 0;
   while (done < rgb.size()) {
     const ssize_t n = ::write(stdin_fd_, rgb.data() + done, rgb.size() - done);

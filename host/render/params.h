@@ -27,7 +27,9 @@ gpu::CameraDesc make_camera_desc(const Camera& camera);
 // World position of the light for a camera.
 glm::vec3 light_position(const RenderSettings& settings, const Camera& camera);
 
-// Cuts a box by the clipping planes (the result may be empty: min > max on some axis).
+// Cuts a box by the clipping planes. The result may be empty (min > max on some axis: disjoint
+// intervals, or an interval outside the box); the kernels' slab test treats such a box as missed,
+// so the image is the background, never the interval swapped.
 void clip_box(const std::vector<ClipRange>& clips, glm::vec3& box_min, glm::vec3& box_max);
 
 // Macrocell edge in voxel steps for empty-space skipping. With distance leaps (raymarch.cl)

@@ -38,7 +38,8 @@ struct RenderSettings {
   float ambient = 0.05f;
   int shininess = 32;
   float kappa = 5.0f;
-  // Forward compositing stops once the accumulated opacity reaches this; >= 1 disables.
+  // Forward compositing stops once the accumulated opacity reaches this, in (0, 1]; 1 disables it
+  // (an opacity of 1 leaves nothing for later samples to add).
   float early_termination = 0.99f;
   // Composite blending jumps over macrocells whose samples cannot contribute (conservative:
   // the image does not change).

@@ -101,7 +101,7 @@ const SmokeParams& SmokeSolver::params() const { return impl_->p; }
 void SmokeSolver::upload(const SmokeState& s) {
   Impl& m = *impl_;
   auto put = [&](const cl::Buffer& b, const std::vector<float>& data, size_t count) {
-    if (data.size() != count) throw Error(kExitFailure, "smoke state does not match the solver's grid");
+    if (data.size() != count) throw Error(kExitInternal, "smoke state does not match the solver's grid");
     b.write(m.ctx, data.data(), count * sizeof(float));
   };
   put(m.density, s.density, m.p.cells());

@@ -17,12 +17,12 @@ namespace {
 class MemoryFile {
  public:
   explicit MemoryFile(std::string_view bytes) : fd_(::memfd_create("volrender-default-scene", MFD_CLOEXEC)) {
-    if (fd_ < 0) throw Error(kExitFailure, std::string("default scene: memfd_create failed: ") + std::strerror(errno));
+    if (fd_ < 0) throw Error(kExitInternal, std::string("default scene: memfd_create failed: ") + std::strerror(errno));
     size_t done = 0;
     while (done < bytes.size()) {
       const ssize_t n = ::write(fd_, bytes.data() + done, bytes.size() - done);
       if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) throw Error(kExitFailure, std::string("default scene: cannot write to memory: ") + std::strerror(errno));
+      if (n <= 0) throw Error(kExitInternal, std::string("default scene: cannot write to memory: ") + std::strerror(errno));
       done += size_t(n);
     }
   }
@@ -48,7 +48,7 @@ Volume load_default_scene(const LoadOptions& options) {
   if (grid.dtype == DType::float32) grid.values_are_densities = true;
   else if (grid.dtype == DType::uint16) o.range = std::array<double, 2>{0.0, 65535.0};
   else if (grid.dtype == DType::uint8) o.range = std::array<double, 2>{0.0, 255.0};
-  else throw Error(kExitFailure, "default scene: unexpected element type");
+  else throw Error(kExitInternal, "default scene: unexpected element type");
   Volume v = volume_from_grid(grid, o);
   v.source.name = kDefaultSceneName;
   return v;
