@@ -24,6 +24,10 @@ find_package(ZLIB REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(NETTLE REQUIRED IMPORTED_TARGET nettle)  # SHA-256 of the kernel binary cache
 find_path(STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
+# OpenVDB and NanoVDB (Debian's libopenvdb-dev / libnanovdb-dev 10.0): .vdb/.nvdb input and .vdb
+# output, all in host/volume/vdb.cpp. Debian ships FindOpenVDB.cmake in its own folder.
+list(APPEND CMAKE_MODULE_PATH /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB /usr/lib/cmake/OpenVDB)
+find_package(OpenVDB REQUIRED COMPONENTS openvdb nanovdb)
 
 set(VR_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 if(VOLRENDER_SANITIZE)
@@ -45,10 +49,19 @@ add_custom_command(
 # vr_core: everything but main(), shared by the executable, the tests and the fuzzers.
 file(GLOB_RECURSE VR_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/*.cpp)
 list(FILTER VR_CORE_SOURCES EXCLUDE REGEX "/host/main\\.cpp$")
-add_library(vr_core STATIC ${VR_CORE_SOURCES} ${VR_EMBEDDED})
+# OpenVDB's headers, compile definitions and include paths reach vdb.cpp only (its own object
+# library), so the rest of vr_core compiles as it would without OpenVDB.
+list(FILTER VR_CORE_SOURCES EXCLUDE REGEX "/host/volume/vdb\\.cpp$")
+add_library(vr_vdb OBJECT host/volume/vdb.cpp)
+target_include_directories(vr_vdb PRIVATE ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR})
+target_link_libraries(vr_vdb PRIVATE OpenVDB::openvdb OpenVDB::nanovdb glm::glm ZLIB::ZLIB)
+target_compile_options(vr_vdb PRIVATE ${VR_WARNINGS})
+target_compile_definitions(vr_vdb PRIVATE GLM_FORCE_XYZW_ONLY)
+add_library(vr_core STATIC ${VR_CORE_SOURCES} ${VR_EMBEDDED} $<TARGET_OBJECTS:vr_vdb>)
 target_include_directories(vr_core PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR})
 target_include_directories(vr_core SYSTEM PUBLIC ${STB_INCLUDE_DIR})
 target_link_libraries(vr_core PUBLIC OpenCL::OpenCL glm::glm CLI11::CLI11 nlohmann_json::nlohmann_json ZLIB::ZLIB PkgConfig::NETTLE)
+target_link_libraries(vr_core INTERFACE $<LINK_ONLY:OpenVDB::openvdb>)
 target_compile_options(vr_core PRIVATE ${VR_WARNINGS})
 target_compile_definitions(vr_core PUBLIC VOLRENDER_VERSION="${PROJECT_VERSION}" GLM_FORCE_XYZW_ONLY)
 find_package(Threads REQUIRED)
@@ -63,7 +76,12 @@ if(VOLRENDER_TESTS)
   include(CTest)
   include(Catch)
   file(GLOB VR_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*.cpp)
-  add_executable(vr_tests ${VR_TEST_SOURCES})
+  # The VDB tests write their files with OpenVDB: only they see its headers (as vr_vdb above).
+  list(FILTER VR_TEST_SOURCES EXCLUDE REGEX "/tests/test_vdb\\.cpp$")
+  add_library(vr_test_vdb OBJECT tests/test_vdb.cpp)
+  target_link_libraries(vr_test_vdb PRIVATE vr_core Catch2::Catch2 OpenVDB::openvdb OpenVDB::nanovdb)
+  target_compile_definitions(vr_test_vdb PRIVATE VOLRENDER_EXE="$<TARGET_FILE:volrender>" VOLRENDER_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  add_executable(vr_tests ${VR_TEST_SOURCES} $<TARGET_OBJECTS:vr_test_vdb>)
   target_link_libraries(vr_tests PRIVATE vr_core Catch2::Catch2)
   target_compile_options(vr_tests PRIVATE ${VR_WARNINGS})
   target_compile_definitions(vr_tests PRIVATE

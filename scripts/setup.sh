@@ -6,7 +6,8 @@
 set -euo pipefail
 
 packages=(g++ make cmake pkg-config ocl-icd-opencl-dev opencl-headers pocl-opencl-icd clinfo
-          libglm-dev libstb-dev catch2 libcli11-dev nlohmann-json3-dev zlib1g-dev nettle-dev)
+          libglm-dev libstb-dev catch2 libcli11-dev nlohmann-json3-dev zlib1g-dev nettle-dev
+          libopenvdb-dev libnanovdb-dev libboost-iostreams-dev)
 if [[ "${1:-}" == "--test" ]]; then
   packages+=(oclgrind clang libclang-rt-14-dev)
 fi

@@ -1,5 +1,6 @@
 // `volrender convert IN OUT`: any readable volume to NRRD (.nrrd/.nhdr: the stored values and
-// type, spacing and origin, raw or gzip) or to the report's .bin (the densities as rendered).
+// type, spacing and origin, raw or gzip), to the report's .bin or to OpenVDB .vdb (both: the
+// densities as rendered).
 // The output format is checked before reading, and nothing is written unless all succeeds.
 #include <cstdio>
 #include <memory>
@@ -8,6 +9,7 @@
 #include "app/options.h"
 #include "util/error.h"
 #include "volume/header_io.h"
+#include "volume/vdb.h"
 #include "volume/write.h"
 
 namespace vr::app {
@@ -17,26 +19,33 @@ struct ConvertOptions {
   VolumeOptions volume;
   std::string output;
   std::string encoding = "raw";
+  double vdb_tolerance = 0;
 };
 }  // namespace
 
 void add_convert_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("convert", "Convert a volume file to NRRD (.nrrd, .nhdr) or the report's .bin");
+  auto* cmd = app.add_subcommand("convert", "Convert a volume file to NRRD (.nrrd, .nhdr), the report's .bin or OpenVDB (.vdb)");
   auto opt = std::make_shared<ConvertOptions>();
   cmd->add_option("IN", opt->volume.volume_file, "input volume file")->required();
-  cmd->add_option("OUT", opt->output, "output file: .nrrd, .nhdr (+ .raw data file) or .bin")->required();
+  cmd->add_option("OUT", opt->output, "output file: .nrrd, .nhdr (+ .raw data file), .bin or .vdb")->required();
   auto* encoding = cmd->add_option("--encoding", opt->encoding, "NRRD data encoding")
                        ->check(CLI::IsMember({"raw", "gzip"}))
                        ->capture_default_str();
+  auto* tolerance = cmd->add_option("--vdb-tolerance", opt->vdb_tolerance,
+                                    ".vdb output: voxels with |density| at most this stay inactive (background 0)")
+                        ->check(CLI::NonNegativeNumber)
+                        ->capture_default_str();
   add_volume_file_options(*cmd, opt->volume);
-  cmd->callback([opt, encoding] {
+  cmd->callback([opt, encoding, tolerance] {
     const std::string& out = opt->output;
     const auto dot = out.find_last_of('.');
     const std::string ext = dot == std::string::npos || out.find('/', dot) != std::string::npos ? "" : io::lower(out.substr(dot + 1));
     const bool to_nrrd = ext == "nrrd" || ext == "nhdr";
-    if (!to_nrrd && ext != "bin")
+    const bool to_vdb = ext == "vdb";
+    if (!to_nrrd && !to_vdb && ext != "bin")
       throw InputError(out + ": unknown output format" + (ext.empty() ? std::string() : " '." + ext + "'") +
-                       " (supported: .nrrd, .nhdr, .bin)");
+                       " (supported: .nrrd, .nhdr, .bin, .vdb)");
+    if (!to_vdb && tolerance->count() > 0) throw InputError("--vdb-tolerance applies to .vdb output only");
     if (!to_nrrd && encoding->count() > 0) throw InputError("--encoding applies to NRRD output only");
     if (to_nrrd && !opt->volume.range.empty())
       throw InputError("--range applies to .bin output only: NRRD keeps the stored values");
@@ -46,6 +55,11 @@ void add_convert_command(CLI::App& app) {
       write_nrrd(out, grid, opt->encoding == "gzip");
       std::printf("wrote %s: NRRD %s %dx%dx%d, %s\n", out.c_str(), dtype_name(grid.dtype), grid.dims.x, grid.dims.y,
                   grid.dims.z, opt->encoding.c_str());
+    } else if (to_vdb) {
+      const Volume v = volume_from_grid(grid, load);
+      write_vdb(out, v, opt->vdb_tolerance);
+      std::printf("wrote %s: OpenVDB float grid 'density', index box 0,0,0,%d,%d,%d, densities %s\n", out.c_str(),
+                  v.dims.x - 1, v.dims.y - 1, v.dims.z - 1, v.source.mapping.c_str());
     } else {
       const Volume v = volume_from_grid(grid, load);
       write_bin(out, v);

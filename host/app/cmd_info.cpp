@@ -6,6 +6,7 @@
 #include "app/options.h"
 #include "reference/gradient.h"
 #include "render/device_volume.h"
+#include "volume/vdb.h"
 
 namespace vr::app {
 
@@ -16,6 +17,25 @@ void add_info_command(CLI::App& app) {
   add_volume_options(*cmd, *vol, /*required=*/true);
   add_device_options(*cmd, *dev);
   cmd->callback([vol, dev] {
+    if (!vol->volume_file.empty() && is_vdb_path(vol->volume_file)) {
+      // Every grid first: a file whose grids cannot be rendered still gets its listing.
+      const VdbListing list = list_vdb_grids(vol->volume_file, vol->load_options());
+      std::printf("grids: %zu\n", list.grids.size());
+      for (size_t i = 0; i < list.grids.size(); ++i) {
+        const VdbGridInfo& g = list.grids[i];
+        char box[160] = "empty";
+        if (!g.empty)
+          std::snprintf(box, sizeof box, "%d,%d,%d..%d,%d,%d", g.box_min.x, g.box_min.y, g.box_min.z, g.box_max.x, g.box_max.y,
+                        g.box_max.z);
+        std::printf("grid %zu: name=%s type=%s%s class=\"%s\" active_voxels=%llu active_box=%s voxel_size=%.9g,%.9g,%.9g "
+                    "transform=%s%s\n",
+                    i, g.name.c_str(), g.type.c_str(), g.saved_as_half ? " (saved as half)" : "", g.grid_class.c_str(),
+                    (unsigned long long)g.active_voxels, box, g.voxel_size.x, g.voxel_size.y, g.voxel_size.z,
+                    g.transform.c_str(), g.name == list.chosen ? " (rendered)" : "");
+      }
+      std::printf("rendered_grid: %s\n", list.chosen.empty() ? ("none: " + list.not_chosen).c_str() : list.chosen.c_str());
+      std::fflush(stdout);
+    }
     const Volume v = vol->load();
     float gmax = 0;
     std::string device = "host (scalar C++)";

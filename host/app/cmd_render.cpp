@@ -92,7 +92,7 @@ void render_frames(const SceneArgs& a, const Volume& first, RenderSettings s, co
       s.frame_index = f;
     }
     if (sequence && f > 0) {
-      // The window sequence_window() chose is in a.volume.range: every file maps the same way.
+      // The window (and VDB box) plan_sequence() chose is in a.volume: every file maps the same way.
       loaded = Volume{};  // at most two volumes in memory: the first file's and this one
       loaded = load_volume_file(a.sequence[size_t(f)], a.volume.load_options());
       v = &loaded;
@@ -127,7 +127,8 @@ void add_render_command(CLI::App& app) {
   cmd->add_option("--frames", a->frames, "turntable: render N frames orbiting the box centre")->check(CLI::Range(1, 100000));
   cmd->add_option("--orbit", a->orbit, "turntable: degrees turned over all frames")->capture_default_str();
   cmd->add_option("--sequence", a->sequence,
-                  "time series: one frame per file, NAME_0000.png ... (all on one grid, mapped by one value window)")
+                  "time series: one frame per file, NAME_0000.png ... (all on one grid, mapped by one value window; "
+                  "VDB files: read over the union of their active boxes)")
       ->excludes(cmd->get_option("--volume"))
       ->excludes(cmd->get_option("--procedural"))
       ->excludes(cmd->get_option("--frames"));
@@ -136,9 +137,10 @@ void add_render_command(CLI::App& app) {
     apply_scene_file(*cmd, a->scene);
     if (!a->sequence.empty()) {
       // Every file is read and checked before the first frame; frame 0 is the first file.
-      const auto window = sequence_window(a->sequence, a->volume.load_options());
+      const SequencePlan plan = plan_sequence(a->sequence, a->volume.load_options());
       a->volume.volume_file = a->sequence.front();
-      a->volume.range = window ? std::vector<double>{(*window)[0], (*window)[1]} : std::vector<double>{};
+      a->volume.range = plan.window ? std::vector<double>{(*plan.window)[0], (*plan.window)[1]} : std::vector<double>{};
+      if (plan.index_box) a->volume.vdb_box.assign(plan.index_box->begin(), plan.index_box->end());
     }
     const Scene scene = load_scene(a->volume, a->render);
     render_frames(*a, scene.volume, scene.settings, a->render.encode_options());

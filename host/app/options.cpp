@@ -23,7 +23,7 @@ void add_device_options(CLI::App& cmd, DeviceOptions& opt) {
 }
 
 void add_volume_options(CLI::App& cmd, VolumeOptions& opt, bool required) {
-  auto* file = cmd.add_option("--volume", opt.volume_file, "volume file (.bin, .nrrd/.nhdr, .mhd/.mha, .vtk, or headerless raw with --dims/--dtype; see docs/formats.md)");
+  auto* file = cmd.add_option("--volume", opt.volume_file, "volume file (.bin, .nrrd/.nhdr, .mhd/.mha, .vtk, .vdb, .nvdb, or headerless raw with --dims/--dtype; see docs/formats.md)");
   auto* proc = cmd.add_option("--procedural", opt.procedural, "procedural volume NAME[:N]: plume, sphere, marschner-lobb, linear");
   file->excludes(proc);
   if (required) {
@@ -51,6 +51,12 @@ std::vector<CLI::Option*> add_volume_file_options(CLI::App& cmd, VolumeOptions& 
       cmd.add_option("--header-bytes", opt.header_bytes, "raw input: bytes to skip")->check(CLI::NonNegativeNumber),
       cmd.add_option("--range", opt.range, "map values LO,HI to densities [0,1] (clamped)")->delimiter(',')->expected(2),
       cmd.add_option("--nan-as", opt.nan_as, "replace NaN/Inf values by V instead of rejecting the file"),
+      cmd.add_option("--grid", opt.grid, "OpenVDB/NanoVDB input: the grid to read (default: density, else the only scalar grid)"),
+      cmd.add_option("--vdb-box", opt.vdb_box,
+                     "OpenVDB/NanoVDB input: read this index box I0,J0,K0,I1,J1,K1 (inclusive) instead of the active "
+                     "bounding box (a --sequence of VDB files: instead of the union of their boxes)")
+          ->delimiter(',')
+          ->expected(6),
   };
   // Procedural volumes obey the voxel limit too.
   cmd.add_option("--max-voxels", opt.max_voxels, "refuse volumes with more voxels than this")->capture_default_str()->check(CLI::PositiveNumber);
@@ -69,6 +75,13 @@ LoadOptions VolumeOptions::load_options() const {
   if (spacing.size() == 3) o.raw.spacing = std::array<double, 3>{spacing[0], spacing[1], spacing[2]};
   o.raw.header_bytes = header_bytes;
   o.seed = seed;
+  o.grid = grid;
+  if (vdb_box.size() == 6) {
+    for (int a = 0; a < 3; ++a)
+      if (vdb_box[size_t(a)] > vdb_box[size_t(a + 3)])
+        throw InputError("--vdb-box I0,J0,K0,I1,J1,K1: each minimum must be at most its maximum");
+    o.index_box = std::array<int, 6>{vdb_box[0], vdb_box[1], vdb_box[2], vdb_box[3], vdb_box[4], vdb_box[5]};
+  }
   return o;
 }
 

@@ -33,6 +33,8 @@ struct VolumeOptions {
   long long header_bytes = 0;
   std::vector<double> range;
   std::optional<float> nan_as;
+  std::string grid;           // VDB: --grid NAME
+  std::vector<int> vdb_box;   // VDB: --vdb-box I0,J0,K0,I1,J1,K1 (index box, inclusive)
   unsigned long long max_voxels = VolumeLimits{}.max_voxels;
   uint32_t seed = 1;
   LoadOptions load_options() const;
@@ -43,7 +45,8 @@ struct VolumeOptions {
 void add_device_options(CLI::App& cmd, DeviceOptions& opt);
 // --volume or --procedural, --world, --seed, and the file options below.
 void add_volume_options(CLI::App& cmd, VolumeOptions& opt, bool required = false);
-// How a file is read and mapped: raw layout (--dims ...), --range, --nan-as, --max-voxels.
+// How a file is read and mapped: raw layout (--dims ...), --range, --nan-as, VDB --grid and
+// --vdb-box, --max-voxels.
 // Returns the options that apply to files only (all but --max-voxels).
 std::vector<CLI::Option*> add_volume_file_options(CLI::App& cmd, VolumeOptions& opt);
 

@@ -14,6 +14,7 @@
 #include "volume/formats.h"
 #include "volume/header_io.h"
 #include "volume/payload.h"
+#include "volume/vdb.h"
 
 namespace vr {
 namespace {
@@ -50,6 +51,8 @@ std::string sniff_format(const std::string& path, const LoadOptions& options) {
   in.read(&head[0], std::streamsize(head.size()));
   head.resize(size_t(in.gcount()));
   if (io::starts_with(head, "NRRD000")) return "nrrd";
+  if (head.size() >= 8 && head.compare(0, 8, std::string(" BDV\0\0\0\0", 8)) == 0) return "vdb";  // OPENVDB_MAGIC, little-endian int64
+  if (io::starts_with(head, "NanoVDB0")) return "nvdb";
   if (io::starts_with(io::lower(head), "# vtk datafile version")) return "vtk";
   const std::string first = io::lower(io::trim(head.substr(0, head.find('\n'))));
   for (const char* key : {"objecttype", "objectsubtype", "ndims", "comment", "dimsize"})
@@ -62,7 +65,7 @@ std::string sniff_format(const std::string& path, const LoadOptions& options) {
   }
   const std::string ext = extension(path);
   throw InputError(path + ": unknown volume format" + (ext.empty() ? std::string() : " '." + ext + "'") +
-                   " (not NRRD, MetaImage, VTK or .bin by its content; for headerless raw data give --dims and --dtype)");
+                   " (not NRRD, MetaImage, VTK, OpenVDB, NanoVDB or .bin by its content; for headerless raw data give --dims and --dtype)");
 }
 
 std::string detect_format(const std::string& path, const LoadOptions& options) {
@@ -71,6 +74,8 @@ std::string detect_format(const std::string& path, const LoadOptions& options) {
   if (ext == "nrrd" || ext == "nhdr") return "nrrd";
   if (ext == "mhd" || ext == "mha") return "metaimage";
   if (ext == "vtk") return "vtk";
+  if (ext == "vdb") return "vdb";
+  if (ext == "nvdb") return "nvdb";
   if (ext == "raw") throw InputError(path + ": headerless raw data: give --dims X,Y,Z and --dtype TYPE");
   return sniff_format(path, options);
 }
@@ -181,10 +186,15 @@ StoredGrid load_stored_grid(const std::string& path, const LoadOptions& options)
     throw InputError(path + ": --spacing and --header-bytes apply only to headerless raw input (with --dims and --dtype)");
   if (options.nan_as && !std::isfinite(*options.nan_as)) throw InputError("--nan-as: V must be a finite number");
   const std::string format = raw_input ? "raw" : detect_format(path, options);
+  const bool vdb = format == "vdb" || format == "nvdb";
+  if (!vdb && (!options.grid.empty() || options.index_box))
+    throw InputError(path + ": --grid and --vdb-box apply only to OpenVDB and NanoVDB input (.vdb, .nvdb)");
   StoredGrid g = format == "raw"         ? formats::read_raw(path, options)
                  : format == "bin"       ? formats::read_bin(path, options)
                  : format == "nrrd"      ? formats::read_nrrd(path, options)
                  : format == "metaimage" ? formats::read_metaimage(path, options)
+                 : format == "vdb"       ? formats::read_vdb(path, options)
+                 : format == "nvdb"      ? formats::read_nvdb(path, options)
                                          : formats::read_vtk(path, options);
   check_geometry(g);
   check_finite(g, options);
@@ -245,8 +255,39 @@ Volume load_volume_file(const std::string& path, const LoadOptions& options) {
   return volume_from_grid(load_stored_grid(path, options), options);
 }
 
+namespace {
+
+// A VDB series: every frame checked (read in full), one voxel size and transform, and the union
+// of the active boxes (or options.index_box).
+std::array<int, 6> vdb_sequence_box(const std::vector<std::string>& paths, const LoadOptions& options) {
+  std::optional<VdbExtent> first;
+  glm::ivec3 lo{0}, hi{0};
+  bool any = false;
+  for (const std::string& path : paths) {
+    throw_if_interrupted();
+    const VdbExtent e = vdb_extent(path, options);
+    if (!first) {
+      first = e;
+    } else if (e.voxel_size != first->voxel_size || e.translation != first->translation) {
+      throw InputError(path + ": --sequence of VDB files needs one voxel size and transform in every file: voxel size " +
+                       number(e.voxel_size.x) + " " + number(e.voxel_size.y) + " " + number(e.voxel_size.z) + " at " +
+                       number(e.translation.x) + " " + number(e.translation.y) + " " + number(e.translation.z) + ", not " +
+                       number(first->voxel_size.x) + " " + number(first->voxel_size.y) + " " + number(first->voxel_size.z) +
+                       " at " + number(first->translation.x) + " " + number(first->translation.y) + " " +
+                       number(first->translation.z) + " as in " + paths[0]);
+    }
+    if (e.empty) continue;
+    lo = any ? glm::min(lo, e.box_min) : e.box_min;
+    hi = any ? glm::max(hi, e.box_max) : e.box_max;
+    any = true;
+  }
+  if (options.index_box) return *options.index_box;
+  if (!any) throw InputError(paths[0] + ": --sequence: no file has active voxels (--vdb-box gives a box to read)");
+  return {lo.x, lo.y, lo.z, hi.x, hi.y, hi.z};
+}
+
+// The shared window of a series on one grid (see plan_sequence).
 std::optional<std::array<double, 2>> sequence_window(const std::vector<std::string>& paths, const LoadOptions& options) {
-  if (paths.empty()) throw InputError("--sequence: no files");
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   bool all_densities = true;
   glm::ivec3 dims{0};
@@ -273,5 +314,26 @@ std::optional<std::array<double, 2>> sequence_window(const std::vector<std::stri
   if (all_densities || !(hi > lo)) return std::nullopt;
   return std::array<double, 2>{lo, hi};
 }
+
+}  // namespace
+
+SequencePlan plan_sequence(const std::vector<std::string>& paths, const LoadOptions& options) {
+  if (paths.empty()) throw InputError("--sequence: no files");
+  size_t vdb_files = 0;
+  for (const std::string& p : paths) vdb_files += (options.raw.dims || !options.raw.dtype.empty()) ? 0 : is_vdb_path(p);
+  if (vdb_files != 0 && vdb_files != paths.size())
+    throw InputError("--sequence: either every file or none is OpenVDB/NanoVDB (frames of other formats must share one grid)");
+  SequencePlan plan;
+  if (vdb_files != 0) {
+    // The frames of a simulation grow: read each over the union box, so they share one grid.
+    // VDB holds densities as stored: no window but --range.
+    plan.index_box = vdb_sequence_box(paths, options);
+    plan.window = options.range;
+    return plan;
+  }
+  plan.window = sequence_window(paths, options);
+  return plan;
+}
+
 
 }  // namespace vr

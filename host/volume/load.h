@@ -28,6 +28,10 @@ struct LoadOptions {
   std::optional<std::array<double, 2>> range;  // window LO,HI mapped to [0,1] (clamped)
   RawOptions raw;
   uint32_t seed = 1;  // procedural volumes
+  // OpenVDB/NanoVDB input: the grid to read (empty: "density", else the only scalar grid), and
+  // the index box to read it over (inclusive; none: its active bounding box).
+  std::string grid;
+  std::optional<std::array<int, 6>> index_box;
 };
 
 // Loads a volume file; throws InputError naming the file and the problem. The entry point:
@@ -35,7 +39,7 @@ struct LoadOptions {
 Volume load_volume_file(const std::string& path, const LoadOptions& options);
 
 // Reads a file as stored. The format: headerless raw when options.raw has dims or dtype, else by
-// extension (.bin .nrrd .nhdr .mhd .mha .vtk), else by content (magic or a consistent .bin
+// extension (.bin .nrrd .nhdr .mhd .mha .vtk .vdb .nvdb), else by content (magic or a consistent .bin
 // header). Spacing and origin are checked, NaN/Inf rejected or replaced (check_finite).
 StoredGrid load_stored_grid(const std::string& path, const LoadOptions& options);
 
@@ -46,10 +50,17 @@ Volume volume_from_grid(const StoredGrid& grid, const LoadOptions& options);
 
 // A time series rendered as one sequence of frames. Reads every file once first, so that a bad
 // one fails before any frame is written, and requires the first one's grid (dims, spacing and
-// origin) of all. Returns the window to load each of them with, so that the frames share one
+// origin) of all. `window` is the window to load each of them with, so that the frames share one
 // mapping and a series does not flicker: options.range if given; none when every file holds
-// densities as stored (.bin); else the min..max over all files (none if they are all constant).
-std::optional<std::array<double, 2>> sequence_window(const std::vector<std::string>& paths, const LoadOptions& options);
+// densities as stored (.bin, VDB); else the min..max over all files (none if they are all
+// constant). A series of VDB files (all or none) need only share voxel size and transform: each
+// frame is read over `index_box`, options.index_box if given, else the union of the files'
+// active boxes, so they share one grid after all.
+struct SequencePlan {
+  std::optional<std::array<double, 2>> window;
+  std::optional<std::array<int, 6>> index_box;
+};
+SequencePlan plan_sequence(const std::vector<std::string>& paths, const LoadOptions& options);
 
 // The report's `.bin` layout: int32 nx,ny,nz; float32 Lx,Ly,Lz; nx*ny*nz float32 densities,
 // x fastest, little endian; spacing Lx/(nx-1) on every axis, as the report's loader does.
