@@ -156,6 +156,14 @@ TEST_CASE("VDB grid choice: density by default, --grid, vector grids and ambigui
   CHECK(d.dtype == DType::float32);
   CHECK(d.dims == glm::ivec3(4, 3, 2));
   CHECK(d.get<float>(1 + 4 * (2 + 3 * 1)) == bump(1, 2, 1));
+  // Values as stored; --range maps them like any format's.
+  const Volume as_stored = load_volume_file(dir / "sim.vdb", {});
+  CHECK(as_stored.source.mapping == "as stored");
+  CHECK(as_stored.density[5] == bump(1, 1, 0));
+  LoadOptions windowed;
+  windowed.range = std::array<double, 2>{0.0, 2.0};
+  const Volume mapped = load_volume_file(dir / "sim.vdb", windowed);
+  CHECK(mapped.density[5] == float(double(bump(1, 1, 0)) / 2.0));
   LoadOptions o;
   o.grid = "heat";
   const StoredGrid h = load_stored_grid(dir / "sim.vdb", o);

@@ -8,12 +8,13 @@ endif()
 
 set(VR_FUZZ_SANITIZE -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
 target_compile_options(vr_core PRIVATE -fsanitize=fuzzer-no-link ${VR_FUZZ_SANITIZE})
+target_compile_options(vr_vdb PRIVATE -fsanitize=fuzzer-no-link ${VR_FUZZ_SANITIZE})  # vdb.cpp, outside vr_core's sources
 # Whatever links vr_core (volrender too) needs the sanitizer runtimes.
 target_link_options(vr_core INTERFACE -fsanitize=address,undefined)
 
 # Volume loaders, by file extension. Add a target: a fuzz_NAME.cpp here, NAME in this list, seeds in
 # seeds/NAME/ (and, in scripts/fuzz.sh, any from data/).
-set(VR_FUZZ_TARGETS bin raw nrrd nhdr mhd mha vtk)
+set(VR_FUZZ_TARGETS bin raw nrrd nhdr mhd mha vtk vdb nvdb)
 foreach(name IN LISTS VR_FUZZ_TARGETS)
   add_executable(fuzz_${name} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_${name}.cpp)
   target_link_libraries(fuzz_${name} PRIVATE vr_core)
