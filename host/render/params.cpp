@@ -1,0 +1,116 @@
+// The device path's derived data (render/params.h).
+#include "render/params.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+namespace vr {
+
+CameraBasis camera_basis(const Camera& c) {
+  CameraBasis b;
+  b.forward = glm::normalize(c.look_at - c.position);
+  b.right = glm::normalize(glm::cross(b.forward, c.up));
+  b.up = glm::cross(b.right, b.forward);
+  return b;
+}
+
+gpu::CameraDesc make_camera_desc(const Camera& c) {
+  const CameraBasis b = camera_basis(c);
+  gpu::CameraDesc d{};
+  d.position = {{c.position.x, c.position.y, c.position.z, 0.0f}};
+  d.forward = {{b.forward.x, b.forward.y, b.forward.z, 0.0f}};
+  d.right = {{b.right.x, b.right.y, b.right.z, 0.0f}};
+  d.up = {{b.up.x, b.up.y, b.up.z, 0.0f}};
+  d.tan_half_fov = std::tan(0.5f * glm::radians(c.fov_degrees));
+  d.aspect = float(c.width) / float(c.height);
+  d.width = c.width;
+  d.height = c.height;
+  return d;
+}
+
+void clip_box(const std::vector<ClipRange>& clips, glm::vec3& lo, glm::vec3& hi) {
+  for (const auto& c : clips) {
+    lo[c.axis] = std::max(lo[c.axis], c.min);
+    hi[c.axis] = std::min(hi[c.axis], c.max);
+  }
+}
+
+glm::ivec3 macrocell_dims(glm::ivec3 n) { return glm::max((n - 1 + kMacrocellSize - 1) / kMacrocellSize, glm::ivec3(1)); }
+
+glm::ivec3 light_grid_dims(const RenderSettings& s, glm::ivec3 n) { return glm::min(n, glm::ivec3(s.light_volume_max_dim)); }
+
+std::vector<std::pair<std::string, std::string>> mode_defines(const RenderSettings& s, const Camera& c,
+                                                              GradientStorage gradients, DensityFetch fetch) {
+  auto num = [](int v) { return std::to_string(v); };
+  return {{"VR_MODE_INTERP", num(mode_define(s.interp))},
+          {"VR_MODE_COMPOSITE", num(mode_define(s.composite))},
+          {"VR_MODE_SHADOWS", num(mode_define(s.shadows))},
+          {"VR_MODE_CLASSIFIER", num(mode_define(s.classifier))},
+          {"VR_MODE_BLEND", num(mode_define(s.blend))},
+          {"VR_MODE_PROJECTION", num(mode_define(c.projection))},
+          {"VR_MODE_JITTER", num(s.jitter ? 1 : 0)},
+          {"VR_MODE_GRADIENTS", num(mode_define(gradients))},
+          {"VR_MODE_DENSITY", num(mode_define(fetch))},
+          // The light at the eye of a perspective camera: shading takes L = -view direction.
+          {"VR_LIGHT_AT_EYE",
+           num(c.projection == Projection::perspective && light_position(s, c) == c.position ? 1 : 0)},
+          {"VR_SHININESS", num(s.shininess)},
+          {"VR_SPECULAR_POWER", num(s.specular_power)}};
+}
+
+glm::vec3 light_position(const RenderSettings& s, const Camera& c) {
+  if (s.headlight) return c.position;
+  return s.light_position ? *s.light_position : c.position + s.light_offset;
+}
+
+gpu::RenderParams make_render_params(const RenderSettings& s, const Camera& c, const gpu::VolumeDesc& volume) {
+  gpu::RenderParams p{};
+  p.volume = volume;
+  if (s.gradient_max > 0.0f) p.volume.max_gradient_norm = s.gradient_max;
+  // Clipping: the descriptor's box, cut by the planes.
+  glm::vec3 lo(volume.box_min.s[0], volume.box_min.s[1], volume.box_min.s[2]);
+  glm::vec3 hi(volume.box_max.s[0], volume.box_max.s[1], volume.box_max.s[2]);
+  clip_box(s.clips, lo, hi);
+  p.clip_min = {{lo.x, lo.y, lo.z, 0.0f}};
+  p.clip_max = {{hi.x, hi.y, hi.z, 0.0f}};
+  // The light grid spans the volume's box with light_grid_dims samples per axis.
+  const glm::ivec3 n(volume.dims.s[0], volume.dims.s[1], volume.dims.s[2]);
+  const glm::ivec3 ln = light_grid_dims(s, n);
+  const glm::vec3 bmin(volume.box_min.s[0], volume.box_min.s[1], volume.box_min.s[2]);
+  const glm::vec3 bmax(volume.box_max.s[0], volume.box_max.s[1], volume.box_max.s[2]);
+  gpu::VolumeDesc& g = p.light_grid;
+  g.dims = {{ln.x, ln.y, ln.z, 0}};
+  g.origin = volume.box_min;
+  g.box_min = volume.box_min;
+  g.box_max = volume.box_max;
+  for (int a = 0; a < 3; ++a) {
+    g.spacing.s[a] = ln[a] > 1 ? (bmax[a] - bmin[a]) / float(ln[a] - 1) : 0.0f;
+    g.inv_spacing.s[a] = ln[a] > 1 && g.spacing.s[a] > 0.0f ? 1.0f / g.spacing.s[a] : 0.0f;
+  }
+  p.camera = make_camera_desc(c);
+  const glm::vec3 l = light_position(s, c);
+  p.light_position = {{l.x, l.y, l.z, 0.0f}};
+  p.light_color = {{s.light_color.x, s.light_color.y, s.light_color.z, 0.0f}};
+  p.dt = s.dt;
+  p.shadow_dt = s.shadow_dt;
+  p.gain = s.gain;
+  p.gradient_boost = s.gradient_boost;
+  p.ambient = s.ambient;
+  p.diffuse = s.diffuse;
+  p.specular = s.specular;
+  p.kappa = s.kappa;
+  p.early_termination = s.early_termination;
+  p.iso_value = s.iso_value;
+  p.ortho_half_height = c.ortho_half_height;
+  p.shading_flags = (s.shading ? VR_SHADE_LIGHTING : 0) | (s.two_sided ? VR_SHADE_TWO_SIDED : 0) |
+                    (s.gradient_opacity ? VR_SHADE_GRADIENT_OPACITY : 0);
+  p.tf_size = s.lut_size;
+  // Skips no sample until the renderer sets it from the table (tf_zero_below).
+  p.tf_zero_below = -std::numeric_limits<float>::infinity();
+  p.frame_index = s.frame_index;
+  return p;
+}
+
+}  // namespace vr

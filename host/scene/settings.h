@@ -1,0 +1,84 @@
+// Render settings: everything besides the volume and the camera that decides an image, in world
+// units. One struct for both backends, so device and reference render the same scene. The scene
+// layer describes a rendering and validates it; what either backend derives from it (rays, the
+// TF table, the clip box, the light position) each backend derives itself (render/params.h for
+// the device, host/reference/ for the reference).
+#pragma once
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "scene/camera.h"
+#include "scene/modes.h"
+#include "scene/transfer_function.h"
+
+namespace vr {
+
+// A clipping plane pair: keep world coordinates in [min, max] along one axis.
+struct ClipRange {
+  int axis = 0;  // 0 = x, 1 = y, 2 = z
+  float min = 0, max = 0;
+};
+
+struct RenderSettings {
+  int width = 512, height = 512;
+  Interp interp = Interp::trilinear;
+  Composite composite = Composite::forward;
+  Shadows shadows = Shadows::none;
+  float dt = 0.005f;         // primary step
+  float shadow_dt = 0.05f;   // shadow-ray step
+  // The report's classifier (section 2.3) and shadows (2.6).
+  float gain = 5.0f;
+  float gradient_boost = 0.05f;
+  // The gradient norm the boost and --gradient-opacity divide by: > 0 fixes it (one value for a
+  // whole time series, or to compare volumes); 0 uses the volume's own largest norm.
+  float gradient_max = 0.0f;
+  float ambient = 0.05f;
+  int shininess = 32;
+  float kappa = 5.0f;
+  // Forward compositing stops once the accumulated opacity reaches this; >= 1 disables.
+  float early_termination = 0.99f;
+  // Composite blending jumps over macrocells whose samples cannot contribute (conservative:
+  // the image does not change).
+  bool empty_space_skipping = true;
+  GradientStorage gradients = GradientStorage::automatic;
+  DensityFetch density_fetch = DensityFetch::automatic;
+  // --shadows volume: the light grid has the volume's dims, each capped at this.
+  int light_volume_max_dim = 256;
+  // Point light: absolute position, or camera position + offset (follows the camera); the
+  // headlight sits at the camera.
+  std::optional<glm::vec3> light_position;
+  glm::vec3 light_offset{0.0f, 5.0f, 0.0f};
+  bool headlight = false;
+  glm::vec3 light_color{1.0f};
+  CameraSpec camera;
+
+  // The tf classifier: a 1D transfer function over mapped density, opacity-corrected per step:
+  // a = 1 - (1 - a_tf)^(dt / opacity_unit_distance) (VTK's unit distance convention).
+  Classifier classifier = Classifier::report;
+  std::shared_ptr<const TransferFunction> tf;
+  float opacity_unit_distance = 0.005f;
+  int lut_size = kDefaultLutSize;
+  // Shading of the tf classifier and the isosurface (VTK's volume property terms).
+  float diffuse = 0.7f, specular = 0.2f;
+  int specular_power = 10;
+  bool shading = true, two_sided = true, gradient_opacity = false;
+
+  Blend blend = Blend::composite;
+  float iso_value = 0.5f;  // mapped density units, like TF densities
+  bool jitter = false;
+  int frame_index = 0;
+  std::vector<ClipRange> clips;
+};
+
+// Largest accepted image side and samples per ray; larger requests are refused (InputError)
+// before any work, so a typo cannot start a render that runs for hours.
+constexpr int kMaxImageSide = 16384;
+constexpr long long kMaxSamplesPerRay = 1 << 20;
+
+// Throws InputError for invalid values (non-positive sizes or steps, too many samples, ...).
+void validate(const RenderSettings& settings, const Volume& volume);
+
+}  // namespace vr
