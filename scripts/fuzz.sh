@@ -3,7 +3,8 @@
 # first every file in tests/fuzz/regressions/TARGET/ is replayed, then libFuzzer runs from the
 # seeds (tests/fuzz/seeds/TARGET/, small files of data/ and tests/malformed/). Fails on any crash,
 # leak, timeout or allocation over the limits; the reproducer lands in build-fuzz/fuzz-artifacts/.
-#   scripts/fuzz.sh TARGET SECONDS     TARGET: bin raw nrrd nhdr mhd mha vtk, or "list"
+#   scripts/fuzz.sh TARGET SECONDS     TARGET: bin raw nrrd nhdr mhd mha vtk, or "list"; also vdb nvdb
+#                                      (OpenVDB/NanoVDB: not in "list", see docs/reliability.md)
 #   env: VOLRENDER_FUZZ_BUILD (default build-fuzz), FUZZ_JOBS (parallel fuzzing processes, default 1)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -13,8 +14,10 @@ seconds=${2:-20}
 
 targets=$(sed -n 's/^set(VR_FUZZ_TARGETS \(.*\))$/\1/p' "$root/tests/fuzz/CMakeLists.txt")
 if [[ "$target" == list ]]; then echo "$targets"; exit 0; fi
-if ! [[ " $targets " == *" $target "* ]]; then
-  echo "fuzz.sh: unknown target '$target' (have: $targets)" >&2
+# By name only, never in "list" (tests/fuzz/CMakeLists.txt says why).
+library_targets=$(sed -n 's/^set(VR_FUZZ_LIBRARY_TARGETS \(.*\))$/\1/p' "$root/tests/fuzz/CMakeLists.txt")
+if ! [[ " $targets $library_targets " == *" $target "* ]]; then
+  echo "fuzz.sh: unknown target '$target' (have: $targets $library_targets)" >&2
   exit 2
 fi
 [[ "$seconds" =~ ^[0-9]+$ ]] || { echo "fuzz.sh: SECONDS must be a whole number" >&2; exit 2; }
@@ -80,6 +83,19 @@ scratch=$(mktemp -d "$build/fuzz-tmp.XXXXXX")
 trap 'rm -rf "$scratch"' EXIT
 export TMPDIR=$scratch
 limits=(-rss_limit_mb=2048 -malloc_limit_mb=64 -timeout=10 -detect_leaks=1)
+case $target in
+  vdb|nvdb)
+    # OpenVDB 10.0.1 allocates the size a compressed chunk declares before reading it
+    # (io::bloscFromStream, found by this target): a corrupt size asks for terabytes. The Release
+    # build gets std::bad_alloc or a read error, both exit 2; here the allocator returns null so
+    # that it does the same, and single allocations are not limited (RSS still is).
+    # alloc_dealloc_mismatch=0: tests/fuzz/vdb_alloc.h replaces operator new/delete with malloc/free.
+    export ASAN_OPTIONS=$ASAN_OPTIONS:allocator_may_return_null=1:alloc_dealloc_mismatch=0
+    # OpenVDB's own leak on that error path (tests/lsan.supp names it).
+    export LSAN_OPTIONS=suppressions=$root/tests/lsan.supp:print_suppressions=0:${LSAN_OPTIONS:-}
+    limits=(-rss_limit_mb=2048 -malloc_limit_mb=16777216 -timeout=10 -detect_leaks=1)
+    ;;
+esac
 
 regressions=("$root/tests/fuzz/regressions/$target"/*)
 if [[ -e "${regressions[0]}" ]]; then

@@ -22,6 +22,7 @@ void add_info_command(CLI::App& app) {
       for (size_t i = 0; i < list.grids.size(); ++i) {
         const VdbGridInfo& g = list.grids[i];
         char box[160] = "empty";
+        if (!g.box_known) std::snprintf(box, sizeof box, "not read");
         if (!g.empty)
           std::snprintf(box, sizeof box, "%d,%d,%d..%d,%d,%d", g.box_min.x, g.box_min.y, g.box_min.z, g.box_max.x, g.box_max.y,
                         g.box_max.z);

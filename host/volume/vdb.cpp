@@ -209,7 +209,11 @@ void check_nvdb_layout(const std::string& path, const std::string& bytes) {
     for (uint16_t g = 0; g < header.gridCount; ++g) {
       const auto meta = r.get<nanovdb::io::MetaData>("a grid record");
       if (meta.nameSize > (1u << 20)) r.fail("a grid name of " + std::to_string(meta.nameSize) + " bytes (corrupted?)");
+      // NanoVDB's reader takes the name as a C string (strlen): it must hold its terminator.
+      const size_t name_at = r.offset();
       r.skip(meta.nameSize, "a grid name");
+      if (meta.nameSize == 0 || std::memchr(bytes.data() + name_at, '\0', meta.nameSize) == nullptr)
+        r.fail("a grid name without its terminating NUL (corrupted?)");
       if (meta.gridSize < sizeof(nanovdb::GridData) + sizeof(nanovdb::TreeData<>) || meta.gridSize > (uint64_t(1) << 40) ||
           (header.codec == nanovdb::io::Codec::NONE && meta.fileSize != meta.gridSize))
         r.fail("a grid record with inconsistent sizes (corrupted?)");
@@ -236,6 +240,8 @@ void check_nano_grid(const std::string& path, const nanovdb::NanoGrid<T>& grid, 
     return offset <= room && count <= (room - offset) / std::max<uint64_t>(size, 1);
   };
   const auto* td = tree.data();
+  for (int level = 0; level < 4; ++level)
+    if (td->mNodeOffset[level] % NANOVDB_DATA_ALIGNMENT) bad("a misaligned node table (corrupted?)");
   using Leaf = nanovdb::NanoLeaf<T>;
   using Lower = nanovdb::NanoLower<T>;
   using Upper = nanovdb::NanoUpper<T>;
@@ -429,7 +435,9 @@ std::string nano_type_name(nanovdb::GridType t) {
     case nanovdb::GridType::Vec3d: return "vec3d";
     case nanovdb::GridType::Mask: return "mask";
     case nanovdb::GridType::Boolean: return "bool";
-    default: return std::string("nanovdb ") + nanovdb::toStr(t);
+    default:  // toStr indexes a table: a corrupt type must stay in its range
+      return uint32_t(t) < uint32_t(nanovdb::GridType::End) ? std::string("nanovdb ") + nanovdb::toStr(t)
+                                                             : "unknown type " + std::to_string(uint32_t(t));
   }
 }
 
@@ -440,6 +448,15 @@ std::string nano_class_name(nanovdb::GridClass c) {
     case nanovdb::GridClass::Staggered: return class_name(openvdb::GRID_STAGGERED);
     default: return class_name(openvdb::GRID_UNKNOWN);
   }
+}
+
+// The handle's grid as type T, or null. Not GridHandle::grid<T>(), which walks the buffer by
+// the grid's own (unchecked) index and count fields.
+template <class T>
+const nanovdb::NanoGrid<T>* nano_grid(const nanovdb::GridHandle<nanovdb::HostBuffer>& h) {
+  const auto* m = h.gridMetaData();
+  if (!m || h.size() < sizeof(nanovdb::GridData) || m->gridType() != nanovdb::mapToGridType<T>()) return nullptr;
+  return reinterpret_cast<const nanovdb::NanoGrid<T>*>(h.data());
 }
 
 FileGrids read_nvdb_file(const std::string& path, const LoadOptions& options, bool choose) {
@@ -457,9 +474,15 @@ FileGrids read_nvdb_file(const std::string& path, const LoadOptions& options, bo
       info.name = std::string(m->shortGridName(), strnlen(m->shortGridName(), nanovdb::GridData::MaxNameSize));
       info.type = nano_type_name(m->gridType());
       info.grid_class = nano_class_name(m->gridClass());
-      info.active_voxels = m->activeVoxelCount();
-      const auto box = m->indexBBox();
-      info.empty = info.active_voxels == 0 || box.empty();
+      info.active_voxels = m->activeVoxelCount();  // tree header: within the buffer (check_nvdb_layout)
+      // The index box lives in the root: only after its grid's node tables are checked (the
+      // float and double grids volrender reads; other types list without a box).
+      bool checked = false;
+      if (const auto* g = nano_grid<float>(h)) check_nano_grid(path, *g, h.size()), checked = true;
+      if (const auto* d = nano_grid<double>(h)) check_nano_grid(path, *d, h.size()), checked = true;
+      info.box_known = checked;
+      const auto box = checked ? m->indexBBox() : nanovdb::CoordBBox();
+      info.empty = !checked || info.active_voxels == 0 || box.empty();
       if (!info.empty) {
         info.box_min = glm::ivec3(box.min()[0], box.min()[1], box.min()[2]);
         info.box_max = glm::ivec3(box.max()[0], box.max()[1], box.max()[2]);
@@ -472,11 +495,9 @@ FileGrids read_nvdb_file(const std::string& path, const LoadOptions& options, bo
     if (choose) {
       out.chosen_index = choose_grid(path, out.listing, options.grid);
       const auto& h = handles[out.chosen_index];
-      if (const auto* g = h.grid<float>()) {
-        check_nano_grid(path, *g, h.size());
+      if (const auto* g = nano_grid<float>(h)) {
         out.chosen = nanovdb::nanoToOpenVDB(*g);
-      } else if (const auto* d = h.grid<double>()) {
-        check_nano_grid(path, *d, h.size());
+      } else if (const auto* d = nano_grid<double>(h)) {
         out.chosen = nanovdb::nanoToOpenVDB(*d);
       } else {
         throw InputError(path + ": grid '" + out.listing[out.chosen_index].name + "' is not a float or double grid");

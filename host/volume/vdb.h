@@ -24,6 +24,7 @@ struct VdbGridInfo {
   bool saved_as_half = false;
   uint64_t active_voxels = 0;
   bool empty = true;            // no active voxels: no bounding box
+  bool box_known = true;        // false: a NanoVDB grid of a type volrender does not read
   glm::ivec3 box_min{0}, box_max{0};  // active bounding box, index coordinates, inclusive
   glm::dvec3 voxel_size{1.0};
   std::string transform;        // the map type, e.g. "ScaleTranslateMap"

@@ -2,6 +2,7 @@
 // host/volume/vdb.cpp); see fuzz_volume.h. OpenVDB itself is not instrumented: coverage guides
 // the fuzzer through our layout checks, and ASan still sees every access the library makes.
 #include "tests/fuzz/fuzz_volume.h"
+#include "tests/fuzz/vdb_alloc.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static vr::fuzz::Scratch scratch;
