@@ -23,7 +23,9 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(NETTLE REQUIRED IMPORTED_TARGET nettle)  # SHA-256 of the kernel binary cache
-find_path(STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
+find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)  # montage's PNG reader, captions
+find_package(PNG REQUIRED)          # PNG output, 8 and 16 bits (libpng-dev)
+find_package(OpenEXR 3 REQUIRED)    # EXR output with depth (libopenexr-dev)
 # OpenVDB and NanoVDB (Debian's libopenvdb-dev / libnanovdb-dev 10.0): .vdb/.nvdb input and .vdb
 # output, all in host/volume/vdb.cpp. Debian ships FindOpenVDB.cmake in its own folder.
 list(APPEND CMAKE_MODULE_PATH /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB /usr/lib/cmake/OpenVDB)
@@ -46,9 +48,20 @@ add_custom_command(
   COMMENT "Embedding OpenCL kernels"
   VERBATIM)
 
+# The default scene (data/README.md): one frame of `volrender simulate`, embedded like the kernels.
+set(VR_DEFAULT_SCENE ${CMAKE_SOURCE_DIR}/data/smoke_plume.nrrd)
+set(VR_EMBEDDED_SCENE ${CMAKE_BINARY_DIR}/generated/embedded_default_scene.cpp)
+add_custom_command(
+  OUTPUT ${VR_EMBEDDED_SCENE}
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${VR_EMBEDDED_SCENE} -DINPUT=${VR_DEFAULT_SCENE} -DSYMBOL=embedded_default_scene
+          -P ${CMAKE_SOURCE_DIR}/scripts/embed_data.cmake
+  DEPENDS ${VR_DEFAULT_SCENE} ${CMAKE_SOURCE_DIR}/scripts/embed_data.cmake
+  COMMENT "Embedding the default scene"
+  VERBATIM)
+
 # Libraries, each depending only on those below it (README "Code map"):
-#   vr_app (app/) -> vr_device (cl/, render/, embedded kernels) and vr_reference (reference/)
-#   -> vr_scene (scene/) -> vr_base (volume/, image/, util/).
+#   vr_app (app/) -> vr_device (cl/, render/, sim/, embedded kernels) and vr_reference (reference/)
+#   -> vr_scene (scene/) -> vr_base (volume/, image/, util/, the embedded default scene).
 # vr_scene and vr_reference find a poisoned CL/ folder first on their include path, so a stray
 # OpenCL header there fails the build: the reference cannot share code with the device path
 # through the OpenCL layer. vr_core is all of it, for the executable, the tests and the fuzzers.
@@ -65,6 +78,8 @@ function(vr_library name)
   target_include_directories(${name} PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR})
   target_compile_options(${name} PRIVATE ${VR_WARNINGS})
   target_compile_definitions(${name} PUBLIC VOLRENDER_VERSION="${PROJECT_VERSION}" GLM_FORCE_XYZW_ONLY)
+  # Position-independent so the Python module (a shared object) can link the same libraries.
+  set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endfunction()
 find_package(Threads REQUIRED)
 
@@ -77,9 +92,9 @@ target_include_directories(vr_vdb PRIVATE ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURC
 target_link_libraries(vr_vdb PRIVATE OpenVDB::openvdb OpenVDB::nanovdb glm::glm ZLIB::ZLIB)
 target_compile_options(vr_vdb PRIVATE ${VR_WARNINGS})
 target_compile_definitions(vr_vdb PRIVATE GLM_FORCE_XYZW_ONLY)
-vr_library(vr_base ${VR_BASE_SOURCES} $<TARGET_OBJECTS:vr_vdb>)
+vr_library(vr_base ${VR_BASE_SOURCES} ${VR_EMBEDDED_SCENE} $<TARGET_OBJECTS:vr_vdb>)
 target_include_directories(vr_base SYSTEM PUBLIC ${STB_INCLUDE_DIR})
-target_link_libraries(vr_base PUBLIC glm::glm nlohmann_json::nlohmann_json ZLIB::ZLIB Threads::Threads)
+target_link_libraries(vr_base PUBLIC glm::glm nlohmann_json::nlohmann_json ZLIB::ZLIB Threads::Threads PNG::PNG OpenEXR::OpenEXR)
 target_link_libraries(vr_base INTERFACE $<LINK_ONLY:OpenVDB::openvdb>)
 
 set(VR_NO_OPENCL_INCLUDE ${CMAKE_SOURCE_DIR}/host/build_checks/no_opencl)
@@ -93,7 +108,7 @@ vr_library(vr_reference ${VR_REFERENCE_SOURCES})
 target_include_directories(vr_reference BEFORE PRIVATE ${VR_NO_OPENCL_INCLUDE})
 target_link_libraries(vr_reference PUBLIC vr_scene)
 
-vr_folder_sources(VR_DEVICE_SOURCES cl render)
+vr_folder_sources(VR_DEVICE_SOURCES cl render sim)
 vr_library(vr_device ${VR_DEVICE_SOURCES} ${VR_EMBEDDED})
 target_link_libraries(vr_device PUBLIC vr_scene OpenCL::OpenCL PkgConfig::NETTLE)
 
@@ -138,4 +153,26 @@ endif()
 
 if(VOLRENDER_FUZZ)
   add_subdirectory(tests/fuzz)
+endif()
+
+# The Python module (python/, `import volrender`), built by default when a Python with its headers
+# and pybind11 are found. scripts/build.sh passes Python3_EXECUTABLE=/usr/bin/python3 where it
+# exists (Debian's interpreter, whose python3-numpy the tests use); `pip install .` passes its own.
+# NumPy is needed at run time only: pybind11's numpy.h loads its C API when the module imports.
+find_package(Python3 3.8 COMPONENTS Interpreter Development.Module QUIET)
+if(Python3_FOUND)
+  find_package(pybind11 2.10 CONFIG QUIET)
+endif()
+if(Python3_FOUND AND pybind11_FOUND)
+  set(VR_PYTHON_DEFAULT ON)
+else()
+  set(VR_PYTHON_DEFAULT OFF)
+endif()
+option(VOLRENDER_PYTHON "Build the Python module (needs pybind11 and the Python headers)" ${VR_PYTHON_DEFAULT})
+if(VOLRENDER_PYTHON)
+  if(NOT Python3_FOUND OR NOT pybind11_FOUND)
+    message(FATAL_ERROR "VOLRENDER_PYTHON needs Python 3 with its headers (python3-dev) and pybind11 (pybind11-dev)")
+  endif()
+  message(STATUS "Python module for ${Python3_EXECUTABLE} (${Python3_VERSION}), pybind11 ${pybind11_VERSION}")
+  add_subdirectory(python)
 endif()

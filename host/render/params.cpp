@@ -53,6 +53,7 @@ std::vector<std::pair<std::string, std::string>> mode_defines(const RenderSettin
           {"VR_MODE_JITTER", num(s.jitter ? 1 : 0)},
           {"VR_MODE_GRADIENTS", num(mode_define(gradients))},
           {"VR_MODE_DENSITY", num(mode_define(fetch))},
+          {"VR_MODE_DEPTH", num(s.depth ? 1 : 0)},
           // The light at the eye of a perspective camera: shading takes L = -view direction.
           {"VR_LIGHT_AT_EYE",
            num(c.projection == Projection::perspective && light_position(s, c) == c.position ? 1 : 0)},
@@ -110,6 +111,7 @@ gpu::RenderParams make_render_params(const RenderSettings& s, const Camera& c, c
   // Skips no sample until the renderer sets it from the table (tf_zero_below).
   p.tf_zero_below = -std::numeric_limits<float>::infinity();
   p.frame_index = s.frame_index;
+  p.depth_threshold = s.depth_threshold;
   return p;
 }
 
