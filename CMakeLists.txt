@@ -26,6 +26,10 @@ pkg_check_modules(NETTLE REQUIRED IMPORTED_TARGET nettle)  # SHA-256 of the kern
 find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)  # montage's PNG reader, captions
 find_package(PNG REQUIRED)          # PNG output, 8 and 16 bits (libpng-dev)
 find_package(OpenEXR 3 REQUIRED)    # EXR output with depth (libopenexr-dev)
+# OpenVDB and NanoVDB (Debian's libopenvdb-dev / libnanovdb-dev 10.0): .vdb/.nvdb input and .vdb
+# output, all in host/volume/vdb.cpp. Debian ships FindOpenVDB.cmake in its own folder.
+list(APPEND CMAKE_MODULE_PATH /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB /usr/lib/cmake/OpenVDB)
+find_package(OpenVDB REQUIRED COMPONENTS openvdb nanovdb)
 
 set(VR_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 if(VOLRENDER_SANITIZE)
@@ -80,9 +84,20 @@ endfunction()
 find_package(Threads REQUIRED)
 
 vr_folder_sources(VR_BASE_SOURCES volume image util)
-vr_library(vr_base ${VR_BASE_SOURCES} ${VR_EMBEDDED_SCENE})
+# OpenVDB's headers, compile definitions and include paths reach vdb.cpp only (its own object
+# library inside vr_base), so the rest compiles as it would without OpenVDB.
+list(FILTER VR_BASE_SOURCES EXCLUDE REGEX "/host/volume/vdb\\.cpp$")
+add_library(vr_vdb OBJECT host/volume/vdb.cpp)
+# Part of vr_base, which the Python module links into a shared object: position-independent too.
+set_target_properties(vr_vdb PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(vr_vdb PRIVATE ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR})
+target_link_libraries(vr_vdb PRIVATE OpenVDB::openvdb OpenVDB::nanovdb glm::glm ZLIB::ZLIB)
+target_compile_options(vr_vdb PRIVATE ${VR_WARNINGS})
+target_compile_definitions(vr_vdb PRIVATE GLM_FORCE_XYZW_ONLY)
+vr_library(vr_base ${VR_BASE_SOURCES} ${VR_EMBEDDED_SCENE} $<TARGET_OBJECTS:vr_vdb>)
 target_include_directories(vr_base SYSTEM PUBLIC ${STB_INCLUDE_DIR})
 target_link_libraries(vr_base PUBLIC glm::glm nlohmann_json::nlohmann_json ZLIB::ZLIB Threads::Threads PNG::PNG OpenEXR::OpenEXR)
+target_link_libraries(vr_base INTERFACE $<LINK_ONLY:OpenVDB::openvdb>)
 
 set(VR_NO_OPENCL_INCLUDE ${CMAKE_SOURCE_DIR}/host/build_checks/no_opencl)
 vr_folder_sources(VR_SCENE_SOURCES scene)
@@ -128,7 +143,12 @@ if(VOLRENDER_TESTS)
   include(CTest)
   include(Catch)
   file(GLOB VR_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*.cpp)
-  add_executable(vr_tests ${VR_TEST_SOURCES})
+  # The VDB tests write their files with OpenVDB: only they see its headers (as vr_vdb above).
+  list(FILTER VR_TEST_SOURCES EXCLUDE REGEX "/tests/test_vdb\\.cpp$")
+  add_library(vr_test_vdb OBJECT tests/test_vdb.cpp)
+  target_link_libraries(vr_test_vdb PRIVATE vr_core Catch2::Catch2 OpenVDB::openvdb OpenVDB::nanovdb)
+  target_compile_definitions(vr_test_vdb PRIVATE VOLRENDER_EXE="$<TARGET_FILE:volrender>" VOLRENDER_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  add_executable(vr_tests ${VR_TEST_SOURCES} $<TARGET_OBJECTS:vr_test_vdb>)
   target_link_libraries(vr_tests PRIVATE vr_core Catch2::Catch2)
   target_compile_options(vr_tests PRIVATE ${VR_WARNINGS})
   target_compile_definitions(vr_tests PRIVATE

@@ -98,7 +98,7 @@ void render_frames(const SceneArgs& a, const Volume& first, RenderSettings s, co
       s.frame_index = f;
     }
     if (sequence && f > 0) {
-      // The window sequence_window() chose is in a.volume.range: every file maps the same way.
+      // The window (and VDB box) plan_sequence() chose is in a.volume: every file maps the same way.
       loaded = Volume{};  // at most two volumes in memory: the first file's and this one
       loaded = load_volume_file(a.run.sequence[size_t(f)], a.volume.load_options());
       v = &loaded;
@@ -142,9 +142,10 @@ CLI::App* add_render_command(CLI::App& app, RenderGroup* group) {
     apply_scene_file(*cmd, a->scene);
     if (!a->run.sequence.empty()) {
       // Every file is read and checked before the first frame; frame 0 is the first file.
-      const auto window = sequence_window(a->run.sequence, a->volume.load_options());
+      const SequencePlan plan = plan_sequence(a->run.sequence, a->volume.load_options());
       a->volume.volume_file = a->run.sequence.front();
-      a->volume.range = window ? std::vector<double>{(*window)[0], (*window)[1]} : std::vector<double>{};
+      a->volume.range = plan.window ? std::vector<double>{(*plan.window)[0], (*plan.window)[1]} : std::vector<double>{};
+      if (plan.index_box) a->volume.vdb_box.assign(plan.index_box->begin(), plan.index_box->end());
     }
     check_outputs(*a, *group);
     a->render.settings.depth = lower_extension(a->run.out) == "exr" || !a->run.depth.empty();
