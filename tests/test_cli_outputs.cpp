@@ -16,6 +16,7 @@
 
 #include "png_read.h"
 #include "run_cli.h"
+#include "temp_dir.h"
 
 namespace fs = std::filesystem;
 using vr::test::line_count;
@@ -23,27 +24,8 @@ using vr::test::run_volrender;
 
 namespace {
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    static int n = 0;
-    path = fs::temp_directory_path() / ("vr_outputs_cli_" + std::to_string(::getpid()) + "_" + std::to_string(n++));
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  std::string operator/(const std::string& name) const { return (path / name).string(); }
-  std::vector<std::string> entries() const {
-    std::vector<std::string> names;
-    for (const auto& e : fs::directory_iterator(path)) names.push_back(e.path().filename().string());
-    return names;
-  }
-};
+using vr::test::TempDir;
+
 
 // Runs a shell command, returns its stdout.
 std::string capture(const std::string& cmd) {

@@ -18,6 +18,7 @@
 #include "device_fixture.h"
 #include "run_cli.h"
 #include "tests/fuzz/fuzz_volume.h"
+#include "temp_dir.h"
 
 using vr::test::line_count;
 using vr::test::run_volrender;
@@ -25,29 +26,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// A fresh folder for one test's outputs, removed with everything in it at the end.
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    static int n = 0;
-    path = fs::temp_directory_path() / ("vr_failures_" + std::to_string(::getpid()) + "_" + std::to_string(n++));
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  std::string operator/(const std::string& name) const { return (path / name).string(); }
-  // Names of everything in the folder (outputs and leftovers such as NAME.tmp-PID).
-  std::vector<std::string> entries() const {
-    std::vector<std::string> names;
-    for (const auto& e : fs::directory_iterator(path)) names.push_back(e.path().filename().string());
-    return names;
-  }
-};
+using vr::test::TempDir;
+
 
 // The ICD loader (ocl-icd) reads its vendor files from OCL_ICD_VENDORS instead of
 // /etc/OpenCL/vendors when it is set; an empty OCL_ICD_FILENAMES adds none.

@@ -16,6 +16,7 @@
 #include "run_cli.h"
 #include "util/error.h"
 #include "volume/load.h"
+#include "temp_dir.h"
 
 using namespace vr;
 using vr::test::line_count;
@@ -23,26 +24,10 @@ using vr::test::run_volrender;
 
 namespace {
 
+using vr::test::TempDir;
+
 #define DATA VOLRENDER_SOURCE_DIR "/data/"
 
-// A scratch folder, removed with its contents at the end of the test.
-struct TempDir {
-  std::string path;
-  TempDir() {
-    static std::atomic<int> counter{0};
-    path = "/tmp/vr_formats_" + std::to_string(::getpid()) + "_" + std::to_string(counter++);
-    std::filesystem::remove_all(path);
-    std::filesystem::create_directories(path);
-  }
-  ~TempDir() { std::filesystem::remove_all(path); }
-  std::string write(const std::string& name, const std::string& bytes) const {
-    const std::string p = path + "/" + name;
-    std::filesystem::create_directories(std::filesystem::path(p).parent_path());
-    std::ofstream(p, std::ios::binary) << bytes;
-    return p;
-  }
-  std::string operator/(const std::string& name) const { return path + "/" + name; }
-};
 
 template <class T>
 std::string pack(const std::vector<T>& values, bool big_endian) {

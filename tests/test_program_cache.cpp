@@ -21,6 +21,7 @@
 #include "cl/runtime.h"
 #include "device_fixture.h"
 #include "quirks.h"
+#include "temp_dir.h"
 
 namespace fs = std::filesystem;
 using vr::cl::CacheEntry;
@@ -28,21 +29,8 @@ using vr::cl::Program;
 
 namespace {
 
-// A fresh directory, removed with everything in it.
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "vr_cache_test_XXXXXX").string();
-    REQUIRE(::mkdtemp(tmpl.data()) != nullptr);
-    path = tmpl;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::permissions(path, fs::perms::owner_all, fs::perm_options::add, ec);
-    fs::remove_all(path, ec);
-  }
-  std::string str() const { return path.string(); }
-};
+using vr::test::TempDir;
+
 
 // Sets (or, with nullopt, unsets) an environment variable for one scope.
 struct ScopedEnv {

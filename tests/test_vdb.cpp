@@ -26,6 +26,7 @@
 #include "util/error.h"
 #include "volume/load.h"
 #include "volume/vdb.h"
+#include "temp_dir.h"
 
 using namespace vr;
 using vr::test::read_text;
@@ -33,17 +34,8 @@ using vr::test::run_volrender;
 
 namespace {
 
-struct TempDir {
-  std::string path;
-  TempDir() {
-    static std::atomic<int> counter{0};
-    path = "/tmp/vr_vdb_" + std::to_string(::getpid()) + "_" + std::to_string(counter++);
-    std::filesystem::remove_all(path);
-    std::filesystem::create_directories(path);
-  }
-  ~TempDir() { std::filesystem::remove_all(path); }
-  std::string operator/(const std::string& name) const { return path + "/" + name; }
-};
+using vr::test::TempDir;
+
 
 void write_grids(const std::string& path, const openvdb::GridPtrVec& grids, uint32_t compression = openvdb::io::COMPRESS_ZIP) {
   openvdb::initialize();

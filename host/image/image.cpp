@@ -134,40 +134,38 @@ void write_depth_pfm(const std::string& path, const Image& img) {
   write_file_atomically(path, encode_pfm(img.width, img.height, 1, img.depth.data()));
 }
 
-std::vector<glm::vec3> read_pfm(const std::string& path, int& width, int& height) {
+namespace {
+
+// A little-endian PFM of `channels` floats a pixel ("PF": 3, "Pf": 1), rows top first.
+std::vector<float> read_pfm_floats(const std::string& path, int channels, int& width, int& height) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open file");
   std::string magic;
   double scale = 0;
   in >> magic >> width >> height >> scale;
   in.get();
-  if (magic != "PF" || width <= 0 || height <= 0 || width > 65536 || height > 65536 || scale >= 0)
-    throw InputError(path + ": not a little-endian colour PFM");
-  std::vector<glm::vec3> rgb(size_t(width) * size_t(height));
-  for (int y = height - 1; y >= 0; --y)
-    if (!in.read(reinterpret_cast<char*>(&rgb[size_t(y) * size_t(width)]), std::streamsize(size_t(width) * 12)))
+  const char* expected = channels == 3 ? "PF" : "Pf";
+  if (magic != expected || width <= 0 || height <= 0 || width > 65536 || height > 65536 || scale >= 0)
+    throw InputError(path + (channels == 3 ? ": not a little-endian colour PFM" : ": not a little-endian one-channel PFM"));
+  const size_t row = size_t(width) * size_t(channels);
+  std::vector<float> v(row * size_t(height));
+  for (int y = height - 1; y >= 0; --y)  // PFM stores the bottom row first
+    if (!in.read(reinterpret_cast<char*>(&v[size_t(y) * row]), std::streamsize(row * sizeof(float))))
       throw InputError(path + ": truncated PFM");
+  return v;
+}
+
+}  // namespace
+
+std::vector<glm::vec3> read_pfm(const std::string& path, int& width, int& height) {
+  const std::vector<float> v = read_pfm_floats(path, 3, width, height);
+  std::vector<glm::vec3> rgb(v.size() / 3);
+  for (size_t i = 0; i < rgb.size(); ++i) rgb[i] = {v[3 * i], v[3 * i + 1], v[3 * i + 2]};
   return rgb;
 }
 
-}  // namespace vr
-
-namespace vr {
-
 std::vector<float> read_pfm_gray(const std::string& path, int& width, int& height) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open file");
-  std::string magic;
-  double scale = 0;
-  in >> magic >> width >> height >> scale;
-  in.get();
-  if (magic != "Pf" || width <= 0 || height <= 0 || width > 65536 || height > 65536 || scale >= 0)
-    throw InputError(path + ": not a little-endian one-channel PFM");
-  std::vector<float> v(size_t(width) * size_t(height));
-  for (int y = height - 1; y >= 0; --y)
-    if (!in.read(reinterpret_cast<char*>(&v[size_t(y) * size_t(width)]), std::streamsize(size_t(width) * 4)))
-      throw InputError(path + ": truncated PFM");
-  return v;
+  return read_pfm_floats(path, 1, width, height);
 }
 
 }  // namespace vr
