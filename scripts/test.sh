@@ -47,9 +47,10 @@ fuzz_all() {
 
 # The Release suite, then three planted kernel faults (scripts/mutants.sh --canaries), the way
 # oclgrind.sh plants its canary: if the tests no longer catch them, a green suite proves nothing.
+# Both on PoCL, pinned (a shell function: `env` cannot run it).
 release_pass() {
-  ctest --test-dir "$root/build" -j"$(nproc)" --output-on-failure || return 1
-  "$root/scripts/mutants.sh" --canaries "$root/build"
+  VOLRENDER_PLATFORM="$pocl" ctest --test-dir "$root/build" -j"$(nproc)" --output-on-failure || return 1
+  VOLRENDER_PLATFORM="$pocl" "$root/scripts/mutants.sh" --canaries "$root/build"
 }
 # The module built in build/python (Debian's /usr/bin/python3, see scripts/build.sh), the CLI of
 # the same build to compare bytes and messages with; no second build.
@@ -80,7 +81,7 @@ excluded_on() {  # KEY: the test names a platform's pass leaves out, for the sum
   done < <("$root/build/vr_tests" "[device][pocl]" --list-test-names-only 2>/dev/null || true)
 }
 
-run_pass release "test suite (Release) on $pocl and 3 mutant canaries" env VOLRENDER_PLATFORM="$pocl" release_pass
+run_pass release "test suite (Release) on $pocl and 3 mutant canaries" release_pass
 # Every other platform that has a device, by the name `volrender devices` prints
 # ("platform N: NAME (VENDOR)"); the key of its quirk tag is the name's first word, lowercased.
 while IFS= read -r platform; do
