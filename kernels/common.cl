@@ -70,13 +70,18 @@ inline float4 lerp4(float4 a, float4 b, float t) { return a + t * (b - a); }
 
 /* Trilinear interpolation in a cell found by vol_cell (the ray marcher finds it once per sample
  * for both the density and the gradient). */
+/* Trilinear interpolation of the 8 values at d, d + s.x, d + s.y, ... (the cell's corners in a
+ * buffer with those strides: the dense volume, or a brick's slot). */
+inline float lerp8(__global const float* d, int3 s, float3 f) {
+  const float x00 = lerp(d[0], d[s.x], f.x);
+  const float x10 = lerp(d[s.y], d[s.y + s.x], f.x);
+  const float x01 = lerp(d[s.z], d[s.z + s.x], f.x);
+  const float x11 = lerp(d[s.z + s.y], d[s.z + s.y + s.x], f.x);
+  return lerp(lerp(x00, x10, f.y), lerp(x01, x11, f.y), f.z);
+}
+
 inline float vol_interpolate(__global const float* density, __constant VolumeDesc* v, VolCell c) {
-  const size_t b = vol_cell_base(v, c);
-  const float x00 = lerp(density[b], density[b + c.di], c.f.x);
-  const float x10 = lerp(density[b + c.dj], density[b + c.dj + c.di], c.f.x);
-  const float x01 = lerp(density[b + c.dk], density[b + c.dk + c.di], c.f.x);
-  const float x11 = lerp(density[b + c.dk + c.dj], density[b + c.dk + c.dj + c.di], c.f.x);
-  return lerp(lerp(x00, x10, c.f.y), lerp(x01, x11, c.f.y), c.f.z);
+  return lerp8(density + vol_cell_base(v, c), (int3)(c.di, c.dj, c.dk), c.f);
 }
 
 inline float4 vol_interpolate4(__global const float4* values, __constant VolumeDesc* v, VolCell c) {
@@ -101,15 +106,22 @@ inline float4 vol_sample_trilinear4(__global const float4* values, __constant Vo
  * gradient.cl stores it. These compute it from the density instead, for the on-the-fly layout. */
 inline int vol_stencil_center(int i, int n) { return n >= 3 ? clamp(i, 1, n - 2) : i; }
 
-/* The gradient of voxel (i, j, k) from the density, the same operations as gradient.cl. */
-inline float3 vol_voxel_gradient(__global const float* density, __constant VolumeDesc* v, int i, int j, int k) {
+/* The gradient of voxel (i, j, k) from densities that hold the volume's z-planes from k_first on
+ * (the brick builder uploads the volume a slab at a time; 0: the whole volume). */
+inline float3 vol_voxel_gradient_planes(__global const float* density, __constant VolumeDesc* v, int i, int j, int k,
+                                        int k_first) {
   const int3 n = v->dims.xyz;
   const size_t sy = (size_t)n.x, sz = (size_t)n.x * (size_t)n.y;
   const size_t at = (size_t)vol_stencil_center(i, n.x) + sy * (size_t)vol_stencil_center(j, n.y) +
-                    sz * (size_t)vol_stencil_center(k, n.z);
+                    sz * (size_t)(vol_stencil_center(k, n.z) - k_first);
   return (float3)(n.x >= 3 ? (density[at + 1] - density[at - 1]) / (2.0f * v->spacing.x) : 0.0f,
                   n.y >= 3 ? (density[at + sy] - density[at - sy]) / (2.0f * v->spacing.y) : 0.0f,
                   n.z >= 3 ? (density[at + sz] - density[at - sz]) / (2.0f * v->spacing.z) : 0.0f);
+}
+
+/* The gradient of voxel (i, j, k) from the density, the same operations as gradient.cl. */
+inline float3 vol_voxel_gradient(__global const float* density, __constant VolumeDesc* v, int i, int j, int k) {
+  return vol_voxel_gradient_planes(density, v, i, j, k, 0);
 }
 
 /* Trilinear interpolation of 8 corners given as (lower x, upper x) pairs per (y, z) corner, x
@@ -117,6 +129,24 @@ inline float3 vol_voxel_gradient(__global const float* density, __constant Volum
 inline float trilerp2(float2 y0z0, float2 y1z0, float2 y0z1, float2 y1z1, float3 f) {
   return lerp(lerp(lerp(y0z0.x, y0z0.y, f.x), lerp(y1z0.x, y1z0.y, f.x), f.y),
              lerp(lerp(y0z1.x, y0z1.y, f.x), lerp(y1z1.x, y1z1.y, f.x), f.y), f.z);
+}
+
+/* The interior case below: b is the cell's corner (x0, y0, z0) in a buffer of row stride sy and
+ * plane stride sz (the dense volume, or a brick's slot). */
+inline float3 gradient_interior(__global const float* b, size_t sy, size_t sz, VolCell c, float3 spacing) {
+  /* r_yz holds x0-1 .. x0+2 on the row of corner (y, z). */
+  const float4 r00 = vload4(0, b - 1), r10 = vload4(0, b + sy - 1), r01 = vload4(0, b + sz - 1),
+               r11 = vload4(0, b + sy + sz - 1);
+  /* The rows before and after the cell: y0-1 and y0+2 (per z), z0-1 and z0+2 (per y). */
+  const float2 ym0 = vload2(0, b - sy), yp0 = vload2(0, b + 2 * sy), ym1 = vload2(0, b - sy + sz),
+               yp1 = vload2(0, b + 2 * sy + sz);
+  const float2 zm0 = vload2(0, b - sz), zp0 = vload2(0, b + 2 * sz), zm1 = vload2(0, b - sz + sy),
+               zp1 = vload2(0, b + 2 * sz + sy);
+  const float3 diff = (float3)(
+      trilerp2(r00.zw - r00.xy, r10.zw - r10.xy, r01.zw - r01.xy, r11.zw - r11.xy, c.f),
+      trilerp2(r10.yz - ym0, yp0 - r00.yz, r11.yz - ym1, yp1 - r01.yz, c.f),
+      trilerp2(r01.yz - zm0, r11.yz - zm1, zp0 - r00.yz, zp1 - r10.yz, c.f));
+  return diff / (2.0f * spacing);
 }
 
 /* Trilinear interpolation of the voxel gradients over cell c, from the density alone. Interior
@@ -127,23 +157,8 @@ inline float trilerp2(float2 y0z0, float2 y1z0, float2 y0z1, float2 y1z1, float3
  * (vol_voxel_gradient, the stored values exactly), interpolated as vol_interpolate4 does. */
 inline float3 vol_gradient_on_the_fly(__global const float* density, __constant VolumeDesc* v, VolCell c) {
   const int3 n = v->dims.xyz;
-  if (c.i0 >= 1 && c.i0 <= n.x - 3 && c.j0 >= 1 && c.j0 <= n.y - 3 && c.k0 >= 1 && c.k0 <= n.z - 3) {
-    /* b is corner (x0, y0, z0); r_yz holds x0-1 .. x0+2 on the row of corner (y, z). */
-    const size_t sy = (size_t)n.x, sz = (size_t)n.x * (size_t)n.y;
-    __global const float* b = density + vol_cell_base(v, c);
-    const float4 r00 = vload4(0, b - 1), r10 = vload4(0, b + sy - 1), r01 = vload4(0, b + sz - 1),
-                 r11 = vload4(0, b + sy + sz - 1);
-    /* The rows before and after the cell: y0-1 and y0+2 (per z), z0-1 and z0+2 (per y). */
-    const float2 ym0 = vload2(0, b - sy), yp0 = vload2(0, b + 2 * sy), ym1 = vload2(0, b - sy + sz),
-                 yp1 = vload2(0, b + 2 * sy + sz);
-    const float2 zm0 = vload2(0, b - sz), zp0 = vload2(0, b + 2 * sz), zm1 = vload2(0, b - sz + sy),
-                 zp1 = vload2(0, b + 2 * sz + sy);
-    const float3 diff = (float3)(
-        trilerp2(r00.zw - r00.xy, r10.zw - r10.xy, r01.zw - r01.xy, r11.zw - r11.xy, c.f),
-        trilerp2(r10.yz - ym0, yp0 - r00.yz, r11.yz - ym1, yp1 - r01.yz, c.f),
-        trilerp2(r01.yz - zm0, r11.yz - zm1, zp0 - r00.yz, zp1 - r10.yz, c.f));
-    return diff / (2.0f * v->spacing.xyz);
-  }
+  if (c.i0 >= 1 && c.i0 <= n.x - 3 && c.j0 >= 1 && c.j0 <= n.y - 3 && c.k0 >= 1 && c.k0 <= n.z - 3)
+    return gradient_interior(density + vol_cell_base(v, c), (size_t)n.x, (size_t)n.x * (size_t)n.y, c, v->spacing.xyz);
   const int i0 = c.i0, j0 = c.j0, k0 = c.k0;
   const int i1 = i0 + (c.di ? 1 : 0), j1 = j0 + (c.dj ? 1 : 0), k1 = k0 + (c.dk ? 1 : 0);
   const float3 x00 = lerp3(vol_voxel_gradient(density, v, i0, j0, k0), vol_voxel_gradient(density, v, i1, j0, k0), c.f.x);
@@ -177,10 +192,159 @@ inline float pow_int(float x, int n) {
 }
 #undef VR_POW_INT_STEP
 
+#ifndef VR_MODE_STORAGE
+#define VR_MODE_STORAGE VR_STORAGE_DENSE
+#endif
+#ifndef VR_MODE_GRADIENTS
+#define VR_MODE_GRADIENTS VR_GRADIENTS_STORED
+#endif
+
+/* Brick storage (VR_STORAGE_BRICKS; built by host/render/bricks.cpp and kernels/bricks.cl). The
+ * volume is one float buffer: an index word per brick (uint bits; the brick of cell (i0, j0, k0)
+ * is (i0, j0, k0) / VR_BRICK_SIZE, x-fastest), a table of constants, then the atlas. An index
+ * word with the high bit set names a constant (every voxel any sample of the brick can touch
+ * has that value, so its gradients are all 0); otherwise it is the brick's atlas slot. A slot
+ * holds VR_BRICK_SLOT^3 voxels x-fastest from voxel brick*VR_BRICK_SIZE - VR_BRICK_APRON_LO:
+ * stored gradients keep (gx, gy, gz, density) over 9^3 (the cell corners reach one voxel above),
+ * on-the-fly ones the density over 11^3 (their stencils reach one below and two above), so a
+ * sample reads its own brick only. Stencil clamping at the faces uses global coordinates, as
+ * the dense path does; apron voxels beyond the volume are never read. */
+#if VR_MODE_GRADIENTS == VR_GRADIENTS_ON_THE_FLY
+#define VR_BRICK_APRON_LO 1
+#define VR_BRICK_SLOT (VR_BRICK_SIZE + 3)
+#define VR_BRICK_WORDS 1 /* floats a voxel */
+#else
+#define VR_BRICK_APRON_LO 0
+#define VR_BRICK_SLOT (VR_BRICK_SIZE + 1)
+#define VR_BRICK_WORDS 4
+#endif
+#define VR_BRICK_CONSTANT 0x80000000u
+
+/* The index word of cell c's brick. */
+inline uint brick_entry(__global const float* bricks, __constant RenderParams* P, VolCell c) {
+  const uint b = (uint)c.i0 / VR_BRICK_SIZE +
+                 (uint)P->brick_grid.x * ((uint)c.j0 / VR_BRICK_SIZE + (uint)P->brick_grid.y * ((uint)c.k0 / VR_BRICK_SIZE));
+  return as_uint(bricks[b]);
+}
+
+/* Where a constant's value starts (the density is its last word). */
+inline size_t brick_constant_at(__constant RenderParams* P, uint entry) {
+  return (size_t)P->brick_layout.x + (size_t)(entry & ~VR_BRICK_CONSTANT) * VR_BRICK_WORDS;
+}
+
+/* Where the slot of a non-constant brick holds voxel (i, j, k) of the volume. */
+inline size_t brick_voxel_at(__constant RenderParams* P, uint entry, VolCell c, int i, int j, int k) {
+  const int li = i - (c.i0 & ~(VR_BRICK_SIZE - 1)) + VR_BRICK_APRON_LO;
+  const int lj = j - (c.j0 & ~(VR_BRICK_SIZE - 1)) + VR_BRICK_APRON_LO;
+  const int lk = k - (c.k0 & ~(VR_BRICK_SIZE - 1)) + VR_BRICK_APRON_LO;
+  return (size_t)P->brick_layout.y +
+         ((size_t)entry * (VR_BRICK_SLOT * VR_BRICK_SLOT * VR_BRICK_SLOT) +
+          (size_t)(li + VR_BRICK_SLOT * (lj + VR_BRICK_SLOT * lk))) * VR_BRICK_WORDS;
+}
+
+/* The slot's offsets from a cell's lower corner to its upper corners (0 on one-voxel axes). */
+inline int3 brick_strides(VolCell c) {
+  return (int3)(c.di ? VR_BRICK_WORDS : 0, c.dj ? VR_BRICK_SLOT * VR_BRICK_WORDS : 0,
+                c.dk ? VR_BRICK_SLOT * VR_BRICK_SLOT * VR_BRICK_WORDS : 0);
+}
+
+/* Trilinear density in cell c: vol_interpolate's operations on the brick's slot. */
+inline float brick_interpolate(__global const float* bricks, __constant RenderParams* P, VolCell c) {
+  const uint e = brick_entry(bricks, P, c);
+  if (e & VR_BRICK_CONSTANT) return bricks[brick_constant_at(P, e) + (VR_BRICK_WORDS - 1)];
+  return lerp8(bricks + brick_voxel_at(P, e, c, c.i0, c.j0, c.k0) + (VR_BRICK_WORDS - 1), brick_strides(c), c.f);
+}
+
+/* The nearest corner of cell c (vol_cell_nearest's rule), as global voxel coordinates. */
+inline int3 brick_nearest_voxel(VolCell c) {
+  return (int3)(c.i0 + (c.di && c.f.x >= 0.5f ? 1 : 0), c.j0 + (c.dj && c.f.y >= 0.5f ? 1 : 0),
+                c.k0 + (c.dk && c.f.z >= 0.5f ? 1 : 0));
+}
+
+inline float brick_nearest(__global const float* bricks, __constant RenderParams* P, VolCell c) {
+  const uint e = brick_entry(bricks, P, c);
+  if (e & VR_BRICK_CONSTANT) return bricks[brick_constant_at(P, e) + (VR_BRICK_WORDS - 1)];
+  const int3 q = brick_nearest_voxel(c);
+  return bricks[brick_voxel_at(P, e, c, q.x, q.y, q.z) + (VR_BRICK_WORDS - 1)];
+}
+
+inline float brick_sample_trilinear(__global const float* bricks, __constant RenderParams* P, float3 p) {
+  return brick_interpolate(bricks, P, vol_cell(&P->volume, p));
+}
+
+#if VR_MODE_GRADIENTS == VR_GRADIENTS_STORED
+/* Stored gradients in cell c: vol_interpolate4's operations on the slot (w: the density). */
+inline float4 brick_interpolate4(__global const float* bricks, __constant RenderParams* P, VolCell c) {
+  const uint e = brick_entry(bricks, P, c);
+  if (e & VR_BRICK_CONSTANT) return vload4(0, bricks + brick_constant_at(P, e));
+  __global const float* d = bricks + brick_voxel_at(P, e, c, c.i0, c.j0, c.k0);
+  const int3 s = brick_strides(c);
+  const float4 x00 = lerp4(vload4(0, d), vload4(0, d + s.x), c.f.x);
+  const float4 x10 = lerp4(vload4(0, d + s.y), vload4(0, d + s.y + s.x), c.f.x);
+  const float4 x01 = lerp4(vload4(0, d + s.z), vload4(0, d + s.z + s.x), c.f.x);
+  const float4 x11 = lerp4(vload4(0, d + s.z + s.y), vload4(0, d + s.z + s.y + s.x), c.f.x);
+  return lerp4(lerp4(x00, x10, c.f.y), lerp4(x01, x11, c.f.y), c.f.z);
+}
+
+inline float4 brick_nearest4(__global const float* bricks, __constant RenderParams* P, VolCell c) {
+  const uint e = brick_entry(bricks, P, c);
+  if (e & VR_BRICK_CONSTANT) return vload4(0, bricks + brick_constant_at(P, e));
+  const int3 q = brick_nearest_voxel(c);
+  return vload4(0, bricks + brick_voxel_at(P, e, c, q.x, q.y, q.z));
+}
+#else
+/* vol_voxel_gradient of voxel (i, j, k) of a non-constant brick of cell c, from its slot: the
+ * stencil centre is clamped in global coordinates, then read from the slot. */
+inline float3 brick_voxel_gradient(__global const float* bricks, __constant RenderParams* P, uint e, VolCell c, int i,
+                                   int j, int k) {
+  const int3 n = P->volume.dims.xyz;
+  __global const float* d = bricks + brick_voxel_at(P, e, c, vol_stencil_center(i, n.x), vol_stencil_center(j, n.y),
+                                                    vol_stencil_center(k, n.z));
+  const int sy = VR_BRICK_SLOT, sz = VR_BRICK_SLOT * VR_BRICK_SLOT;
+  return (float3)(n.x >= 3 ? (d[1] - d[-1]) / (2.0f * P->volume.spacing.x) : 0.0f,
+                  n.y >= 3 ? (d[sy] - d[-sy]) / (2.0f * P->volume.spacing.y) : 0.0f,
+                  n.z >= 3 ? (d[sz] - d[-sz]) / (2.0f * P->volume.spacing.z) : 0.0f);
+}
+
+/* vol_gradient_on_the_fly's operations on the slot; a constant brick has gradient 0 (its
+ * stencils see one value, so every difference is exactly 0). */
+inline float3 brick_gradient_on_the_fly(__global const float* bricks, __constant RenderParams* P, VolCell c) {
+  const uint e = brick_entry(bricks, P, c);
+  if (e & VR_BRICK_CONSTANT) return (float3)(0.0f);
+  const int3 n = P->volume.dims.xyz;
+  if (c.i0 >= 1 && c.i0 <= n.x - 3 && c.j0 >= 1 && c.j0 <= n.y - 3 && c.k0 >= 1 && c.k0 <= n.z - 3)
+    return gradient_interior(bricks + brick_voxel_at(P, e, c, c.i0, c.j0, c.k0), VR_BRICK_SLOT,
+                             VR_BRICK_SLOT * VR_BRICK_SLOT, c, P->volume.spacing.xyz);
+  const int i0 = c.i0, j0 = c.j0, k0 = c.k0;
+  const int i1 = i0 + (c.di ? 1 : 0), j1 = j0 + (c.dj ? 1 : 0), k1 = k0 + (c.dk ? 1 : 0);
+  const float3 x00 = lerp3(brick_voxel_gradient(bricks, P, e, c, i0, j0, k0), brick_voxel_gradient(bricks, P, e, c, i1, j0, k0), c.f.x);
+  const float3 x10 = lerp3(brick_voxel_gradient(bricks, P, e, c, i0, j1, k0), brick_voxel_gradient(bricks, P, e, c, i1, j1, k0), c.f.x);
+  const float3 x01 = lerp3(brick_voxel_gradient(bricks, P, e, c, i0, j0, k1), brick_voxel_gradient(bricks, P, e, c, i1, j0, k1), c.f.x);
+  const float3 x11 = lerp3(brick_voxel_gradient(bricks, P, e, c, i0, j1, k1), brick_voxel_gradient(bricks, P, e, c, i1, j1, k1), c.f.x);
+  return lerp3(lerp3(x00, x10, c.f.y), lerp3(x01, x11, c.f.y), c.f.z);
+}
+
+inline float3 brick_nearest_gradient(__global const float* bricks, __constant RenderParams* P, VolCell c) {
+  const uint e = brick_entry(bricks, P, c);
+  if (e & VR_BRICK_CONSTANT) return (float3)(0.0f);
+  const int3 q = brick_nearest_voxel(c);
+  return brick_voxel_gradient(bricks, P, e, c, q.x, q.y, q.z);
+}
+#endif
+
+/* A trilinear density sample at p in either storage (shadow rays, the light volume). */
+inline float volume_sample_trilinear(__global const float* density, __constant RenderParams* P, float3 p) {
+#if VR_MODE_STORAGE == VR_STORAGE_BRICKS
+  return brick_sample_trilinear(density, P, p);
+#else
+  return vol_sample_trilinear(density, &P->volume, p);
+#endif
+}
+
 /* Beer-Lambert transmittance from p towards the light: shadow samples at p + j*step*L,
  * j = 1, 2, ... while inside the (clipped) box and before the light; T = prod exp(-kappa*rho_j*step),
  * evaluated as one exp of the summed optical depth. */
-inline float shadow_transmittance(__global const float* density, __constant RenderParams* P, float3 p, uint* samples) {
+inline float shadow_transmittance(__global const float* density /* the brick buffer with bricks */, __constant RenderParams* P, float3 p, uint* samples) {
   const float3 to_light = P->light_position.xyz - p;
   const float dist = length(to_light);
   if (dist <= 0.0f) return 1.0f;
@@ -191,7 +355,7 @@ inline float shadow_transmittance(__global const float* density, __constant Rend
   /* Integer trip count: sample j is taken iff j*step <= min(t_far, dist). */
   const int count = (int)floor(fmin(t_far, dist) / step);
   float depth = 0.0f;
-  for (int j = 1; j <= count; ++j) depth += vol_sample_trilinear(density, &P->volume, p + ((float)j * step) * L);
+  for (int j = 1; j <= count; ++j) depth += volume_sample_trilinear(density, P, p + ((float)j * step) * L);
   *samples += (uint)max(count, 0);
   return exp(-P->kappa * step * depth);
 }

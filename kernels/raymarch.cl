@@ -106,7 +106,13 @@ __constant sampler_t vr_density_sampler = CLK_NORMALIZED_COORDS_FALSE | CLK_ADDR
 /* Density of one sample from its cell (the ray marcher finds the cell once per sample for both
  * the density and the gradient). The image path rebuilds the clamped voxel coordinate c + f. */
 inline float cell_density(VR_DENSITY_SOURCE, __constant RenderParams* P, VolCell c) {
-#if VR_MODE_DENSITY == VR_DENSITY_IMAGE && VR_MODE_INTERP == VR_INTERP_TRILINEAR
+#if VR_MODE_STORAGE == VR_STORAGE_BRICKS && VR_MODE_DENSITY == VR_DENSITY_IMAGE
+#error "brick storage reads densities from the brick buffer, not an image (the host refuses the combination)"
+#elif VR_MODE_STORAGE == VR_STORAGE_BRICKS && VR_MODE_INTERP == VR_INTERP_TRILINEAR
+  return brick_interpolate(density_values, P, c); /* density_values: the brick buffer */
+#elif VR_MODE_STORAGE == VR_STORAGE_BRICKS
+  return brick_nearest(density_values, P, c);
+#elif VR_MODE_DENSITY == VR_DENSITY_IMAGE && VR_MODE_INTERP == VR_INTERP_TRILINEAR
   const float3 u = (float3)((float)c.i0, (float)c.j0, (float)c.k0) + c.f + 0.5f;
   return read_imagef(density_image, vr_density_sampler, (float4)(u, 0.0f)).x;
 #elif VR_MODE_DENSITY == VR_DENSITY_IMAGE
@@ -126,10 +132,21 @@ inline float sample_density(VR_DENSITY_SOURCE, __constant RenderParams* P, float
 
 /* The gradient at a sample: interpolated from the stored per-voxel gradients, or computed from
  * the density (VR_GRADIENTS_ON_THE_FLY; `gradient_density` is then unused). Nearest takes the
- * nearest voxel's gradient either way. */
+ * nearest voxel's gradient either way. With bricks both come from the brick buffer `density`
+ * (`gradient_density` unused). */
 inline float3 cell_gradient(__global const float* density, __global const float4* gradient_density,
                             __constant RenderParams* P, VolCell c) {
-#if VR_MODE_GRADIENTS == VR_GRADIENTS_ON_THE_FLY
+#if VR_MODE_STORAGE == VR_STORAGE_BRICKS && VR_MODE_GRADIENTS == VR_GRADIENTS_ON_THE_FLY
+#if VR_MODE_INTERP == VR_INTERP_TRILINEAR
+  return brick_gradient_on_the_fly(density, P, c); /* density: the brick buffer */
+#else
+  return brick_nearest_gradient(density, P, c);
+#endif
+#elif VR_MODE_STORAGE == VR_STORAGE_BRICKS && VR_MODE_INTERP == VR_INTERP_TRILINEAR
+  return brick_interpolate4(density, P, c).xyz;
+#elif VR_MODE_STORAGE == VR_STORAGE_BRICKS
+  return brick_nearest4(density, P, c).xyz;
+#elif VR_MODE_GRADIENTS == VR_GRADIENTS_ON_THE_FLY
 #if VR_MODE_INTERP == VR_INTERP_TRILINEAR
   return vol_gradient_on_the_fly(density, &P->volume, c);
 #else

@@ -60,6 +60,8 @@ static_assert(sizeof(vr_int4) == 16 && alignof(vr_int4) == 16, "int4 layout");
 #define VR_GRADIENTS_ON_THE_FLY 1 /* from the density at each shaded sample (4 bytes a voxel) */
 #define VR_DENSITY_BUFFER 0 /* primary-ray densities interpolated in code from the float buffer */
 #define VR_DENSITY_IMAGE 1  /* ... read from a 3-D image with the device's sampler (texture units) */
+#define VR_STORAGE_DENSE 0  /* the volume as x-fastest buffers over the whole box */
+#define VR_STORAGE_BRICKS 1 /* an index of 8^3 bricks, constants and an atlas (kernels/common.cl) */
 
 /* Shading switches of the tf classifier and the isosurface (RenderParams.shading_flags). */
 #define VR_SHADE_LIGHTING 1         /* ambient/diffuse/specular; off: the TF colour alone */
@@ -68,6 +70,9 @@ static_assert(sizeof(vr_int4) == 16 && alignof(vr_int4) == 16, "int4 layout");
 
 /* Macrocell edge in voxel steps for empty-space skipping (measurements: render/params.h). */
 #define VR_MACROCELL_SIZE 8
+
+/* Brick edge in voxel steps of VR_STORAGE_BRICKS: bricks are the macrocells (one min/max each). */
+#define VR_BRICK_SIZE VR_MACROCELL_SIZE
 
 /* Bisection steps that refine an isosurface hit between two samples. */
 #define VR_ISO_REFINE_STEPS 8
@@ -138,6 +143,10 @@ typedef struct RenderParams {
    * [max(c*w-1, 0), min((c+1)*w+1, n-1)] on each axis, both ends included. */
   vr_int4 macro_dims;
   VolumeDesc light_grid; /* the light transmittance grid of VR_SHADOWS_VOLUME */
+  /* VR_STORAGE_BRICKS: bricks per axis (= macro_dims.xyz; w unused) and where the parts of the
+   * brick buffer start, in floats: x = the constant table, y = the atlas (the index is at 0). */
+  vr_int4 brick_grid;
+  vr_int4 brick_layout;
 } RenderParams;
 
 VR_NAMESPACE_END
@@ -147,7 +156,8 @@ VR_NAMESPACE_END
 static_assert(sizeof(vr::gpu::VolumeDesc) == 112, "VolumeDesc layout");
 static_assert(offsetof(vr::gpu::VolumeDesc, max_gradient_norm) == 96, "VolumeDesc layout");
 static_assert(sizeof(vr::gpu::CameraDesc) == 80, "CameraDesc layout");
-static_assert(sizeof(vr::gpu::RenderParams) == 448, "RenderParams layout");
+static_assert(sizeof(vr::gpu::RenderParams) == 480, "RenderParams layout");
+static_assert(offsetof(vr::gpu::RenderParams, brick_grid) == 448, "RenderParams layout");
 static_assert(offsetof(vr::gpu::RenderParams, light_grid) == 336, "RenderParams layout");
 static_assert(offsetof(vr::gpu::RenderParams, camera) == 112, "RenderParams layout");
 static_assert(offsetof(vr::gpu::RenderParams, light_position) == 192, "RenderParams layout");

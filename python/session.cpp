@@ -17,12 +17,13 @@ const cl::DeviceInfo* Session::device() const { return device_ ? &device_->conte
 Image Session::render(const std::shared_ptr<const Volume>& volume, const RenderSettings& s, const Camera& camera) {
   std::lock_guard<std::mutex> lock(mutex_);
   // The same Volume object (immutable in Python) with the same device layout: reuse it.
-  if (volume != volume_ || s.gradients != gradients_ || s.density_fetch != fetch_) {
+  if (volume != volume_ || s.gradients != gradients_ || s.density_fetch != fetch_ || s.storage != storage_) {
     volume_.reset();
     backend_->prepare(*volume, s);
     volume_ = volume;  // kept alive until the next prepare(), as the backend needs
     gradients_ = s.gradients;
     fetch_ = s.density_fetch;
+    storage_ = s.storage;
     ++counters_.volume_uploads;
   }
   Image img = backend_->render(s, camera).rgba;

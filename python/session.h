@@ -60,6 +60,7 @@ class Session {
   std::shared_ptr<const Volume> volume_;
   GradientStorage gradients_ = GradientStorage::automatic;
   DensityFetch fetch_ = DensityFetch::automatic;
+  Storage storage_ = Storage::automatic;
   Counters counters_;
 };
 

@@ -51,8 +51,8 @@ mutant lerp4-weights common.cl "[stage]" \
   'inline float4 lerp4(float4 a, float4 b, float t) { return b + t * (a - b); }' \
   "vector lerp (gradients, TF table) with swapped weights"
 mutant trilinear-axis common.cl "[stage]" \
-  'return lerp(lerp(x00, x10, c.f.y), lerp(x01, x11, c.f.y), c.f.z);' \
-  'return lerp(lerp(x00, x10, c.f.y), lerp(x01, x11, c.f.y), c.f.y);' \
+  'return lerp(lerp(x00, x10, f.y), lerp(x01, x11, f.y), f.z);' \
+  'return lerp(lerp(x00, x10, f.y), lerp(x01, x11, f.y), f.y);' \
   "trilinear density weighs z by the y fraction"
 mutant nearest-tie common.cl "[stage]" \
   '(c.f.y >= 0.5f ? (size_t)c.dj : 0)' \
@@ -67,8 +67,8 @@ mutant gradient-spacing common.cl "[stage]" \
   'n.z >= 3 ? (density[at + sz] - density[at - sz]) / (2.0f * v->spacing.x) : 0.0f);' \
   "voxel gradient divides z by the x spacing (equivalent on isotropic volumes)"
 mutant otf-spacing common.cl "[stage]" \
-  'return diff / (2.0f * v->spacing.xyz);' \
-  'return diff / (2.0f * v->spacing.yxz);' \
+  'return diff / (2.0f * spacing);' \
+  'return diff / (2.0f * spacing.yxz);' \
   "on-the-fly interior gradient: x and y spacing swapped"
 mutant otf-stencil common.cl "[stage]" \
   'trilerp2(r10.yz - ym0, yp0 - r00.yz, r11.yz - ym1, yp1 - r01.yz, c.f),' \
@@ -87,8 +87,8 @@ mutant slab-empty-box common.cl "[clip]" \
   '' \
   "an empty (clipped-away) box is swapped into a slab again (the bug of issue 12)"
 mutant shadow-step common.cl "[shadow]" \
-  'depth += vol_sample_trilinear(density, &P->volume, p + ((float)j * step) * L);' \
-  'depth += vol_sample_trilinear(density, &P->volume, p + ((float)j * 2.0f * step) * L);' \
+  'depth += volume_sample_trilinear(density, P, p + ((float)j * step) * L);' \
+  'depth += volume_sample_trilinear(density, P, p + ((float)j * 2.0f * step) * L);' \
   "shadow samples at twice the step"
 mutant shadow-count common.cl "[shadow]" \
   'for (int j = 1; j <= count; ++j)' \
@@ -207,6 +207,19 @@ mutant norm-max gradient.cl "[gradient]" \
   'for (uint idx = begin; idx < end; ++idx) m = fmax(m, length(gradient_density[idx].xyz));' \
   'for (uint idx = begin + 1; idx < end; ++idx) m = fmax(m, length(gradient_density[idx].xyz));' \
   "max gradient norm skips the first voxel of every chunk"
+# Brick storage (common.cl, bricks.cl): each against the dense path, which must match to the bit.
+mutant brick-apron bricks.cl "[bricks]" \
+  'const int k = clamp(bz * VR_BRICK_SIZE + lz - VR_BRICK_APRON_LO, 0, n.z - 1);' \
+  'const int k = clamp(bz * VR_BRICK_SIZE + min(lz, VR_BRICK_SLOT - 2) - VR_BRICK_APRON_LO, 0, n.z - 1);' \
+  "the atlas's upper z apron repeats the plane below it"
+mutant brick-constant common.cl "[bricks]" \
+  'return (size_t)P->brick_layout.x + (size_t)(entry & ~VR_BRICK_CONSTANT) * VR_BRICK_WORDS;' \
+  'return (size_t)P->brick_layout.x;' \
+  "every constant brick reads the table's first constant"
+mutant brick-otf-stencil common.cl "[bricks]" \
+  'vol_stencil_center(i, n.x), vol_stencil_center(j, n.y),' \
+  'i, vol_stencil_center(j, n.y),' \
+  "brick gradients on the fly do not clamp the x stencil at the faces"
 
 # Host code that derives data for the device path only (render/params.cpp, render/lut.cpp and the
 # TF model's evaluate(), which only the device's table bakes; the reference derives its rays,

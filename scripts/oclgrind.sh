@@ -68,6 +68,13 @@ if render_help=$("$exe" render --help 2>/dev/null); then
   # API, memory and race checks only.
   has "--density-fetch" && commands+=("$scene --density-fetch image --out $out/r.pfm"
                                       "$scene --density-fetch image --interp nearest --blend mip --out $out/r.pfm")
+  # Brick storage (VR_MODE_STORAGE): the atlas builders of both gradient layouts and the ray
+  # marcher's brick fetches, shadow rays and the light volume included.
+  has "--storage" && commands+=("info --procedural plume:10 --storage bricks"
+                                "$scene --storage bricks --shadows rays --out $out/r.pfm"
+                                "$scene --storage bricks --gradients on-the-fly --interp nearest --out $out/r.pfm"
+                                "$scene --storage bricks --gradients on-the-fly --composite backward --out $out/r.pfm"
+                                "$scene --storage bricks --shadows volume --light-volume-size 4 --blend isosurface --out $out/r.pfm")
   has "--no-empty-space-skipping" && commands+=("$scene --no-empty-space-skipping --out $out/r.pfm")
   has "--colormap" && commands+=("$scene --colormap viridis --out $out/r.png"
                                  "$scene --colormap gray --composite backward --shadows rays --out $out/r.pfm")

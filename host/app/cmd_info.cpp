@@ -4,6 +4,7 @@
 
 #include "app/commands.h"
 #include "app/options.h"
+#include "render/device_backend.h"
 #include "volume/vdb.h"
 
 namespace vr::app {
@@ -14,7 +15,11 @@ void add_info_command(CLI::App& app) {
   auto dev = std::make_shared<DeviceOptions>();
   add_volume_options(*cmd, *vol, /*required=*/true);
   add_device_options(*cmd, *dev);
-  cmd->callback([vol, dev] {
+  auto storage = std::make_shared<std::string>("auto");
+  cmd->add_option("--storage", *storage, "the device layout to report: dense, bricks or auto (as render chooses)")
+      ->check(CLI::IsMember(mode_names<Storage>()))
+      ->capture_default_str();
+  cmd->callback([vol, dev, storage] {
     if (!vol->volume_file.empty() && is_vdb_path(vol->volume_file)) {
       // Every grid first: a file whose grids cannot be rendered still gets its listing.
       const VdbListing list = list_vdb_grids(vol->volume_file, vol->load_options());
@@ -37,7 +42,9 @@ void add_info_command(CLI::App& app) {
     }
     const Volume v = vol->load();
     const auto backend = make_backend(*dev);
-    backend->prepare(v, RenderSettings{});
+    RenderSettings layout;
+    layout.storage = parse_mode<Storage>(*storage);
+    backend->prepare(v, layout);
     const float gmax = backend->max_gradient_norm();
     const std::string device = dev->reference() ? "host (scalar C++)" : backend->description();
     const auto& s = v.source;
@@ -55,6 +62,14 @@ void add_info_command(CLI::App& app) {
     std::printf("density_range: %.9g %.9g\n", dr.x, dr.y);
     std::printf("max_gradient_norm: %.9g\n", gmax);
     std::printf("backend: %s\ndevice: %s\n", dev->backend.c_str(), device.c_str());
+    if (const auto* db = dynamic_cast<const DeviceBackend*>(backend.get())) {
+      const DeviceVolume& dv = db->volume();
+      std::printf("storage: %s\ngradients: %s\ndevice_bytes: %zu\ndense_device_bytes: %zu\n", mode_name(dv.storage()),
+                  mode_name(dv.gradient_storage()), dv.device_bytes(), dv.dense_bytes());
+      if (dv.planned_brick_bytes() > 0) std::printf("brick_device_bytes: %zu\n", dv.planned_brick_bytes());
+      if (dv.storage() == Storage::bricks)
+        std::printf("bricks: %zu of %zu stored (%d^3 voxels each)\n", dv.occupied_bricks(), dv.brick_count(), kBrickSize);
+    }
   });
 }
 

@@ -22,6 +22,7 @@ void add_slice_command(CLI::App& app) {
     const auto backend = make_backend(*dev);
     RenderSettings layout;
     layout.gradients = GradientStorage::stored;  // the slice shows stored gradients
+    layout.storage = Storage::dense;             // ... read back from the dense buffer
     backend->prepare(v, layout);
     const std::vector<glm::vec4> gd = backend->gradient_density();
     const float gmax = backend->max_gradient_norm();

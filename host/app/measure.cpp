@@ -187,6 +187,12 @@ nlohmann::json bench_scene(const cl::Context& ctx, const Volume& v, const Render
                   {"light_volume_ms", s.shadows == Shadows::volume ? nlohmann::json(light_volume_ms) : nlohmann::json(nullptr)},
                   {"leap_codes_host_ms", leap_codes_ms}};
   j["volume_device_bytes"] = dv.device_bytes();
+  j["storage"] = mode_name(dv.storage());
+  j["dense_device_bytes"] = dv.dense_bytes();
+  j["brick_device_bytes"] = dv.planned_brick_bytes() > 0 ? nlohmann::json(dv.planned_brick_bytes()) : nlohmann::json(nullptr);
+  j["bricks"] = dv.storage() == Storage::bricks
+                    ? nlohmann::json({{"total", dv.brick_count()}, {"occupied", dv.occupied_bricks()}})
+                    : nlohmann::json(nullptr);
   j["gradients"] = mode_name(dv.gradient_storage());
   j["density_fetch"] = mode_name(dv.density_fetch());
   j["device_type"] = info.type_name();
@@ -214,6 +220,13 @@ void print_bench(const nlohmann::json& j) {
               double(j["volume_device_bytes"].get<size_t>()) / (1024.0 * 1024.0),
               j["gradients"] == "on-the-fly" ? "on the fly" : "stored",
               j["density_fetch"] == "image" ? "3-D image" : "buffer");
+  std::printf("storage: %s", j["storage"].get<std::string>().c_str());
+  if (!j["bricks"].is_null())
+    std::printf(", %zu of %zu bricks stored", j["bricks"]["occupied"].get<size_t>(), j["bricks"]["total"].get<size_t>());
+  std::printf(" (dense %.1f MiB", double(j["dense_device_bytes"].get<size_t>()) / (1024.0 * 1024.0));
+  if (!j["brick_device_bytes"].is_null())
+    std::printf(", bricks %.1f MiB", double(j["brick_device_bytes"].get<size_t>()) / (1024.0 * 1024.0));
+  std::printf(")\n");
   std::printf("%-28s %10s %10s %10s\n", "per volume (once)", "ms", "", "");
   std::printf("  %-26s %10.2f\n", "upload density", num(kn["volume_upload_ms"]));
   std::printf("  %-26s %10.2f\n", "gradient kernel", num(kn["gradient_ms"]));

@@ -69,6 +69,11 @@ void add_render_options(CLI::App& cmd, RenderOptions& o) {
                  "sampler); auto: an image on GPUs, the buffer elsewhere")
       ->check(CLI::IsMember(mode_names<DensityFetch>()))
       ->capture_default_str();
+  cmd.add_option("--storage", o.storage,
+                 "the volume on the device: dense, bricks (an index of 8^3 bricks and an atlas of the non-constant "
+                 "ones) or auto (bricks when they take at most 2/3 of the dense bytes)")
+      ->check(CLI::IsMember(mode_names<Storage>()))
+      ->capture_default_str();
   cmd.add_flag("--no-empty-space-skipping", o.no_skipping, "march every sample (for timing; the image is the same)");
   cmd.add_option("--dt", s.dt, "ray step, world units")->capture_default_str();
   cmd.add_option("--shadow-dt", s.shadow_dt, "shadow-ray step, world units")->capture_default_str();
@@ -147,6 +152,7 @@ RenderSettings RenderOptions::resolve() const {
   s.empty_space_skipping = !no_skipping;
   s.gradients = parse_mode<GradientStorage>(gradients);
   s.density_fetch = parse_mode<DensityFetch>(density_fetch);
+  s.storage = parse_mode<Storage>(storage);
   if (!light.empty()) s.light_position = to_vec3(light);
   if (!light_offset.empty()) s.light_offset = to_vec3(light_offset);
   if (!light_color.empty()) s.light_color = to_vec3(light_color);

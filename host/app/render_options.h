@@ -15,7 +15,8 @@ namespace vr::app {
 
 struct RenderOptions {
   RenderSettings settings;
-  std::string interp = "trilinear", composite = "forward", shadows = "none", gradients = "auto", density_fetch = "auto";
+  std::string interp = "trilinear", composite = "forward", shadows = "none", gradients = "auto", density_fetch = "auto",
+              storage = "auto";
   std::string classifier = "report", blend = "composite", projection = "perspective";
   std::string tf_file, colormap, opacity_points;
   std::vector<std::string> clips;

@@ -3,11 +3,13 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cstring>
 #include <stdexcept>
 
 #include "cl/launch_shape.h"
 #include "render/params.h"
 #include "scene/settings.h"
+#include "util/error.h"
 
 namespace vr {
 namespace {
@@ -47,11 +49,14 @@ DensityFetch resolve_density_fetch(DensityFetch requested, const cl::DeviceInfo&
 }
 
 DeviceVolume::DeviceVolume(const cl::Context& ctx, const Volume& volume, GradientStorage gradients, DensityFetch fetch,
-                           size_t norm_local_size)
+                           size_t norm_local_size, Storage storage)
     : ctx_(ctx),
       serial_(++volume_serials),
       desc_(make_volume_desc(volume)),
-      fetch_(resolve_density_fetch(fetch, ctx.device(), volume.dims)),
+      // Bricks asked for read the buffer unless an image is asked for too (refused below).
+      fetch_(storage == Storage::bricks && fetch == DensityFetch::automatic
+                 ? DensityFetch::buffer
+                 : resolve_density_fetch(fetch, ctx.device(), volume.dims)),
       gradients_(resolve_gradient_storage(gradients, ctx.device(), volume.voxel_count(),
                                           fetch_ == DensityFetch::image ? sizeof(float) : 0)) {
   // The kernels index voxels with 32-bit integers in places (reductions, the macrocell walk).
@@ -60,6 +65,18 @@ DeviceVolume::DeviceVolume(const cl::Context& ctx, const Volume& volume, Gradien
                                " voxels: the device path takes at most 2^31-1 voxels");
   const size_t count = volume.voxel_count();
   const bool stored = gradients_ == GradientStorage::stored;
+  dense_bytes_ = dense_device_bytes(count, gradients_, fetch_);
+  if (storage == Storage::bricks && fetch_ == DensityFetch::image)
+    throw InputError("--storage bricks and --density-fetch image exclude each other (bricks read densities from "
+                     "their atlas buffer, not from a 3-D image)");
+  if (storage != Storage::dense && fetch_ != DensityFetch::image) {
+    const BrickPlan plan = plan_bricks(volume);
+    planned_brick_bytes_ = vr::brick_layout(plan, gradients_).bytes();
+    if (resolve_storage(storage, dense_bytes_, planned_brick_bytes_, fetch_) == Storage::bricks) {
+      build_bricks(volume, plan);
+      return;
+    }
+  }
   density_ = cl::Buffer(ctx, count * sizeof(float), CL_MEM_READ_ONLY, "density volume");
   if (stored) gradient_density_ = cl::Buffer(ctx, count * 4 * sizeof(float), CL_MEM_READ_WRITE, "gradient+density volume");
   desc_buffer_ = cl::Buffer(ctx, sizeof(gpu::VolumeDesc), CL_MEM_READ_ONLY, "volume descriptor");
@@ -144,13 +161,94 @@ DeviceVolume::DeviceVolume(const cl::Context& ctx, const Volume& volume, Gradien
   min_max.read(ctx, macro_min_max_.data(), cells * sizeof(cl_float2));
 }
 
+void DeviceVolume::build_bricks(const Volume& volume, const BrickPlan& plan) {
+  storage_ = Storage::bricks;
+  brick_grid_ = plan.grid;
+  brick_layout_ = vr::brick_layout(plan, gradients_);
+  occupied_bricks_ = plan.occupied;
+  const BrickLayout& l = brick_layout_;
+  bricks_ = cl::Buffer(ctx_, l.bytes(), CL_MEM_READ_WRITE, "brick storage");
+  // The index words (uint bits) and the constant table: a constant's stored gradient is 0.
+  std::vector<float> head(l.atlas_offset, 0.0f);
+  std::memcpy(head.data(), plan.index.data(), plan.index.size() * sizeof(std::uint32_t));
+  for (size_t c = 0; c < plan.constants.size(); ++c)
+    head[l.constants_offset + c * size_t(l.words) + size_t(l.words - 1)] = plan.constants[c];
+  cl_event ev = nullptr;
+  bricks_.write(ctx_, head.data(), head.size() * sizeof(float), &ev);
+  times_.upload_ms = cl::event_milliseconds(ev);
+  desc_buffer_ = cl::Buffer(ctx_, sizeof(gpu::VolumeDesc), CL_MEM_READ_ONLY, "volume descriptor");
+  desc_buffer_.write(ctx_, &desc_, sizeof(desc_));
+
+  // Brick layer bz needs z-planes bz*8-1 .. bz*8+9 (render/bricks.h): at most 11 of them on the
+  // device at a time.
+  const glm::ivec3 n = volume.dims, g = plan.grid;
+  const size_t plane = size_t(n.x) * size_t(n.y), layer = size_t(g.x) * size_t(g.y);
+  const int max_planes = std::min(n.z, kBrickSize + 3);
+  cl::Buffer planes(ctx_, plane * size_t(max_planes) * sizeof(float), CL_MEM_READ_ONLY, "brick build planes");
+  cl::Buffer slots(ctx_, layer * sizeof(cl_int), CL_MEM_READ_ONLY, "brick build slots");
+  cl::Buffer norms(ctx_, layer * sizeof(cl_float), CL_MEM_WRITE_ONLY, "brick build norms");
+  const cl::Program program(ctx_, {"shared_types.h", "common.cl", "bricks.cl"},
+                            {{"VR_MODE_STORAGE", std::to_string(VR_STORAGE_BRICKS)},
+                             {"VR_MODE_GRADIENTS", std::to_string(mode_define(gradients_))}});
+  cl::Kernel fill(program, "fill_brick_slab"), norm(program, "brick_slab_norms");
+  const cl_int4 grid = {{g.x, g.y, g.z, 0}};
+  std::vector<cl_int> layer_slots(layer);
+  std::vector<float> layer_norms(layer);
+  float max_norm = 0.0f;
+  for (int bz = 0; bz < g.z; ++bz) {
+    const int z_first = std::max(bz * kBrickSize - 1, 0), z_last = std::min(bz * kBrickSize + kBrickSize + 1, n.z - 1);
+    bool any = false;
+    for (size_t b = 0; b < layer; ++b) {
+      const std::uint32_t e = plan.index[size_t(bz) * layer + b];
+      layer_slots[b] = e & kBrickConstant ? -1 : cl_int(e);
+      any = any || !(e & kBrickConstant);
+    }
+    if (!any) continue;  // a layer of constants: nothing to store, every gradient 0
+    planes.write(ctx_, volume.density.data() + plane * size_t(z_first), plane * size_t(z_last - z_first + 1) * sizeof(float),
+                 &ev);
+    times_.upload_ms += cl::event_milliseconds(ev);
+    slots.write(ctx_, layer_slots.data(), layer * sizeof(cl_int));
+    for (cl::Kernel* k : {&fill, &norm}) {
+      k->set_arg(0, planes);
+      k->set_arg(1, desc_buffer_);
+      k->set_arg(2, cl_int(z_first));
+      k->set_arg(3, cl_int(bz));
+      k->set_arg(4, slots);
+      k->set_arg(5, grid);
+    }
+    fill.set_arg(6, cl_int(l.atlas_offset));
+    fill.set_arg(7, bricks_);
+    norm.set_arg(6, norms);
+    const size_t fill_global[3] = {size_t(g.x) * size_t(l.slot_edge), size_t(g.y) * size_t(l.slot_edge),
+                                   size_t(l.slot_edge)};
+    cl::launch_default(ctx_, fill, 3, fill_global, &ev);
+    times_.gradient_ms += cl::event_milliseconds(ev);
+    const size_t norm_global[2] = {size_t(g.x), size_t(g.y)};
+    cl::launch_default(ctx_, norm, 2, norm_global, &ev);
+    times_.norm_ms += cl::event_milliseconds(ev);
+    norms.read(ctx_, layer_norms.data(), layer * sizeof(float));
+    for (float m : layer_norms) max_norm = std::max(max_norm, m);
+  }
+  desc_.max_gradient_norm = max_norm;
+  desc_buffer_.write(ctx_, &desc_, sizeof(desc_));
+  // The macrocells are the bricks: their min/max comes with the plan.
+  macro_dims_ = g;
+  macro_min_max_ = plan.min_max;
+}
+
+const cl::Buffer& DeviceVolume::density() const {
+  if (storage_ != Storage::dense) throw std::logic_error("DeviceVolume: the volume is stored as bricks, not dense");
+  return density_;
+}
+
 const cl::Buffer& DeviceVolume::gradient_density() const {
-  if (gradients_ != GradientStorage::stored)
-    throw std::logic_error("DeviceVolume: gradients are computed on the fly, none are stored");
+  if (gradients_ != GradientStorage::stored || storage_ != Storage::dense)
+    throw std::logic_error("DeviceVolume: no dense stored gradients (computed on the fly, or in bricks)");
   return gradient_density_;
 }
 
 size_t DeviceVolume::device_bytes() const {
+  if (storage_ == Storage::bricks) return bricks_.bytes();
   return density_.bytes() * (fetch_ == DensityFetch::image ? 2 : 1) +
          (gradients_ == GradientStorage::stored ? gradient_density_.bytes() : 0);
 }

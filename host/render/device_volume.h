@@ -6,6 +6,7 @@
 
 #include "cl/runtime.h"
 #include "kernels/shared_types.h"
+#include "render/bricks.h"
 #include "scene/settings.h"
 #include "volume/volume.h"
 
@@ -34,12 +35,31 @@ class DeviceVolume {
   // An `image` fetch the device cannot provide throws DeviceLimitError; `automatic` then falls
   // back to the buffer. `norm_local_size`: the max-norm reduction's work-group size (0: chosen
   // from the device, cl/launch_shape.h; else this, cut to what the device allows; for tests).
+  // `storage`: dense buffers (the default here, so that code that reads the dense buffers
+  // back gets them), or bricks (render/bricks.h; `automatic` resolves per resolve_storage). Bricks with an `image` fetch asked for are an InputError; with an
+  // `automatic` fetch they read the buffer.
   DeviceVolume(const cl::Context& ctx, const Volume& volume, GradientStorage gradients = GradientStorage::automatic,
-               DensityFetch fetch = DensityFetch::automatic, size_t norm_local_size = 0);
+               DensityFetch fetch = DensityFetch::automatic, size_t norm_local_size = 0,
+               Storage storage = Storage::dense);
 
   const gpu::VolumeDesc& desc() const { return desc_; }
   float max_gradient_norm() const { return desc_.max_gradient_norm; }
-  const cl::Buffer& density() const { return density_; }
+  // The dense density buffer; only with Storage::dense.
+  const cl::Buffer& density() const;
+  Storage storage() const { return storage_; }
+  // What the kernels' `density` argument takes: the density buffer, or the brick buffer
+  // (index words, constants, atlas: kernels/common.cl).
+  const cl::Buffer& volume_buffer() const { return storage_ == Storage::bricks ? bricks_ : density_; }
+  // Bricks per axis and the brick buffer's layout (Storage::bricks only; RenderParams carries them).
+  glm::ivec3 brick_grid() const { return brick_grid_; }
+  const BrickLayout& brick_layout() const { return brick_layout_; }
+  // Bricks that are not constant (atlas slots), and all bricks.
+  size_t occupied_bricks() const { return occupied_bricks_; }
+  size_t brick_count() const { return size_t(brick_grid_.x) * size_t(brick_grid_.y) * size_t(brick_grid_.z); }
+  // The device bytes of the other layout too (for `info` and `bench`): dense, and bricks when
+  // they were planned (0 when `dense` was asked for and they never were).
+  size_t dense_bytes() const { return dense_bytes_; }
+  size_t planned_brick_bytes() const { return planned_brick_bytes_; }
   // Unique per DeviceVolume of the process (never reused, unlike an address): caches key on it.
   unsigned long long serial() const { return serial_; }
   GradientStorage gradient_storage() const { return gradients_; }
@@ -65,6 +85,13 @@ class DeviceVolume {
   gpu::VolumeDesc desc_{};
   DensityFetch fetch_ = DensityFetch::buffer;  // (before gradients_: its resolution depends on it)
   GradientStorage gradients_ = GradientStorage::stored;
+  Storage storage_ = Storage::dense;
+  glm::ivec3 brick_grid_{0};
+  BrickLayout brick_layout_;
+  size_t occupied_bricks_ = 0, dense_bytes_ = 0, planned_brick_bytes_ = 0;
+  cl::Buffer bricks_;
+  // Builds the brick buffer from `plan` a slab at a time (kernels/bricks.cl); sets the max norm.
+  void build_bricks(const Volume& volume, const BrickPlan& plan);
   cl::Image3D density_image_;
   cl::Buffer density_, gradient_density_, desc_buffer_;
   PreprocessTimes times_;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <string>
 
 namespace vr {
@@ -42,7 +43,8 @@ glm::ivec3 macrocell_dims(glm::ivec3 n) { return glm::max((n - 1 + kMacrocellSiz
 glm::ivec3 light_grid_dims(const RenderSettings& s, glm::ivec3 n) { return glm::min(n, glm::ivec3(s.light_volume_max_dim)); }
 
 std::vector<std::pair<std::string, std::string>> mode_defines(const RenderSettings& s, const Camera& c,
-                                                              GradientStorage gradients, DensityFetch fetch) {
+                                                              GradientStorage gradients, DensityFetch fetch,
+                                                              Storage storage) {
   auto num = [](int v) { return std::to_string(v); };
   return {{"VR_MODE_INTERP", num(mode_define(s.interp))},
           {"VR_MODE_COMPOSITE", num(mode_define(s.composite))},
@@ -53,6 +55,7 @@ std::vector<std::pair<std::string, std::string>> mode_defines(const RenderSettin
           {"VR_MODE_JITTER", num(s.jitter ? 1 : 0)},
           {"VR_MODE_GRADIENTS", num(mode_define(gradients))},
           {"VR_MODE_DENSITY", num(mode_define(fetch))},
+          {"VR_MODE_STORAGE", num(mode_define(storage))},
           {"VR_MODE_DEPTH", num(s.depth ? 1 : 0)},
           // The light at the eye of a perspective camera: shading takes L = -view direction.
           {"VR_LIGHT_AT_EYE",
@@ -113,6 +116,12 @@ gpu::RenderParams make_render_params(const RenderSettings& s, const Camera& c, c
   p.frame_index = s.frame_index;
   p.depth_threshold = s.depth_threshold;
   return p;
+}
+
+void set_brick_params(gpu::RenderParams& p, glm::ivec3 grid, size_t constants_offset, size_t atlas_offset) {
+  if (atlas_offset > size_t(0x7fffffff)) throw std::length_error("brick index too large for the kernels' offsets");
+  p.brick_grid = {{grid.x, grid.y, grid.z, 0}};
+  p.brick_layout = {{int(constants_offset), int(atlas_offset), 0, 0}};
 }
 
 }  // namespace vr

@@ -47,10 +47,16 @@ glm::ivec3 light_grid_dims(const RenderSettings& settings, glm::ivec3 volume_dim
 // The program defines of a scene: the VR_MODE_* switches of raymarch.cl and the integer Phong
 // exponents (compiled in so the power unrolls).
 // `gradients` and `fetch` are the volume's resolved layout (never automatic).
+// `storage` likewise (dense or bricks).
 std::vector<std::pair<std::string, std::string>> mode_defines(const RenderSettings& settings, const Camera& camera,
-                                                              GradientStorage gradients, DensityFetch fetch);
+                                                              GradientStorage gradients, DensityFetch fetch,
+                                                              Storage storage = Storage::dense);
 
 // The kernel parameter block for a scene.
 gpu::RenderParams make_render_params(const RenderSettings& settings, const Camera& camera, const gpu::VolumeDesc& volume);
+
+// The brick fields of a parameter block (VR_STORAGE_BRICKS): bricks per axis and where the
+// constant table and the atlas start in the brick buffer, in floats.
+void set_brick_params(gpu::RenderParams& params, glm::ivec3 brick_grid, size_t constants_offset, size_t atlas_offset);
 
 }  // namespace vr

@@ -18,7 +18,8 @@ DeviceRenderer::DeviceRenderer(const cl::Context& ctx) : ctx_(ctx) {}
 
 cl::Kernel& DeviceRenderer::kernel_for(const RenderSettings& settings, const Camera& camera,
                                        const DeviceVolume& volume) {
-  const auto defines = mode_defines(settings, camera, volume.gradient_storage(), volume.density_fetch());
+  const auto defines =
+      mode_defines(settings, camera, volume.gradient_storage(), volume.density_fetch(), volume.storage());
   std::string key;
   for (const auto& [name, value] : defines) key += name + "=" + value + ";";
   auto& slot = programs_[key];
@@ -57,17 +58,24 @@ const cl::Buffer& DeviceRenderer::light_volume(const DeviceVolume& volume, const
                 double(p.clip_min.s[1]), double(p.clip_min.s[2]), double(p.clip_max.s[0]), double(p.clip_max.s[1]),
                 double(p.clip_max.s[2]));
   if (light_volume_key_ == key) return light_volume_;
-  if (!light_builder_) {
-    cl::Program program(ctx_, {"shared_types.h", "common.cl", "macrocell.cl"});
+  // One builder per storage layout (bricks: per gradient layout too, which sets their slots).
+  const std::vector<std::pair<std::string, std::string>> defines = {
+      {"VR_MODE_STORAGE", std::to_string(mode_define(volume.storage()))},
+      {"VR_MODE_GRADIENTS", std::to_string(mode_define(volume.gradient_storage()))}};
+  std::string builder_key;
+  for (const auto& [name, value] : defines) builder_key += name + "=" + value + ";";
+  if (!light_builder_ || light_builder_key_ != builder_key) {
+    cl::Program program(ctx_, {"shared_types.h", "common.cl", "macrocell.cl"}, defines);
     cl::Kernel kernel(program, "build_light_volume");
     light_builder_.reset(new CompiledModes{std::move(program), std::move(kernel)});
+    light_builder_key_ = builder_key;
   }
   const size_t cells = size_t(g.dims.s[0]) * size_t(g.dims.s[1]) * size_t(g.dims.s[2]);
   light_volume_ = cl::Buffer(ctx_, cells * sizeof(float), CL_MEM_READ_WRITE, "light volume");
   cl::Buffer params(ctx_, sizeof(p), CL_MEM_READ_ONLY, "render parameters");
   params.write(ctx_, &p, sizeof(p));
   cl::Kernel& k = light_builder_->kernel;
-  k.set_arg(0, volume.density());
+  k.set_arg(0, volume.volume_buffer());
   k.set_arg(1, params);
   k.set_arg(2, light_volume_);
   const size_t global[3] = {size_t(g.dims.s[0]), size_t(g.dims.s[1]), size_t(g.dims.s[2])};
@@ -80,6 +88,9 @@ const cl::Buffer& DeviceRenderer::light_volume(const DeviceVolume& volume, const
 
 Image DeviceRenderer::render(const DeviceVolume& volume, const RenderSettings& settings, const Camera& camera) {
   gpu::RenderParams params = make_render_params(settings, camera, volume.desc());
+  if (volume.storage() == Storage::bricks)
+    set_brick_params(params, volume.brick_grid(), volume.brick_layout().constants_offset,
+                     volume.brick_layout().atlas_offset);
   const int W = camera.width, H = camera.height;
   const size_t pixels = size_t(W) * size_t(H);
   times_ = FrameTimes{};
@@ -139,9 +150,10 @@ Image DeviceRenderer::render(const DeviceVolume& volume, const RenderSettings& s
   times_.upload_ms += timed(ev);
 
   cl::Kernel& kernel = kernel_for(settings, camera, volume);
-  kernel.set_arg(0, volume.density());
-  // On the fly, the gradient argument is unused: any valid buffer will do.
-  kernel.set_arg(1, volume.gradient_storage() == GradientStorage::stored ? volume.gradient_density() : volume.density());
+  kernel.set_arg(0, volume.volume_buffer());
+  // On the fly or with bricks, the gradient argument is unused: any valid buffer will do.
+  const bool dense_gradients = volume.gradient_storage() == GradientStorage::stored && volume.storage() == Storage::dense;
+  kernel.set_arg(1, dense_gradients ? volume.gradient_density() : volume.volume_buffer());
   kernel.set_arg(2, lut_buffer);
   kernel.set_arg(3, leap_code_buffer);
   kernel.set_arg(4, *light);

@@ -66,6 +66,7 @@ class DeviceRenderer {
   const cl::Context& ctx_;
   std::map<std::string, std::unique_ptr<CompiledModes>> programs_;
   std::unique_ptr<CompiledModes> light_builder_;
+  std::string light_builder_key_;
   cl::Buffer light_volume_;
   std::string light_volume_key_;
   // Macrocell leap codes of the last render and what they were made from.

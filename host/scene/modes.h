@@ -38,6 +38,12 @@ namespace vr {
 #define VR_DENSITY_FETCH_MODES(X) \
   X(automatic, "auto", -1) X(buffer, "buffer", VR_DENSITY_BUFFER) X(image, "image", VR_DENSITY_IMAGE)
 
+// How the volume lives on the device: dense buffers over the whole box, or an index of 8^3
+// bricks (constant ones, usually the background, are a table entry) and an atlas of the others
+// with the apron their samples need (kernels/common.cl). `automatic`: bricks when they take at
+// most 2/3 of the dense bytes (render/bricks.h, resolve_storage).
+#define VR_STORAGE_MODES(X) X(automatic, "auto", -1) X(dense, "dense", VR_STORAGE_DENSE) X(bricks, "bricks", VR_STORAGE_BRICKS)
+
 #define VR_MODE_ENUMERATOR(value, name, define) value,
 enum class Interp { VR_INTERP_MODES(VR_MODE_ENUMERATOR) };
 enum class Composite { VR_COMPOSITE_MODES(VR_MODE_ENUMERATOR) };
@@ -47,6 +53,7 @@ enum class Blend { VR_BLEND_MODES(VR_MODE_ENUMERATOR) };
 enum class Projection { VR_PROJECTION_MODES(VR_MODE_ENUMERATOR) };
 enum class GradientStorage { VR_GRADIENT_MODES(VR_MODE_ENUMERATOR) };
 enum class DensityFetch { VR_DENSITY_FETCH_MODES(VR_MODE_ENUMERATOR) };
+enum class Storage { VR_STORAGE_MODES(VR_MODE_ENUMERATOR) };
 #undef VR_MODE_ENUMERATOR
 
 // One row of a table.
@@ -74,6 +81,7 @@ VR_MODE_TABLE(Blend, VR_BLEND_MODES)
 VR_MODE_TABLE(Projection, VR_PROJECTION_MODES)
 VR_MODE_TABLE(GradientStorage, VR_GRADIENT_MODES)
 VR_MODE_TABLE(DensityFetch, VR_DENSITY_FETCH_MODES)
+VR_MODE_TABLE(Storage, VR_STORAGE_MODES)
 #undef VR_MODE_TABLE
 #undef VR_MODE_ROW
 

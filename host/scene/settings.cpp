@@ -72,6 +72,9 @@ void validate(const RenderSettings& s, const Volume& v) {
   if (s.frame_index < 0) throw InputError("frame index must be non-negative");
   if (s.light_volume_max_dim < 2 || s.light_volume_max_dim > 1024) throw InputError("--light-volume-size must be in [2, 1024]");
   if (!(s.depth_threshold > 0.0f && s.depth_threshold <= 1.0f)) throw InputError("--depth-threshold must be in (0, 1]");
+  if (s.storage == Storage::bricks && s.density_fetch == DensityFetch::image)
+    throw InputError("--storage bricks and --density-fetch image exclude each other (bricks read densities from "
+                     "their atlas buffer, not from a 3-D image)");
   if (s.depth && s.blend == Blend::composite && s.composite == Composite::backward)
     throw InputError("depth output needs --composite forward (back-to-front compositing cannot tell where the "
                      "opacity from the front reaches --depth-threshold)");

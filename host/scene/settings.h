@@ -46,6 +46,7 @@ struct RenderSettings {
   bool empty_space_skipping = true;
   GradientStorage gradients = GradientStorage::automatic;
   DensityFetch density_fetch = DensityFetch::automatic;
+  Storage storage = Storage::automatic;  // dense or bricks on the device (with image fetch: dense only)
   // --shadows volume: the light grid has the volume's dims, each capped at this.
   int light_volume_max_dim = 256;
   // Point light: absolute position, or camera position + offset (follows the camera); the

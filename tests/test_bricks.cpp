@@ -1,0 +1,250 @@
+// Brick storage on the device (--storage bricks): the plan and its sizes on the host, then
+// bricks against dense on the device (nearest: the same bytes; trilinear: within 1e-6) and
+// against the reference, in every shading path that reads the volume.
+#include <cmath>
+#include <cstring>
+#include <memory>
+#include <random>
+
+#include <catch2/catch.hpp>
+
+#include "app/render_options.h"
+#include "device_fixture.h"
+#include "image/compare.h"
+#include "render/bricks.h"
+#include "render/device_backend.h"
+#include "render/params.h"
+#include "volume/procedural.h"
+
+using namespace vr;
+
+namespace {
+
+Volume make_volume(glm::ivec3 dims, glm::vec3 spacing, float (*field)(int, int, int)) {
+  Volume v;
+  v.dims = dims;
+  v.spacing = spacing;
+  v.origin = {0.1f, -0.2f, 0.05f};
+  v.density.resize(v.voxel_count());
+  for (int k = 0; k < dims.z; ++k)
+    for (int j = 0; j < dims.y; ++j)
+      for (int i = 0; i < dims.x; ++i) v.density[v.index(i, j, k)] = field(i, j, k);
+  v.source.name = "test";
+  return v;
+}
+
+// A blob that is exactly 0 a few voxels from its centre, on a background of 0 for k < 6 and
+// 0.25 above: constant bricks of both values, bricks cut by the step and by the blob.
+float blob_on_step(int i, int j, int k) {
+  const float r2 = float((i - 13) * (i - 13) + (j - 9) * (j - 9) + (k - 4) * (k - 4));
+  const float blob = r2 < 16.0f ? 0.9f * (1.0f - r2 / 16.0f) * (1.0f - r2 / 16.0f) : 0.0f;
+  return blob + (k >= 6 ? 0.25f : 0.0f);
+}
+
+// A blob around (x0, 1, 13) that leaves brick layer 0 (voxels 0..9) at 0.
+float ramp_blob_at(int x0, int i, int j, int k) {
+  const float r2 = float((i - x0) * (i - x0) + (j - 1) * (j - 1) + (k - 13) * (k - 13));
+  return r2 < 12.0f ? 0.8f - 0.05f * r2 : 0.0f;
+}
+float ramp_blob(int i, int j, int k) { return ramp_blob_at(4, i, j, k); }
+float ramp_blob_x0(int i, int j, int k) { return ramp_blob_at(0, i, j, k); }
+
+bool same_bytes(const Image& a, const Image& b) {
+  return a.pixels.size() == b.pixels.size() &&
+         std::memcmp(a.pixels.data(), b.pixels.data(), a.pixels.size() * sizeof(glm::vec4)) == 0;
+}
+
+double max_abs_diff(const Image& a, const Image& b) {
+  REQUIRE(a.pixels.size() == b.pixels.size());
+  double m = 0;
+  for (size_t i = 0; i < a.pixels.size(); ++i)
+    for (int c = 0; c < 4; ++c) {
+      const double e = std::fabs(double(a.pixels[i][c]) - double(b.pixels[i][c]));
+      m = std::isnan(e) ? INFINITY : std::max(m, e);
+    }
+  return m;
+}
+
+double total(const Image& img) {
+  double t = 0;
+  for (const auto& p : img.pixels) t += double(p.x) + double(p.y) + double(p.z) + double(p.w);
+  return t;
+}
+
+}  // namespace
+
+TEST_CASE("brick plan: grid, constant bricks and their values, min/max per brick", "[host][bricks]") {
+  // One non-zero voxel at (8, 8, 0) of a 17x17x3 zero volume: 2x2x1 bricks, and the voxel lies in
+  // the range b*8-1 .. b*8+9 of every one of them.
+  Volume v = make_volume({17, 17, 3}, glm::vec3(1.0f), [](int, int, int) { return 0.0f; });
+  v.density[v.index(8, 8, 0)] = 0.5f;
+  BrickPlan p = plan_bricks(v);
+  CHECK(p.grid == glm::ivec3(2, 2, 1));
+  CHECK(p.grid == macrocell_dims(v.dims));
+  CHECK(p.occupied == 4);
+  CHECK(p.constants.empty());
+  // At (3, 3, 0) only brick (0, 0) sees it; the other three are the constant 0.
+  v.density[v.index(8, 8, 0)] = 0.0f;
+  v.density[v.index(3, 3, 0)] = 0.5f;
+  p = plan_bricks(v);
+  CHECK(p.occupied == 1);
+  CHECK(p.index[0] == 0u);
+  REQUIRE(p.constants.size() == 1);
+  CHECK(p.constants[0] == 0.0f);
+  for (size_t b = 1; b < 4; ++b) CHECK(p.index[b] == (kBrickConstant | 0u));
+  CHECK(p.min_max[0] == glm::vec2(0.0f, 0.5f));
+  CHECK(p.min_max[3] == glm::vec2(0.0f, 0.0f));
+  // Two constants (0 and 0.25), each in the table once; -0 differs from 0 in its bits.
+  const Volume step = make_volume({20, 12, 30}, glm::vec3(1.0f), [](int, int, int k) { return k >= 15 ? 0.25f : 0.0f; });
+  p = plan_bricks(step);
+  CHECK(p.grid == glm::ivec3(3, 2, 4));
+  CHECK(p.constants == std::vector<float>{0.0f, 0.25f});
+  // Layer 1 (voxels 7..17) sees the step; layers 0 (0..9), 2 (15..25) and 3 (23..29) are constant.
+  CHECK(p.occupied == 6);
+  CHECK(p.index[12] == (kBrickConstant | 1u));
+  CHECK(p.index[0] == (kBrickConstant | 0u));
+  Volume negzero = make_volume({9, 9, 9}, glm::vec3(1.0f), [](int, int, int) { return 0.0f; });
+  negzero.density[0] = -0.0f;
+  CHECK(plan_bricks(negzero).occupied == 1);
+  Volume inf = make_volume({9, 9, 9}, glm::vec3(1.0f), [](int, int, int) { return INFINITY; });
+  CHECK(plan_bricks(inf).occupied == 1);  // lerp(inf, inf) is NaN in the dense path: never constant
+}
+
+TEST_CASE("brick layout: sizes from the formula, within 1.5x of occupied bricks for stored gradients", "[host][bricks]") {
+  const Volume v = make_volume({21, 18, 13}, {0.011f, 0.008f, 0.013f}, blob_on_step);
+  const BrickPlan p = plan_bricks(v);
+  REQUIRE(p.occupied > 0);
+  const size_t bricks = p.index.size();
+  const BrickLayout stored = brick_layout(p, GradientStorage::stored), fly = brick_layout(p, GradientStorage::on_the_fly);
+  CHECK(stored.slot_edge == 9);
+  CHECK(fly.slot_edge == 11);
+  CHECK(stored.constants_offset == bricks);
+  CHECK(stored.atlas_offset % 4 == 0);
+  CHECK(stored.total_floats == stored.atlas_offset + p.occupied * 729 * 4);
+  CHECK(fly.total_floats == fly.atlas_offset + p.occupied * 1331);
+  // The bound: at most 1.5x (occupied x 8^3 voxels x 20 bytes) plus the index (and the
+  // few constants). Stored: 9^3 x 16 = 11664 bytes a brick against 1.5 x 10240.
+  const double index_bytes = double(stored.atlas_offset) * sizeof(float);
+  CHECK(double(stored.bytes()) <= 1.5 * double(p.occupied) * 512.0 * 20.0 + index_bytes);
+  // On the fly: 11^3 x 4 = 5324 bytes a brick, 2.6x its 8^3 x 4 bytes (stated in README).
+  CHECK(double(fly.bytes()) == double(p.occupied) * 5324.0 + double(fly.atlas_offset) * sizeof(float));
+  CHECK(dense_device_bytes(v.voxel_count(), GradientStorage::stored, DensityFetch::buffer) == v.voxel_count() * 20);
+  CHECK(dense_device_bytes(v.voxel_count(), GradientStorage::on_the_fly, DensityFetch::image) == v.voxel_count() * 8);
+}
+
+TEST_CASE("--storage auto takes bricks when they save at least a third; image fetch keeps dense", "[host][bricks]") {
+  CHECK(resolve_storage(Storage::automatic, 300, 200, DensityFetch::buffer) == Storage::bricks);
+  CHECK(resolve_storage(Storage::automatic, 300, 201, DensityFetch::buffer) == Storage::dense);
+  CHECK(resolve_storage(Storage::automatic, 300, 10, DensityFetch::image) == Storage::dense);
+  CHECK(resolve_storage(Storage::dense, 300, 10, DensityFetch::buffer) == Storage::dense);
+  CHECK(resolve_storage(Storage::bricks, 300, 3000, DensityFetch::buffer) == Storage::bricks);
+  RenderSettings s;
+  s.storage = Storage::bricks;
+  s.density_fetch = DensityFetch::image;
+  const Volume v = make_procedural("sphere:8", 1);
+  CHECK_THROWS_AS(validate(s, v), InputError);
+  s.density_fetch = DensityFetch::automatic;
+  CHECK_NOTHROW(validate(s, v));
+}
+
+TEST_CASE("bricks equal dense on the device and match the reference in every path", "[device][bricks]") {
+  const cl::Context& ctx = test::device_context();
+  struct Vol {
+    const char* name;
+    Volume v;
+    bool has_constant_bricks;
+  };
+  const Vol volumes[] = {
+      {"blob on a step, anisotropic, 21x18x13", make_volume({21, 18, 13}, {0.011f, 0.008f, 0.013f}, blob_on_step), true},
+      {"ramp blob, 9x2x17", make_volume({9, 2, 17}, {0.02f, 0.03f, 0.01f}, ramp_blob), true},
+      {"ramp blob, 1x9x17", make_volume({1, 9, 17}, {0.02f, 0.03f, 0.01f}, ramp_blob_x0), true},
+      {"plume:24", make_procedural("plume:24", 1), false},
+  };
+  struct Case {
+    const char* name;
+    void (*apply)(RenderSettings&);
+  };
+  const Case cases[] = {
+      {"report composite", [](RenderSettings&) {}},
+      {"report backward, shadow rays", [](RenderSettings& s) { s.composite = Composite::backward; s.shadows = Shadows::rays; }},
+      {"report light volume", [](RenderSettings& s) { s.shadows = Shadows::volume; s.light_volume_max_dim = 9; }},
+      {"tf gradient opacity, clipped",
+       [](RenderSettings& s) {
+         s.classifier = Classifier::tf;
+         s.tf = std::make_shared<TransferFunction>(make_preset_transfer_function("viridis", std::string_view("0:0,0.2:0.1,1:0.7")));
+         s.gradient_opacity = true;
+         s.clips = {{0, 0.15f, 0.3f}, {2, 0.06f, 0.2f}};
+       }},
+      {"mip", [](RenderSettings& s) { s.blend = Blend::mip; }},
+      {"isosurface, shadow rays", [](RenderSettings& s) { s.blend = Blend::isosurface; s.iso_value = 0.3f; s.shadows = Shadows::rays; }},
+  };
+  for (const Vol& vol : volumes)
+    for (const Case& c : cases)
+      for (GradientStorage g : {GradientStorage::stored, GradientStorage::on_the_fly})
+        for (Interp interp : {Interp::nearest, Interp::trilinear}) {
+          RenderSettings s = test::buffer_fetch_settings();
+          s.width = 20;
+          s.height = 16;
+          s.gain = 20.0f;
+          s.dt = 0.004f;
+          s.camera.azimuth = 30.0f;
+          s.camera.elevation = 20.0f;
+          s.gradients = g;
+          s.interp = interp;
+          c.apply(s);
+          const Camera cam = make_camera(s.camera, vol.v, s.width, s.height);
+          INFO(vol.name << ", " << c.name << ", " << mode_name(g) << ", " << mode_name(interp));
+          s.storage = Storage::dense;
+          DeviceBackend dense(ctx);
+          dense.prepare(vol.v, s);
+          const Image a = dense.render(s, cam).rgba;
+          s.storage = Storage::bricks;
+          DeviceBackend bricks(ctx);
+          bricks.prepare(vol.v, s);
+          REQUIRE(bricks.volume().storage() == Storage::bricks);
+          if (vol.has_constant_bricks) CHECK(bricks.volume().occupied_bricks() < bricks.volume().brick_count());
+          CHECK(bricks.max_gradient_norm() == dense.max_gradient_norm());
+          const Image b = bricks.render(s, cam).rgba;
+          if (interp == Interp::nearest)
+            CHECK(same_bytes(a, b));
+          else
+            CHECK(max_abs_diff(a, b) <= 1e-6);
+          if (g == GradientStorage::stored && interp == Interp::trilinear) {
+            if (s.clips.empty()) CHECK(total(b) > 0.0);
+            const ImageDiff d = compare_images(test::render_reference(vol.v, s, cam), b);
+            INFO("bricks vs reference: max " << d.max_abs_error << " frac>1/255 " << d.frac_over_1_255);
+            CHECK(within(d, app::compare_tolerance(s)));
+          }
+        }
+}
+
+TEST_CASE("a volume of constant bricks only, of a non-zero value, renders as dense does", "[device][bricks]") {
+  const Volume v = make_volume({17, 9, 25}, {0.01f, 0.02f, 0.01f}, [](int, int, int) { return 0.4f; });
+  const cl::Context& ctx = test::device_context();
+  for (GradientStorage g : {GradientStorage::stored, GradientStorage::on_the_fly}) {
+    RenderSettings s = test::buffer_fetch_settings();
+    s.width = s.height = 12;
+    s.gradients = g;
+    s.shadows = Shadows::rays;
+    const Camera cam = make_camera(s.camera, v, s.width, s.height);
+    s.storage = Storage::bricks;
+    DeviceBackend bricks(ctx);
+    bricks.prepare(v, s);
+    CHECK(bricks.volume().occupied_bricks() == 0);
+    const Image b = bricks.render(s, cam).rgba;
+    CHECK(total(b) > 0.0);
+    s.storage = Storage::dense;
+    CHECK(same_bytes(test::render_device(ctx, v, s, cam), b));
+  }
+}
+
+TEST_CASE("bricks with a 3-D image fetch asked for are refused; auto fetch reads the buffer", "[device][bricks]") {
+  const Volume v = make_procedural("sphere:12", 1);
+  const cl::Context& ctx = test::device_context();
+  CHECK_THROWS_AS(DeviceVolume(ctx, v, GradientStorage::stored, DensityFetch::image, 0, Storage::bricks), InputError);
+  const DeviceVolume dv(ctx, v, GradientStorage::stored, DensityFetch::automatic, 0, Storage::bricks);
+  CHECK(dv.density_fetch() == DensityFetch::buffer);
+  CHECK(dv.storage() == Storage::bricks);
+  CHECK(dv.device_bytes() == dv.brick_layout().bytes());
+  CHECK_THROWS_AS(dv.density(), std::logic_error);
+}
