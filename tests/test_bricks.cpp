@@ -3,8 +3,9 @@
 // against the reference, in every shading path that reads the volume.
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <memory>
-#include <random>
 
 #include <catch2/catch.hpp>
 
@@ -14,6 +15,8 @@
 #include "render/bricks.h"
 #include "render/device_backend.h"
 #include "render/params.h"
+#include "run_cli.h"
+#include "temp_dir.h"
 #include "volume/procedural.h"
 
 using namespace vr;
@@ -132,7 +135,7 @@ TEST_CASE("brick layout: sizes from the formula, within 1.5x of occupied bricks 
   CHECK(dense_device_bytes(v.voxel_count(), GradientStorage::on_the_fly, DensityFetch::image) == v.voxel_count() * 8);
 }
 
-TEST_CASE("--storage auto takes bricks when they save at least a third; image fetch keeps dense", "[host][bricks]") {
+TEST_CASE("storage auto takes bricks when they save at least a third; image fetch keeps dense", "[host][bricks]") {
   CHECK(resolve_storage(Storage::automatic, 300, 200, DensityFetch::buffer) == Storage::bricks);
   CHECK(resolve_storage(Storage::automatic, 300, 201, DensityFetch::buffer) == Storage::dense);
   CHECK(resolve_storage(Storage::automatic, 300, 10, DensityFetch::image) == Storage::dense);
@@ -247,4 +250,45 @@ TEST_CASE("bricks with a 3-D image fetch asked for are refused; auto fetch reads
   CHECK(dv.storage() == Storage::bricks);
   CHECK(dv.device_bytes() == dv.brick_layout().bytes());
   CHECK_THROWS_AS(dv.density(), std::logic_error);
+}
+
+TEST_CASE("storage option on the command line and in scene files; info and bench report the layout", "[device][bricks][cli]") {
+  test::TempDir dir;
+  const std::string out = dir / "r.png";
+  // The image fetch combination and an unknown value: exit 2, one line, no output.
+  auto r = test::run_volrender("render --procedural sphere:12 --width 8 --height 8 --storage bricks --density-fetch image --out " + out);
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find("--storage bricks and --density-fetch image") != std::string::npos);
+  CHECK(!std::filesystem::exists(out));
+  r = test::run_volrender("render --procedural sphere:12 --width 8 --height 8 --storage sparse --out " + out);
+  CHECK(r.exit_code == 2);
+  CHECK(!std::filesystem::exists(out));
+  // A scene key like every flag.
+  const std::string scene = dir / "s.json";
+  {
+    std::ofstream f(scene);
+    f << R"({"procedural": "plume:24", "storage": "bricks", "density-fetch": "image", "width": 8, "height": 8})";
+  }
+  r = test::run_volrender("render --scene " + scene + " --out " + out);
+  CHECK(r.exit_code == 2);
+  r = test::run_volrender("render --scene " + scene + " --density-fetch buffer --out " + out);
+  CHECK(r.exit_code == 0);
+  CHECK(std::filesystem::exists(out));
+  // info: the layout used and its device bytes, with the dense figure beside it.
+  r = test::run_volrender("info --procedural sphere:32 --storage bricks");
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.out.find("storage: bricks\n") != std::string::npos);
+  CHECK(r.out.find("device_bytes: ") != std::string::npos);
+  CHECK(r.out.find("dense_device_bytes: 655360\n") != std::string::npos);  // 32^3 x 20 bytes
+  r = test::run_volrender("info --procedural sphere:32 --storage dense");
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.out.find("storage: dense\ngradients: stored\ndevice_bytes: 655360\n") != std::string::npos);
+  // bench: the same in its JSON.
+  const std::string json = dir / "b.json";
+  r = test::run_volrender("bench --procedural plume:24 --width 8 --height 8 --runs 1 --warmup 0 --no-reference --storage bricks --json " + json);
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.out.find("storage: bricks, ") != std::string::npos);
+  const std::string text = test::read_text(json);
+  CHECK(text.find("\"storage\": \"bricks\"") != std::string::npos);
+  CHECK(text.find("\"occupied\"") != std::string::npos);
 }

@@ -118,6 +118,20 @@ def test_loop_reuses_device_work():
     assert r.counters["volume_uploads"] == 5 and r.counters["programs"] == 2
 
 
+def test_storage_option_through_the_cli_parsers(device):
+    """--storage is an option like the CLI's: bricks render the dense image (nearest: the same
+    bytes), a new layout is a new upload, and a bad value is the CLI's error."""
+    r = volrender.Renderer()
+    v = volrender.Volume(field())
+    dense = r.render(v, width=24, height=16, interp="nearest", storage="dense")
+    bricks = r.render(v, width=24, height=16, interp="nearest", storage="bricks")
+    assert r.counters["volume_uploads"] == 2
+    assert dense.tobytes() == bricks.tobytes()
+    assert device.bench(v, width=8, height=8, runs=1, no_reference=True, storage="bricks")["storage"] == "bricks"
+    with pytest.raises(ValueError):
+        r.render(v, width=8, height=8, storage="sparse")
+
+
 def test_bench_and_compare_keys(device, cli, tmp_path):
     v = volrender.load(procedural="sphere:24")
     b = device.bench(v, width=24, height=16, runs=2, warmup=1, no_reference=True)
