@@ -36,13 +36,14 @@ Volume make_volume(glm::ivec3 dims, glm::vec3 spacing, float (*field)(int, int, 
   return v;
 }
 
-// A blob that is exactly 0 a few voxels from its centre, on a background of 0 for k < 12 and
-// 0.25 above: constant bricks of both values (brick layers 0 and 2 of 21 planes), bricks cut by
-// the step and by the blob.
+// A blob that is exactly 0 a few voxels from its centre, on a background of 0.25 up to k = 16 and
+// 0 above: of 29 planes, brick layers 0 (voxels 0..9) and 3 (23..28) are constant bricks of
+// either value (but at the blob), layer 1 (7..17) ends on the step exactly at its last voxel, the
+// one only the upper stored gradients' stencils reach.
 float blob_on_step(int i, int j, int k) {
   const float r2 = float((i - 13) * (i - 13) + (j - 9) * (j - 9) + (k - 4) * (k - 4));
   const float blob = r2 < 16.0f ? 0.9f * (1.0f - r2 / 16.0f) * (1.0f - r2 / 16.0f) : 0.0f;
-  return blob + (k >= 12 ? 0.25f : 0.0f);
+  return blob + (k <= 16 ? 0.25f : 0.0f);
 }
 
 // A blob around (x0, 1, 13) that leaves brick layer 0 (voxels 0..9) at 0.
@@ -115,10 +116,10 @@ TEST_CASE("brick plan: grid, constant bricks and their values, min/max per brick
 }
 
 TEST_CASE("brick layout: sizes from the formula, within 1.5x of occupied bricks for stored gradients", "[host][bricks]") {
-  const Volume v = make_volume({21, 18, 21}, {0.011f, 0.008f, 0.013f}, blob_on_step);
+  const Volume v = make_volume({21, 18, 29}, {0.011f, 0.008f, 0.013f}, blob_on_step);
   const BrickPlan p = plan_bricks(v);
   REQUIRE(p.occupied > 0);
-  CHECK(p.constants == std::vector<float>{0.0f, 0.25f});
+  CHECK(p.constants == std::vector<float>{0.25f, 0.0f});
   const size_t bricks = p.index.size();
   const BrickLayout stored = brick_layout(p, GradientStorage::stored), fly = brick_layout(p, GradientStorage::on_the_fly);
   CHECK(stored.slot_edge == 9);
@@ -160,7 +161,7 @@ TEST_CASE("bricks equal dense on the device and match the reference in every pat
     bool has_constant_bricks;
   };
   const Vol volumes[] = {
-      {"blob on a step, anisotropic, 21x18x21", make_volume({21, 18, 21}, {0.011f, 0.008f, 0.013f}, blob_on_step), true},
+      {"blob on a step, anisotropic, 21x18x29", make_volume({21, 18, 29}, {0.011f, 0.008f, 0.013f}, blob_on_step), true},
       {"ramp blob, 9x2x17", make_volume({9, 2, 17}, {0.02f, 0.03f, 0.01f}, ramp_blob), true},
       {"ramp blob, 1x9x17", make_volume({1, 9, 17}, {0.02f, 0.03f, 0.01f}, ramp_blob_x0), true},
       {"plume:24", make_procedural("plume:24", 1), false},
