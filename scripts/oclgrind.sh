@@ -69,7 +69,10 @@ if render_help=$("$exe" render --help 2>/dev/null); then
   has "--density-fetch" && commands+=("$scene --density-fetch image --out $out/r.pfm"
                                       "$scene --density-fetch image --interp nearest --blend mip --out $out/r.pfm")
   # Brick storage (VR_MODE_STORAGE): the atlas builders of both gradient layouts and the ray
-  # marcher's brick fetches, shadow rays and the light volume included.
+  # marcher's brick fetches, shadow rays and the light volume included. The renders run with the
+  # API, memory and race checks only: Oclgrind 21.10 takes the atlas that fill_brick_slab wrote
+  # as uninitialised when render_image reads it (as with the light volume above); with the atlas
+  # read back to the host and written again, the same runs report nothing.
   has "--storage" && commands+=("info --procedural plume:10 --storage bricks"
                                 "$scene --storage bricks --shadows rays --out $out/r.pfm"
                                 "$scene --storage bricks --gradients on-the-fly --interp nearest --out $out/r.pfm"
@@ -116,6 +119,7 @@ for cmd in "${commands[@]}"; do
   # shellcheck disable=SC2086  # the command is a list of words by design
   run_checks=("${checks[@]}")
   [[ "$cmd" == *"--density-fetch image"* ]] && run_checks=(--check-api --data-races --build-options -cl-opt-disable)
+  [[ "$cmd" == render*"--storage bricks"* ]] && run_checks=(--check-api --data-races --build-options -cl-opt-disable)
   oclgrind "${run_checks[@]}" --log "$log" "$exe" $cmd >"$logs/$n.out" 2>&1 || rc=$?
   if ((rc != 0)); then
     echo "oclgrind: FAIL (exit $rc): volrender $cmd" >&2
