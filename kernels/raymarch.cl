@@ -257,12 +257,14 @@ static inline float4 classify_report(__global const float* density, __global con
   /* Gradient-norm enhancement; a volume with g_max = 0 gets none (no 0/0). */
   const float boost = 1.0f + (g_max > 0.0f ? P->gradient_boost * g_norm / g_max : 0.0f);
   const float3 base = jet_colormap(rho);
-  float3 phong = (float3)(P->ambient);
+  /* Phong's ambient term lights the material's colour (the colormap's), like the diffuse term. */
+  float3 phong = P->ambient * base;
   if (g_norm > VR_MIN_GRADIENT_NORM) {
     const float3 N = g / g_norm; /* the report's normal: the gradient itself */
     const float2 nl_rv = phong_cosines(P, p, view_dir, N);
     const float diffuse = fmax(nl_rv.x, 0.0f);
-    const float specular = pow_int(fmax(nl_rv.y, 0.0f), VR_SHININESS);
+    /* No highlight where the light is behind the surface (N.L <= 0), as in shade_surface. */
+    const float specular = nl_rv.x > 0.0f ? pow_int(fmax(nl_rv.y, 0.0f), VR_SHININESS) : 0.0f;
     const float T = light_transmittance(density, light_volume, P, p, shadow_samples);
     phong += T * P->light_color.xyz * (diffuse * base + (float3)(specular));
   }

@@ -116,6 +116,14 @@ mutant report-boost raymarch.cl "[stage]" \
   'const float boost = 1.0f + (g_max > 0.0f ? P->gradient_boost * g_norm / g_max : 0.0f);' \
   'const float boost = 1.0f + (g_max > 0.0f ? P->gradient_boost * g_norm : 0.0f);' \
   "gradient boost not normalised by the largest norm"
+mutant report-ambient raymarch.cl "[stage]" \
+  'float3 phong = P->ambient * base;' \
+  'float3 phong = (float3)(P->ambient);' \
+  "report classifier's ambient term white instead of the colormap's colour"
+mutant report-highlight raymarch.cl "[stage]" \
+  'const float specular = nl_rv.x > 0.0f ? pow_int(fmax(nl_rv.y, 0.0f), VR_SHININESS) : 0.0f;' \
+  'const float specular = pow_int(fmax(nl_rv.y, 0.0f), VR_SHININESS);' \
+  "report classifier's highlight on surfaces lit from behind"
 mutant report-shadow raymarch.cl "[aniso]" \
   'phong += T * P->light_color.xyz * (diffuse * base + (float3)(specular));' \
   'phong += P->light_color.xyz * (diffuse * base + (float3)(specular));' \

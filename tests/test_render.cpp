@@ -282,13 +282,25 @@ TEST_CASE("reference classifier: jet colormap and the report's formulas", "[rend
   const reference::SampledVolume sv{v, gd, 0.0f};
   RenderSettings s;
   const glm::vec4 c = reference::classify_report(sv, s, glm::vec3(0.5f), {0, 0, 1}, {0, 5, 0}, 0.5f, glm::vec3(0.0f));
-  CHECK(c.x == Approx(5.0f * 0.05f * 0.005f * 0.5f));
+  // Ambient 0.05 on jet(0.5) = (0.5, 1, 0.5).
+  CHECK(c.x == Approx(5.0f * 0.05f * 0.5f * 0.005f * 0.5f));
+  CHECK(c.y == Approx(5.0f * 0.05f * 1.0f * 0.005f * 0.5f));
   CHECK(c.w == Approx(1.0f - std::exp(-0.5f * 0.005f)));
   // A strong gradient pushes transparency above 1: opacity clamps to 0 (the report's formula).
   const reference::SampledVolume sv2{v, gd, 1.0f};
   const glm::vec4 c2 = reference::classify_report(sv2, s, glm::vec3(0.5f), {0, 0, 1}, {0, 5, 0}, 0.5f, {1, 0, 0});
   CHECK(c2.w == 0.0f);
   CHECK(c2.x > 0.0f);
+  // Viewer and light straight above (V = L = +y): a gradient along +y is lit head-on (N.L = 1,
+  // R.V = 1), one along -y faces away from the light and gets ambient only, no highlight.
+  const glm::vec3 p(0.5f), light(0.5f, 5.5f, 0.5f), view_dir(0, -1, 0), c_half(0.5f, 1.0f, 0.5f);
+  const float scale = 5.0f * 0.005f * 0.5f * 1.05f;  // G dt rho boost, |g| = g_max
+  const glm::vec4 lit = reference::classify_report(sv2, s, p, view_dir, light, 0.5f, {0, 1, 0});
+  const glm::vec4 away = reference::classify_report(sv2, s, p, view_dir, light, 0.5f, {0, -1, 0});
+  for (int i = 0; i < 3; ++i) {
+    CHECK(lit[i] == Approx(scale * (0.05f * c_half[i] + c_half[i] + 1.0f)));
+    CHECK(away[i] == Approx(scale * 0.05f * c_half[i]));
+  }
 }
 
 TEST_CASE("device renders are deterministic across runs, tiles and work-group shapes", "[device][render]") {

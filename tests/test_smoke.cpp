@@ -243,7 +243,7 @@ TEST_CASE("smoke: the same parameters give the same bytes twice on one device", 
 
 TEST_CASE("smoke: the default scene is embedded, with densities as stored", "[smoke]") {
   const Volume v = load_default_scene(LoadOptions{});
-  CHECK(v.dims == glm::ivec3(64, 128, 64));
+  CHECK(v.dims == glm::ivec3(96, 144, 96));
   const auto [lo, hi] = std::minmax_element(v.density.begin(), v.density.end());
   CHECK(*lo >= 0.0f);
   CHECK(*hi <= 1.0f);

@@ -24,8 +24,8 @@ namespace {
 struct SimulateOptions {
   DeviceOptions device;
   sim::SmokeParams params;
-  std::vector<int> dims{64, 128, 64};
-  int steps = 140;  // the default scene's frame (data/README.md)
+  std::vector<int> dims{96, 144, 96};
+  int steps = 135;  // the default scene's frame (data/README.md)
   int every = 0;  // 0: only the last step
   std::string out;
   std::string dtype = "float32";

@@ -289,14 +289,16 @@ glm::vec4 classify_report(const SampledVolume& v, const RenderSettings& s, glm::
                           glm::vec3 light, float density, glm::vec3 gradient) {
   const float gn = glm::length(gradient), g_max = gradient_norm_scale(v, s);
   const float enhancement = g_max > 0.0f ? 1.0f + s.gradient_boost * gn / g_max : 1.0f;
-  glm::vec3 phong(s.ambient);
+  const glm::vec3 material = jet_colormap(density);
+  glm::vec3 phong = s.ambient * material;  // ambient light on the material's colour
   if (gn > VR_MIN_GRADIENT_NORM) {
     const glm::vec3 N = gradient / gn, L = towards_light(light, p, view_dir), V = -view_dir;
     const float ndl = glm::dot(N, L);
     const glm::vec3 R = 2.0f * ndl * N - L;
     const float T = light_transmittance(v, s, p, light);
-    const glm::vec3 diffuse = std::max(ndl, 0.0f) * jet_colormap(density);
-    const glm::vec3 specular(std::pow(std::max(glm::dot(R, V), 0.0f), float(s.shininess)));
+    const glm::vec3 diffuse = std::max(ndl, 0.0f) * material;
+    // A surface lit from behind (N.L <= 0) has no highlight.
+    const glm::vec3 specular(ndl > 0.0f ? std::pow(std::max(glm::dot(R, V), 0.0f), float(s.shininess)) : 0.0f);
     phong += T * s.light_color * (diffuse + specular);
   }
   const glm::vec3 colour = s.gain * phong * s.dt * density * enhancement;

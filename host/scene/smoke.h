@@ -29,16 +29,16 @@
 namespace vr::sim {
 
 struct SmokeParams {
-  glm::ivec3 dims{64, 128, 64};
+  glm::ivec3 dims{96, 144, 96};
   float dt = 1.0f;
   float alpha = 0.08f;   // buoyancy per unit density (downwards: smoke is heavy)
   float beta = 0.2f;     // buoyancy per unit temperature above ambient (upwards)
   float ambient = 0.0f;  // T_ambient
-  float vorticity = 0.25f;  // confinement epsilon
+  float vorticity = 0.35f;  // confinement epsilon
   int pressure_iterations = 40;  // red-black SOR sweeps per step (each: red cells, then black)
   float sor = 1.8f;              // over-relaxation factor omega in (0, 2)
   // The emitter: a vertical cylinder standing on the bottom, centred in x and z.
-  float emit_radius = 8.0f;       // cells
+  float emit_radius = 12.0f;      // cells
   float emit_height = 5.0f;       // cells
   float emit_inflow = 2.0f;       // v inside it and through the bottom face under it
   float emit_temperature = 1.0f;  // T inside it
