@@ -26,7 +26,7 @@ render fig3_backward_trilinear --composite backward --interp trilinear
 render fig4_backward_nearest --composite backward --interp nearest
 render fig5_no_shadow --light-offset 5,0,0
 render fig6_shadow --light-offset 5,0,0 --shadows rays
-"$vr" diff "$out/fig5_no_shadow.pfm" "$out/fig6_shadow.pfm" --out "$out/fig7_shadow_difference.png" --scale 0.05 \
+"$vr" diff "$out/fig5_no_shadow.pfm" "$out/fig6_shadow.pfm" --out "$out/fig7_shadow_difference.png" --scale 0.15 \
   >"$out/fig7_shadow_difference.txt"
 "$vr" diff "$out/fig1_forward_trilinear.pfm" "$out/fig3_backward_trilinear.pfm" >"$out/forward_vs_backward.txt"
 
@@ -37,7 +37,7 @@ render fig6_shadow --light-offset 5,0,0 --shadows rays
   "$out/fig4_backward_nearest.png=4 backward, nearest" \
   "$out/fig5_no_shadow.png=5 light +5x, no shadow" \
   "$out/fig6_shadow.png=6 light +5x, shadow rays" \
-  "$out/fig7_shadow_difference.png=7 |5 - 6|, full scale 0.05"
+  "$out/fig7_shadow_difference.png=7 |5 - 6|, full scale 0.15"
 # Outputs for pipelines: the default scene's turntable as a video (48 frames, 2 s at 24 fps), and
 # an EXR's depth beside its colour (ironProt with a TF: with the report's classifier almost no
 # ray of the default scene reaches --depth-threshold).

@@ -39,12 +39,12 @@ struct SmokeParams {
   float sor = 1.8f;              // over-relaxation factor omega in (0, 2)
   // The emitter: a vertical cylinder standing on the bottom, centred in x and z.
   float emit_radius = 12.0f;      // cells
-  float emit_height = 5.0f;       // cells
+  float emit_height = 12.0f;      // cells
   float emit_inflow = 2.0f;       // v inside it and through the bottom face under it
   float emit_temperature = 1.0f;  // T inside it
   // The inflow varies by +-emit_noise/2 of itself per column and step (a hash of both), so the
   // symmetric set-up breaks into the eddies of a real plume.
-  float emit_noise = 0.5f;
+  float emit_noise = 0.3f;
 
   size_t cells() const { return size_t(dims.x) * size_t(dims.y) * size_t(dims.z); }
   size_t u_count() const { return size_t(dims.x + 1) * size_t(dims.y) * size_t(dims.z); }

@@ -8,7 +8,7 @@ namespace vr {
 
 enum ExitCode : int {
   kExitOk = 0,
-  kExitOutOfTolerance = 1,  // `compare`: device and reference differ beyond the tolerance (only this)
+  kExitOutOfTolerance = 1,  // `compare`, `check`: renderers differ beyond the tolerance (only these)
   kExitBadInput = 2,     // bad command line, malformed input file, unwritable output
   kExitNoDevice = 3,     // no OpenCL platform/device, or the requested one does not exist
   kExitKernelBuild = 4,  // an OpenCL program failed to build (the log is printed)
