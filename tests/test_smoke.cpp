@@ -185,7 +185,8 @@ TEST_CASE("smoke: total density equals the emitted amount while nothing leaves t
 }
 
 // Each step from the same state on both backends. Tolerances (absolute; the fields are O(1)):
-// emit exact; forces, advection 1e-5 (float rounding of the same formulas, fma contraction on
+// emit within 1 ulp of the inflow (4e-7: the device may fuse the noise term's multiply-add, exact
+// only for noise values like 0.5); forces, advection 1e-5 (float rounding of the same formulas, fma contraction on
 // the device); the projection 1e-4 (40 sweeps of rounding). Measured on PoCL: at most 1.5e-6.
 TEST_CASE("smoke: device and reference agree step by step", "[smoke][device]") {
   const SmokeParams p = small_params();
@@ -199,7 +200,7 @@ TEST_CASE("smoke: device and reference agree step by step", "[smoke][device]") {
     float tolerance;
   };
   const std::vector<Stage> stages = {
-      {"emit", [&](SmokeState& x) { ref::emit(x, p, 12); }, [](sim::SmokeSolver& d) { d.emit(12); }, 0.0f},
+      {"emit", [&](SmokeState& x) { ref::emit(x, p, 12); }, [](sim::SmokeSolver& d) { d.emit(12); }, 4e-7f},
       {"add_forces", [&](SmokeState& x) { ref::add_forces(x, p); }, [](sim::SmokeSolver& d) { d.add_forces(); }, 1e-5f},
       {"advect_velocity", [&](SmokeState& x) { ref::advect_velocity(x, p); }, [](sim::SmokeSolver& d) { d.advect_velocity(); }, 1e-5f},
       {"project", [&](SmokeState& x) { ref::project(x, p); }, [](sim::SmokeSolver& d) { d.project(); }, 1e-4f},
