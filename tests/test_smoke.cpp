@@ -7,6 +7,7 @@
 #include <cstring>
 #include <functional>
 #include <random>
+#include <sstream>
 
 #include <catch2/catch.hpp>
 
@@ -263,6 +264,20 @@ TEST_CASE("simulate writes numbered gzip NRRD frames with the parameters in thei
     REQUIRE(r.exit_code == 0);
     CHECK(r.out.find("cells_per_second: ") != std::string::npos);
     CHECK(r.out.find("max_divergence: ") != std::string::npos);
+    // The five parts' times add up to the step time (each printed to 0.01 ms).
+    {
+      const size_t at_step = r.out.find("step_ms: "), at_parts = r.out.find("part_ms:");
+      REQUIRE(at_step != std::string::npos);
+      REQUIRE(at_parts != std::string::npos);
+      const double step_ms = std::stod(r.out.substr(at_step + 9));
+      std::istringstream parts(r.out.substr(at_parts + 8, r.out.find('\n', at_parts) - at_parts - 8));
+      std::string name;
+      double ms = 0, sum = 0;
+      int count = 0;
+      while (parts >> name >> ms) sum += ms, ++count;
+      CHECK(count == 5);
+      CHECK(std::fabs(sum - step_ms) <= 0.05 + 1e-3 * step_ms);
+    }
     for (int f = 0; f < 2; ++f) {
       const std::string path = base + "_" + backend + "_000" + std::to_string(f) + ".nrrd";
       const std::string text = test::read_text(path);

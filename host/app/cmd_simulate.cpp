@@ -5,7 +5,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <memory>
+#include <vector>
 
 #include <unistd.h>
 
@@ -113,16 +115,35 @@ void run_simulate(SimulateOptions& o) {
   using clock = std::chrono::steady_clock;
   double step_seconds = 0;
   const int frames = o.steps / every;
+  // The five parts of a step one by one (the order of SmokeSolver::step and reference::smoke::step),
+  // each timed to its end (the device's queue finished), so the step time splits by part.
+  struct Part {
+    const char* name;
+    std::function<void(int step)> run;
+  };
+  namespace smoke = reference::smoke;
+  const std::vector<Part> parts =
+      solver ? std::vector<Part>{{"emit", [&](int s) { solver->emit(s); }},
+                                 {"forces", [&](int) { solver->add_forces(); }},
+                                 {"advect_velocity", [&](int) { solver->advect_velocity(); }},
+                                 {"project", [&](int) { solver->project(); }},
+                                 {"advect_scalars", [&](int) { solver->advect_scalars(); }}}
+             : std::vector<Part>{{"emit", [&](int s) { smoke::emit(state, p, s); }},
+                                 {"forces", [&](int) { smoke::add_forces(state, p); }},
+                                 {"advect_velocity", [&](int) { smoke::advect_velocity(state, p); }},
+                                 {"project", [&](int) { smoke::project(state, p); }},
+                                 {"advect_scalars", [&](int) { smoke::advect_scalars(state, p); }}};
+  std::vector<double> part_seconds(parts.size(), 0.0);
   for (int s = 0; s < o.steps; ++s) {
     throw_if_interrupted();
-    const auto t0 = clock::now();
-    if (solver) {
-      solver->step(s);
-      solver->finish();
-    } else {
-      reference::smoke::step(state, p, s);
+    for (size_t part = 0; part < parts.size(); ++part) {
+      const auto t0 = clock::now();
+      parts[part].run(s);
+      if (solver) solver->finish();
+      const double seconds = std::chrono::duration<double>(clock::now() - t0).count();
+      part_seconds[part] += seconds;
+      step_seconds += seconds;
     }
-    step_seconds += std::chrono::duration<double>(clock::now() - t0).count();
     if ((s + 1) % every == 0) {
       const int f = (s + 1) / every - 1;
       const std::string path = frame_path(o.out, f);
@@ -150,6 +171,10 @@ void run_simulate(SimulateOptions& o) {
   std::printf("max_divergence: %.3g (after the last projection)\n", double(max_div));
   std::printf("step_ms: %.2f\ncells_per_second: %.4g\nsimulation_s: %.2f\n", 1e3 * per_step,
               double(p.cells()) / per_step, step_seconds);
+  std::printf("part_ms:");
+  for (size_t part = 0; part < parts.size(); ++part)
+    std::printf(" %s %.2f", parts[part].name, 1e3 * part_seconds[part] / o.steps);
+  std::printf("\n");
 }
 
 }  // namespace
