@@ -7,6 +7,7 @@
 #include <cstring>
 #include <functional>
 #include <random>
+#include <sstream>
 
 #include <catch2/catch.hpp>
 
@@ -185,7 +186,8 @@ TEST_CASE("smoke: total density equals the emitted amount while nothing leaves t
 }
 
 // Each step from the same state on both backends. Tolerances (absolute; the fields are O(1)):
-// emit exact; forces, advection 1e-5 (float rounding of the same formulas, fma contraction on
+// emit within 1 ulp of the inflow (4e-7: the device may fuse the noise term's multiply-add, exact
+// only for noise values like 0.5); forces, advection 1e-5 (float rounding of the same formulas, fma contraction on
 // the device); the projection 1e-4 (40 sweeps of rounding). Measured on PoCL: at most 1.5e-6.
 TEST_CASE("smoke: device and reference agree step by step", "[smoke][device]") {
   const SmokeParams p = small_params();
@@ -199,7 +201,7 @@ TEST_CASE("smoke: device and reference agree step by step", "[smoke][device]") {
     float tolerance;
   };
   const std::vector<Stage> stages = {
-      {"emit", [&](SmokeState& x) { ref::emit(x, p, 12); }, [](sim::SmokeSolver& d) { d.emit(12); }, 0.0f},
+      {"emit", [&](SmokeState& x) { ref::emit(x, p, 12); }, [](sim::SmokeSolver& d) { d.emit(12); }, 4e-7f},
       {"add_forces", [&](SmokeState& x) { ref::add_forces(x, p); }, [](sim::SmokeSolver& d) { d.add_forces(); }, 1e-5f},
       {"advect_velocity", [&](SmokeState& x) { ref::advect_velocity(x, p); }, [](sim::SmokeSolver& d) { d.advect_velocity(); }, 1e-5f},
       {"project", [&](SmokeState& x) { ref::project(x, p); }, [](sim::SmokeSolver& d) { d.project(); }, 1e-4f},
@@ -243,7 +245,7 @@ TEST_CASE("smoke: the same parameters give the same bytes twice on one device", 
 
 TEST_CASE("smoke: the default scene is embedded, with densities as stored", "[smoke]") {
   const Volume v = load_default_scene(LoadOptions{});
-  CHECK(v.dims == glm::ivec3(64, 128, 64));
+  CHECK(v.dims == glm::ivec3(96, 144, 96));
   const auto [lo, hi] = std::minmax_element(v.density.begin(), v.density.end());
   CHECK(*lo >= 0.0f);
   CHECK(*hi <= 1.0f);
@@ -262,6 +264,20 @@ TEST_CASE("simulate writes numbered gzip NRRD frames with the parameters in thei
     REQUIRE(r.exit_code == 0);
     CHECK(r.out.find("cells_per_second: ") != std::string::npos);
     CHECK(r.out.find("max_divergence: ") != std::string::npos);
+    // The five parts' times add up to the step time (each printed to 0.01 ms).
+    {
+      const size_t at_step = r.out.find("step_ms: "), at_parts = r.out.find("part_ms:");
+      REQUIRE(at_step != std::string::npos);
+      REQUIRE(at_parts != std::string::npos);
+      const double step_ms = std::stod(r.out.substr(at_step + 9));
+      std::istringstream parts(r.out.substr(at_parts + 8, r.out.find('\n', at_parts) - at_parts - 8));
+      std::string name;
+      double ms = 0, sum = 0;
+      int count = 0;
+      while (parts >> name >> ms) sum += ms, ++count;
+      CHECK(count == 5);
+      CHECK(std::fabs(sum - step_ms) <= 0.05 + 1e-3 * step_ms);
+    }
     for (int f = 0; f < 2; ++f) {
       const std::string path = base + "_" + backend + "_000" + std::to_string(f) + ".nrrd";
       const std::string text = test::read_text(path);
