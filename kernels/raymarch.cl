@@ -43,6 +43,14 @@
 #ifndef VR_MODE_DEPTH
 #define VR_MODE_DEPTH 0
 #endif
+/* 1: sort-last bricks (volrender-mpi --distribute bricks). The ray is the whole volume's (t_start
+ * from the whole clipped box), and of its samples t_start + (k + j) dt only those inside
+ * RenderParams.own_min/own_max are taken. Projections then write their raw value instead of a
+ * colour (see projection_rgba), for the ranks to reduce and rank 0 to classify. One process
+ * compiles without it, so its code is unchanged. */
+#ifndef VR_MODE_BRICK
+#define VR_MODE_BRICK 0
+#endif
 
 /* The Phong exponents are compiled in (the host passes them as defines), so x^n unrolls into
  * a few multiplications instead of a data-dependent loop. */
@@ -299,6 +307,22 @@ inline float4 classify_value(__global const float4* lut, __constant RenderParams
 #endif
 }
 
+/* A projection's pixel, premultiplied, from its value v over n samples (v is the sum for the
+ * average): the one writer for render_image and, with bricks, classify_projection. */
+inline float4 projection_rgba(__global const float4* lut, __constant RenderParams* P, float v, int n) {
+  if (n <= 0) return (float4)(0.0f);
+#if VR_MODE_BLEND == VR_BLEND_AVERAGE
+  v /= (float)n;
+#endif
+  const float4 c = classify_value(lut, P, v);
+  return (float4)(c.xyz * c.w, c.w);
+}
+
+/* Whether the brick owns the sample at p (VR_MODE_BRICK; RenderParams.own_min). */
+inline int brick_owns(__constant RenderParams* P, float3 p) {
+  return all(p >= P->own_min.xyz) && all(p < P->own_max.xyz);
+}
+
 __kernel void render_image(__global const float* density, __global const float4* gradient_density,
                            __global const float4* lut, __global const uchar* macro_leap_codes,
                            __global const float* light_volume, __constant RenderParams* P, __global float4* image,
@@ -343,6 +367,21 @@ __kernel void render_image(__global const float* density, __global const float4*
     /* Samples at t_start + (j + k) dt while inside: k = 0 .. floor((t_far - t_start)/dt - j). */
     const float span = (t_far - t_start) / P->dt - j;
     const int count = span >= 0.0f ? (int)span + 1 : 0;
+#if VR_MODE_BRICK
+    /* The samples k_lo .. k_hi-1 cover the owned box (cut by the clipped box) with two samples
+     * of margin before and one after, for rounding; brick_owns decides each one. */
+    int k_lo = count, k_hi = count;
+    {
+      const float3 bmin = fmax(P->own_min.xyz, P->clip_min.xyz), bmax = fmin(P->own_max.xyz, P->clip_max.xyz);
+      float b_near, b_far;
+      if (ray_box_intersect(o, d, bmin, bmax, &b_near, &b_far)) {
+        k_lo = (int)clamp(floor((b_near - t_start) / P->dt - j) - 2.0f, 0.0f, (float)count);
+        k_hi = (int)clamp(ceil((b_far - t_start) / P->dt - j) + 2.0f, 0.0f, (float)count);
+      }
+    }
+#else
+    const int k_lo = 0, k_hi = count;
+#endif
 
 #if VR_MODE_BLEND == VR_BLEND_COMPOSITE
     /* Samples are visited in compositing order by their rank m: forward k = m, backward
@@ -355,22 +394,24 @@ __kernel void render_image(__global const float* density, __global const float4*
 #if VR_MODE_COMPOSITE == VR_COMPOSITE_FORWARD
     const float t_first = t_start + j * P->dt;
     const float3 walk_dir = d;
+    const int m_lo = k_lo, m_hi = k_hi;
 #else
     const float t_first = t_start + ((float)(count - 1) + j) * P->dt;
     const float3 walk_dir = -d;
+    const int m_lo = count - k_hi, m_hi = count - k_lo;
 #endif
     const int skipping = P->macro_dims.w > 0 && count > 0;
     const MacrocellWalk walk = macrocell_walk(P, o + t_first * d, walk_dir * P->dt);
     const float3 u_origin = (o - P->volume.origin.xyz) * P->volume.inv_spacing.xyz, u_dir = d * P->volume.inv_spacing.xyz;
-    int m = 0, terminated = 0;
-    while (m < count && !terminated) {
-      int m_end = count;
+    int m = m_lo, terminated = 0;
+    while (m < m_hi && !terminated) {
+      int m_end = m_hi;
       if (skipping) {
         int empty;
         const float e = macrocell_leap(macro_leap_codes, P, &walk, m, &empty);
         /* The samples before the exit; at least sample m itself, which lies in the first cell
          * (up to rounding), so every step makes progress. */
-        m_end = e < (float)count ? max(ceil_to_int(e), m + 1) : count;
+        m_end = e < (float)m_hi ? max(ceil_to_int(e), m + 1) : m_hi;
         if (empty) {
           m = m_end;
           continue;
@@ -383,6 +424,9 @@ __kernel void render_image(__global const float* density, __global const float4*
         const int k = count - 1 - m;
 #endif
         const float t = t_start + ((float)k + j) * P->dt;
+#if VR_MODE_BRICK
+        if (!brick_owns(P, o + t * d)) continue;
+#endif
         ++primary_samples;
         /* Classify from density first: a sample that contributes nothing (zero density for the
          * report's classifier, zero opacity for a TF) never fetches its gradient. The cell comes
@@ -431,12 +475,20 @@ __kernel void render_image(__global const float* density, __global const float4*
 
 #elif VR_MODE_BLEND == VR_BLEND_ISOSURFACE
     /* First sample at or above the iso value; refine between it and the previous sample. */
+    /* With bricks the samples of the margin are read too (unowned): the one before the first
+     * owned sample brackets a hit there, as in the undivided ray (ghost layers hold it). */
     float prev_t = t_start, prev_rho = 0.0f;
-    for (int k = 0; k < count; ++k) {
+    for (int k = k_lo; k < k_hi; ++k) {
       const float t = t_start + ((float)k + j) * P->dt;
       const float rho = sample_density(VR_KERNEL_DENSITY, P, o + t * d);
+#if VR_MODE_BRICK
+      const int owned = brick_owns(P, o + t * d);
+      primary_samples += owned ? 1u : 0u;
+#else
+      const int owned = 1;
       ++primary_samples;
-      if (rho >= P->iso_value) {
+#endif
+      if (owned && rho >= P->iso_value) {
         float t_hit = t;
         if (k > 0) {
           float lo = prev_t, hi = t, rho_lo = prev_rho, rho_hi = rho;
@@ -469,8 +521,13 @@ __kernel void render_image(__global const float* density, __global const float4*
 #else
     /* Projections: one value per ray, then classified. */
     float v = VR_MODE_BLEND == VR_BLEND_MINIP ? INFINITY : (VR_MODE_BLEND == VR_BLEND_MIP ? -INFINITY : 0.0f);
-    for (int k = 0; k < count; ++k) {
+    int n = 0;
+    for (int k = k_lo; k < k_hi; ++k) {
       const float t = t_start + ((float)k + j) * P->dt;
+#if VR_MODE_BRICK
+      if (!brick_owns(P, o + t * d)) continue;
+#endif
+      ++n;
       const float rho = sample_density(VR_KERNEL_DENSITY, P, o + t * d);
 #if VR_MODE_DEPTH && VR_MODE_BLEND == VR_BLEND_MIP
       if (rho > v) { /* the first sample of the maximum */
@@ -493,15 +550,15 @@ __kernel void render_image(__global const float* density, __global const float4*
 #endif
 #endif
     }
-    primary_samples = (uint)count;
-    if (count > 0) {
-#if VR_MODE_BLEND == VR_BLEND_AVERAGE
-      v /= (float)count;
+    primary_samples = (uint)n;
+#if VR_MODE_BRICK
+    /* The raw value for the ranks' reduction (max, min or sum, and the sample count). */
+    C = (float3)(v, (float)n, 0.0f);
+#else
+    const float4 c = projection_rgba(lut, P, v, n);
+    C = c.xyz;
+    A = c.w;
 #endif
-      const float4 c = classify_value(lut, P, v);
-      C = c.xyz * c.w;
-      A = c.w;
-    }
 #endif
   }
   image[(size_t)py * (size_t)W + (size_t)px] = (float4)(C, A);
@@ -512,3 +569,14 @@ __kernel void render_image(__global const float* density, __global const float4*
   (void)depth;
 #endif
 }
+
+#if VR_MODE_BRICK && VR_MODE_BLEND != VR_BLEND_COMPOSITE && VR_MODE_BLEND != VR_BLEND_ISOSURFACE
+/* Bricks: the projection's pixels from the values the ranks reduced, (v, n) in x, y of each
+ * pixel (render_image's raw output combined), classified in place as render_image does alone. */
+__kernel void classify_projection(__global const float4* lut, __constant RenderParams* P, __global float4* image) {
+  const size_t i = get_global_id(0);
+  if (i >= (size_t)P->camera.width * (size_t)P->camera.height) return;
+  const float4 raw = image[i];
+  image[i] = projection_rgba(lut, P, raw.x, (int)raw.y);
+}
+#endif

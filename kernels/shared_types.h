@@ -138,7 +138,19 @@ typedef struct RenderParams {
    * [max(c*w-1, 0), min((c+1)*w+1, n-1)] on each axis, both ends included. */
   vr_int4 macro_dims;
   VolumeDesc light_grid; /* the light transmittance grid of VR_SHADOWS_VOLUME */
+  /* Sort-last bricks (VR_MODE_BRICK, volrender-mpi --distribute bricks): the part of world space
+   * this brick owns, half-open on every axis: a sample at p is taken iff own_min <= p < own_max
+   * (+-VR_BRICK_UNBOUNDED at the whole volume's faces), so the bricks partition space and each
+   * sample of the whole ray is taken by exactly one brick. clip_min/clip_max stay the whole
+   * (clipped) volume's box, so t_start and every sample position are the undivided ray's; the
+   * volume descriptor is the brick's (plus ghost layers), which the fetches read. */
+  vr_float4 own_min;
+  vr_float4 own_max;
 } RenderParams;
+
+/* The owned box's bound at a face of the whole volume: finite, so the comparisons hold under any
+ * floating-point build options. */
+#define VR_BRICK_UNBOUNDED 3.0e38f
 
 VR_NAMESPACE_END
 
@@ -147,7 +159,8 @@ VR_NAMESPACE_END
 static_assert(sizeof(vr::gpu::VolumeDesc) == 112, "VolumeDesc layout");
 static_assert(offsetof(vr::gpu::VolumeDesc, max_gradient_norm) == 96, "VolumeDesc layout");
 static_assert(sizeof(vr::gpu::CameraDesc) == 80, "CameraDesc layout");
-static_assert(sizeof(vr::gpu::RenderParams) == 448, "RenderParams layout");
+static_assert(sizeof(vr::gpu::RenderParams) == 480, "RenderParams layout");
+static_assert(offsetof(vr::gpu::RenderParams, own_min) == 448, "RenderParams layout");
 static_assert(offsetof(vr::gpu::RenderParams, light_grid) == 336, "RenderParams layout");
 static_assert(offsetof(vr::gpu::RenderParams, camera) == 112, "RenderParams layout");
 static_assert(offsetof(vr::gpu::RenderParams, light_position) == 192, "RenderParams layout");

@@ -11,6 +11,7 @@
 #include "image/compare.h"
 #include "image/video.h"
 #include "reference/backend.h"
+#include "app/bricks.h"
 #include "render/device_backend.h"
 #include "util/error.h"
 #include "util/interrupt.h"
@@ -125,6 +126,34 @@ void render_frames(const SceneArgs& a, const Volume& first, RenderSettings s, co
   if (video) video->finish();
 }
 
+// --distribute bricks (volrender-mpi, README "MPI"): app/bricks.h prepares this process's
+// brick; process 0 writes each combined frame.
+void render_bricks(const SceneArgs& a, RenderGroup& group) {
+  const bool turntable = a.run.frames > 0;
+  const int count = turntable ? a.run.frames : 1;
+  group.plan_checkpoints(1 + count);  // after the device upload, and after each frame's render
+  if (!a.run.sequence.empty())
+    throw InputError("--distribute bricks reads one --volume file by region (not --sequence)");
+  check_outputs(a, group);
+  if (!a.run.depth.empty() || lower_extension(a.run.out) == "exr")
+    throw InputError("--distribute bricks writes no depth yet (--depth, .exr): use .png or .pfm");
+  BrickScene scene = prepare_bricks(a.volume, a.device, a.render, group);
+  const EncodeOptions enc = a.render.encode_options();
+  RenderSettings& s = scene.settings;
+  const float base_azimuth = s.camera.azimuth.value_or(0.0f);
+  for (int f = 0; f < count; ++f) {
+    if (turntable) {
+      s.camera.azimuth = base_azimuth + a.run.orbit * float(f) / float(count);
+      s.frame_index = f;
+    }
+    const Image img = render_brick_frame(scene, group);
+    if (group.rank() != 0) continue;
+    const std::string path = turntable ? frame_path(a.run.out, f) : a.run.out;
+    write_image(path, img, enc);
+    group.written.push_back(path);
+  }
+}
+
 }  // namespace
 
 CLI::App* add_render_command(CLI::App& app, RenderGroup* group) {
@@ -140,6 +169,10 @@ CLI::App* add_render_command(CLI::App& app, RenderGroup* group) {
     install_interrupt_handler();
     group->check_mode();
     apply_scene_file(*cmd, a->scene);
+    if (group->bricks()) {
+      render_bricks(*a, *group);
+      return;
+    }
     if (!a->run.sequence.empty()) {
       // Every file is read and checked before the first frame; frame 0 is the first file.
       const SequencePlan plan = plan_sequence(a->run.sequence, a->volume.load_options());

@@ -3,8 +3,15 @@
 // this layer never includes mpi.h. Every process runs the same command line; each renders the
 // frames mine() gives it and writes them itself.
 #pragma once
+#include <array>
+#include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "image/image.h"
+#include "scene/bricks.h"
+#include "scene/camera.h"
+#include "scene/settings.h"
 
 namespace vr::app {
 
@@ -23,6 +30,26 @@ class RenderGroup {
   virtual void inputs_checked() {}
   // The --distribute mode the group was asked for; throws InputError for one it cannot do.
   virtual void check_mode() const {}
+
+  // Sort-last bricks (volrender-mpi --distribute bricks, README "MPI"): every process renders
+  // its brick of each frame (scene/bricks.h) and the layers are combined on process 0.
+  virtual bool bricks() const { return false; }
+  // Further agreement points after inputs_checked(), for work that may fail on one process
+  // before a collective step (the device upload, a frame's render): plan_checkpoints(n) first,
+  // with n the count of checkpoint() calls a run makes after inputs_checked() when it succeeds;
+  // a process that fails in between then still matches the others' next checkpoint.
+  virtual void plan_checkpoints(int) {}
+  virtual void checkpoint() {}
+  // Collective steps of a bricked render (called by every process, after a checkpoint):
+  // the min and max of a pair, the max of a value, and the frame's layers combined: composite
+  // and isosurface by "over" in visibility order, projections' raw (value, samples) by max, min
+  // or sum (RenderSettings::Brick). The result on process 0, an empty image elsewhere.
+  virtual std::array<double, 2> reduce_range(std::array<double, 2> range) { return range; }
+  virtual float reduce_max(float value) { return value; }
+  virtual Image combine(const Image& layer, const KdBricks&, const RenderSettings&, const Camera&, glm::vec3 /*origin*/,
+                        glm::vec3 /*spacing*/) {
+    return layer;
+  }
   // What this process wrote, so a group can remove it when another process fails later.
   std::vector<std::string> written;
 };

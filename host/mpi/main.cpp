@@ -65,7 +65,8 @@ int main(int argc, char** argv) {
     app.require_subcommand(1);
     CLI::App* render = vr::app::add_render_command(app, &group);
     render->add_option("--distribute", group.mode,
-                       "frames: --frames / --sequence dealt round-robin to the ranks; bricks: not implemented yet")
+                       "frames: --frames / --sequence dealt round-robin to the ranks; bricks: a k-d split of the --volume file, each rank "
+                       "reading and rendering one brick, composited on rank 0 (sort-last)")
         ->check(CLI::IsMember({"frames", "bricks"}))
         ->capture_default_str();
     vr::mpi::add_bench_command(app, group);

@@ -4,6 +4,7 @@
 
 #include "reference/gradient.h"
 #include "reference/raymarch.h"
+#include "util/error.h"
 
 namespace vr::reference {
 
@@ -16,6 +17,7 @@ void ReferenceBackend::prepare(const Volume& volume, const RenderSettings&) {
 Frame ReferenceBackend::render(const RenderSettings& settings, const Camera& camera) {
   if (!volume_) throw std::logic_error("ReferenceBackend::render before prepare");
   validate(settings, *volume_);
+  if (settings.brick) throw InputError("bricked rendering (--distribute bricks) runs on the OpenCL backend only");
   SampleCounts counts;
   const SampledVolume sampled{*volume_, gradient_density_, max_gradient_norm_, &counts};
   Frame frame;

@@ -54,6 +54,7 @@ std::vector<std::pair<std::string, std::string>> mode_defines(const RenderSettin
           {"VR_MODE_GRADIENTS", num(mode_define(gradients))},
           {"VR_MODE_DENSITY", num(mode_define(fetch))},
           {"VR_MODE_DEPTH", num(s.depth ? 1 : 0)},
+          {"VR_MODE_BRICK", num(s.brick ? 1 : 0)},
           // The light at the eye of a perspective camera: shading takes L = -view direction.
           {"VR_LIGHT_AT_EYE",
            num(c.projection == Projection::perspective && light_position(s, c) == c.position ? 1 : 0)},
@@ -70,9 +71,15 @@ gpu::RenderParams make_render_params(const RenderSettings& s, const Camera& c, c
   gpu::RenderParams p{};
   p.volume = volume;
   if (s.gradient_max > 0.0f) p.volume.max_gradient_norm = s.gradient_max;
-  // Clipping: the descriptor's box, cut by the planes.
+  // Clipping: the descriptor's box (a brick's: the whole volume's), cut by the planes.
   glm::vec3 lo(volume.box_min.s[0], volume.box_min.s[1], volume.box_min.s[2]);
   glm::vec3 hi(volume.box_max.s[0], volume.box_max.s[1], volume.box_max.s[2]);
+  if (s.brick) {
+    lo = s.brick->whole_min;
+    hi = s.brick->whole_max;
+    p.own_min = {{s.brick->own_min.x, s.brick->own_min.y, s.brick->own_min.z, 0.0f}};
+    p.own_max = {{s.brick->own_max.x, s.brick->own_max.y, s.brick->own_max.z, 0.0f}};
+  }
   clip_box(s.clips, lo, hi);
   p.clip_min = {{lo.x, lo.y, lo.z, 0.0f}};
   p.clip_max = {{hi.x, hi.y, hi.z, 0.0f}};

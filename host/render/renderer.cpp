@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <limits>
+#include <stdexcept>
 
 #include "cl/launch_shape.h"
 #include "render/lut.h"
@@ -18,6 +19,11 @@ DeviceRenderer::DeviceRenderer(const cl::Context& ctx) : ctx_(ctx) {}
 
 cl::Kernel& DeviceRenderer::kernel_for(const RenderSettings& settings, const Camera& camera,
                                        const DeviceVolume& volume) {
+  return program_for(settings, camera, volume).kernel;
+}
+
+DeviceRenderer::CompiledModes& DeviceRenderer::program_for(const RenderSettings& settings, const Camera& camera,
+                                                           const DeviceVolume& volume) {
   const auto defines = mode_defines(settings, camera, volume.gradient_storage(), volume.density_fetch());
   std::string key;
   for (const auto& [name, value] : defines) key += name + "=" + value + ";";
@@ -25,9 +31,34 @@ cl::Kernel& DeviceRenderer::kernel_for(const RenderSettings& settings, const Cam
   if (!slot) {
     cl::Program program(ctx_, {"shared_types.h", "common.cl", "raymarch.cl"}, defines);
     cl::Kernel kernel(program, "render_image");
-    slot.reset(new CompiledModes{std::move(program), std::move(kernel)});
+    slot.reset(new CompiledModes{std::move(program), std::move(kernel), nullptr});
   }
-  return slot->kernel;
+  return *slot;
+}
+
+void DeviceRenderer::classify_projection(const DeviceVolume& volume, Image& raw, const RenderSettings& settings,
+                                         const Camera& camera) {
+  if (!settings.brick || settings.blend == Blend::composite || settings.blend == Blend::isosurface)
+    throw std::logic_error("classify_projection: for bricked projections only");
+  const size_t pixels = raw.pixels.size();
+  if (pixels != size_t(camera.width) * size_t(camera.height)) throw std::logic_error("classify_projection: image size");
+  CompiledModes& modes = program_for(settings, camera, volume);
+  if (!modes.classify) modes.classify = std::make_unique<cl::Kernel>(modes.program, "classify_projection");
+  const gpu::RenderParams params = make_render_params(settings, camera, volume.desc());
+  const std::vector<glm::vec4> lut = make_device_lut(settings);
+  cl::Buffer params_buffer(ctx_, sizeof(params), CL_MEM_READ_ONLY, "render parameters");
+  params_buffer.write(ctx_, &params, sizeof(params));
+  cl::Buffer lut_buffer(ctx_, lut.size() * sizeof(cl_float4), CL_MEM_READ_ONLY, "transfer-function table");
+  lut_buffer.write(ctx_, lut.data(), lut.size() * sizeof(cl_float4));
+  cl::Buffer image(ctx_, pixels * sizeof(cl_float4), CL_MEM_READ_WRITE, "image");
+  image.write(ctx_, raw.pixels.data(), pixels * sizeof(cl_float4));
+  cl::Kernel& k = *modes.classify;
+  k.set_arg(0, lut_buffer);
+  k.set_arg(1, params_buffer);
+  k.set_arg(2, image);
+  const size_t global[1] = {pixels};
+  cl::launch_default(ctx_, k, 1, global);
+  image.read(ctx_, raw.pixels.data(), pixels * sizeof(cl_float4));
 }
 
 namespace {
@@ -60,7 +91,7 @@ const cl::Buffer& DeviceRenderer::light_volume(const DeviceVolume& volume, const
   if (!light_builder_) {
     cl::Program program(ctx_, {"shared_types.h", "common.cl", "macrocell.cl"});
     cl::Kernel kernel(program, "build_light_volume");
-    light_builder_.reset(new CompiledModes{std::move(program), std::move(kernel)});
+    light_builder_.reset(new CompiledModes{std::move(program), std::move(kernel), nullptr});
   }
   const size_t cells = size_t(g.dims.s[0]) * size_t(g.dims.s[1]) * size_t(g.dims.s[2]);
   light_volume_ = cl::Buffer(ctx_, cells * sizeof(float), CL_MEM_READ_WRITE, "light volume");

@@ -50,6 +50,10 @@ class DeviceRenderer {
 
   Image render(const DeviceVolume& volume, const RenderSettings& settings, const Camera& camera);
   const FrameTimes& last_times() const { return times_; }
+  // Sort-last bricks (settings.brick) with a projection blend: render() gives each pixel's raw
+  // (value, samples, 0, 0); once the processes have combined theirs (max, min or sums), this
+  // classifies them in place with the kernel code that classifies one process's projection.
+  void classify_projection(const DeviceVolume& volume, Image& raw, const RenderSettings& settings, const Camera& camera);
   // Ray-march programs compiled so far (one per combination of modes; the Python module's tests
   // check that a loop of renders reuses them).
   size_t program_count() const { return programs_.size(); }
@@ -58,7 +62,9 @@ class DeviceRenderer {
   struct CompiledModes {
     cl::Program program;
     cl::Kernel kernel;
+    std::unique_ptr<cl::Kernel> classify;  // classify_projection (bricks), made when first used
   };
+  CompiledModes& program_for(const RenderSettings& settings, const Camera& camera, const DeviceVolume& volume);
   cl::Kernel& kernel_for(const RenderSettings& settings, const Camera& camera, const DeviceVolume& volume);
   // The light transmittance grid for --shadows volume, rebuilt only when its inputs change.
   const cl::Buffer& light_volume(const DeviceVolume& volume, const gpu::RenderParams& params);

@@ -76,6 +76,16 @@ struct RenderSettings {
   // sample where the accumulated opacity reaches depth_threshold.
   bool depth = false;
   float depth_threshold = 0.5f;
+
+  // Sort-last bricks (volrender-mpi --distribute bricks; the device backend only): the volume
+  // given to prepare() is one brick (plus ghost layers) of a whole volume whose box is
+  // whole_min..whole_max, and this process takes the samples of the whole volume's rays that lie
+  // in own_min <= p < own_max (VR_BRICK_UNBOUNDED at the whole volume's faces). Projections then
+  // produce their raw value per pixel (DeviceRenderer::classify_projection).
+  struct Brick {
+    glm::vec3 whole_min{0.0f}, whole_max{0.0f}, own_min{0.0f}, own_max{0.0f};
+  };
+  std::optional<Brick> brick;
 };
 
 // Largest accepted image side and samples per ray; larger requests are refused (InputError)

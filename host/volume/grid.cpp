@@ -2,9 +2,43 @@
 #include "volume/grid.h"
 
 #include <algorithm>
+#include <string>
 #include <utility>
 
+#include "util/error.h"
+
 namespace vr {
+
+void check_region(const std::string& what, const VoxelBox& box, glm::ivec3 dims) {
+  for (int a = 0; a < 3; ++a)
+    if (box.lo[a] < 0 || box.hi[a] >= dims[a] || box.lo[a] > box.hi[a])
+      throw InputError(what + ": region " + std::to_string(box.lo.x) + "," + std::to_string(box.lo.y) + "," +
+                       std::to_string(box.lo.z) + " .. " + std::to_string(box.hi.x) + "," + std::to_string(box.hi.y) +
+                       "," + std::to_string(box.hi.z) + " is not inside the grid");
+}
+
+StoredGrid crop(const StoredGrid& grid, const VoxelBox& box) {
+  check_region(grid.name, box, grid.dims);
+  StoredGrid out;
+  out.name = grid.name;
+  out.format = grid.format;
+  out.dtype = grid.dtype;
+  out.spacing = grid.spacing;
+  out.origin = grid.origin;
+  out.values_are_densities = grid.values_are_densities;
+  out.dims = box.dims();
+  out.region = box;
+  out.whole_dims = grid.dims;
+  const size_t e = dtype_size(grid.dtype), row = size_t(out.dims.x) * e;
+  out.bytes.resize(out.voxel_count() * e);
+  unsigned char* dst = out.bytes.data();
+  for (int k = box.lo.z; k <= box.hi.z; ++k)
+    for (int j = box.lo.y; j <= box.hi.y; ++j, dst += row) {
+      const size_t at = size_t(box.lo.x) + size_t(grid.dims.x) * (size_t(j) + size_t(grid.dims.y) * size_t(k));
+      std::memcpy(dst, grid.bytes.data() + at * e, row);
+    }
+  return out;
+}
 
 const char* dtype_name(DType t) {
   switch (t) {

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -37,6 +38,17 @@ decltype(auto) visit_dtype(DType t, F&& f) {
   return f(double{});
 }
 
+// A box of voxel indices, lo..hi inclusive on every axis.
+struct VoxelBox {
+  glm::ivec3 lo{0}, hi{-1};
+  glm::ivec3 dims() const { return hi - lo + 1; }
+  bool operator==(const VoxelBox& o) const { return lo == o.lo && hi == o.hi; }
+};
+
+// Chooses the part of a grid to read once its header gives the whole grid's dims and spacing
+// (the file's units): region reads (LoadOptions::region, volrender-mpi --distribute bricks).
+using RegionChooser = std::function<VoxelBox(glm::ivec3 dims, glm::dvec3 spacing)>;
+
 struct StoredGrid {
   std::string name;    // the path the user gave
   std::string format;  // "bin", "raw", "nrrd", "metaimage", "vtk"
@@ -49,6 +61,10 @@ struct StoredGrid {
   bool values_are_densities = false;
   // voxel_count() elements of dtype, x fastest, in the host's byte order.
   std::vector<unsigned char> bytes;
+  // Set when only a region of the file was read: dims and bytes are the region's, whole_dims the
+  // file's grid, region the box read (spacing and origin stay the whole grid's).
+  std::optional<VoxelBox> region;
+  glm::ivec3 whole_dims{0};
 
   size_t voxel_count() const { return size_t(dims.x) * size_t(dims.y) * size_t(dims.z); }
   // Element i as T (T must be the type of dtype); memcpy keeps it free of aliasing issues.
@@ -72,6 +88,12 @@ bool host_is_little_endian();
 
 // Reverses the byte order of each element_size-byte element in place.
 void swap_bytes(unsigned char* data, size_t count, size_t element_size);
+
+// The region `box` of `grid` (a whole grid), with region and whole_dims set.
+StoredGrid crop(const StoredGrid& grid, const VoxelBox& box);
+
+// Throws InputError unless `box` is a non-empty box inside `dims` (naming `what`).
+void check_region(const std::string& what, const VoxelBox& box, glm::ivec3 dims);
 
 // Min and max of the stored values ({0,0} for an empty grid).
 std::pair<double, double> stored_range(const StoredGrid& grid);

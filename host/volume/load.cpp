@@ -143,7 +143,7 @@ StoredGrid read_bin(const std::string& path, const LoadOptions& options) {
   io::PayloadSpec payload;
   payload.what = path;
   payload.files.push_back({path, kBinHeader});
-  io::read_payload(payload, g);
+  io::read_payload(payload, g, options.region);
   return g;
 }
 
@@ -168,7 +168,7 @@ StoredGrid read_raw(const std::string& path, const LoadOptions& options) {
   payload.files.push_back({path, 0});
   payload.byte_skip = raw.header_bytes;
   payload.big_endian = raw.endian == "big";
-  io::read_payload(payload, g);
+  io::read_payload(payload, g, options.region);
   return g;
 }
 
@@ -191,6 +191,7 @@ StoredGrid load_stored_grid(const std::string& path, const LoadOptions& options)
                  : format == "vdb"       ? formats::read_vdb(path, options)
                  : format == "nvdb"      ? formats::read_nvdb(path, options)
                                          : formats::read_vtk(path, options);
+  if (options.region && !g.region) g = crop(g, options.region(g.dims, g.spacing));  // any reader without it
   check_geometry(g);
   check_finite(g, options);
   return g;
@@ -236,7 +237,19 @@ Volume volume_from_grid(const StoredGrid& grid, const LoadOptions& options) {
       v.density[i] = float(clamp ? std::clamp(d, 0.0, 1.0) : d);
     }
   });
-  place_in_world(v, options.world);
+  if (!grid.region) {
+    place_in_world(v, options.world);
+    return v;
+  }
+  // A region: placed by the whole grid (its normalised scale and origin), then moved to where
+  // the region lies, its voxels at the whole volume's positions.
+  Volume whole;
+  whole.dims = grid.whole_dims;
+  whole.source = v.source;
+  place_in_world(whole, options.world);
+  v.spacing = whole.spacing;
+  v.origin = whole.position(grid.region->lo.x, grid.region->lo.y, grid.region->lo.z);
+  v.brick_of = Volume::Whole{grid.whole_dims, grid.region->lo, whole.origin};
   return v;
 }
 

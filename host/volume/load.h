@@ -32,6 +32,11 @@ struct LoadOptions {
   // the index box to read it over (inclusive; none: its active bounding box).
   std::string grid;
   std::optional<std::array<int, 6>> index_box;
+  // Read only the region this chooses (volrender-mpi --distribute bricks: one brick and its
+  // ghost layers); the grid then carries region and whole_dims, and volume_from_grid() places
+  // the region where it lies in the whole grid's world box. Raw and compressed single-file
+  // payloads and VDB grids are read by region; other layouts are read whole and cropped.
+  RegionChooser region;
 };
 
 // Loads a volume file; throws InputError naming the file and the problem. The entry point:

@@ -121,7 +121,7 @@ StoredGrid read_metaimage(const std::string& path, const LoadOptions& options) {
   } else {
     payload.files = io::resolve_data_files(path, io::parse_data_file_spec(path, data_file), listed, g.dims);
   }
-  io::read_payload(payload, g);
+  io::read_payload(payload, g, options.region);
   return g;
 }
 

@@ -158,7 +158,7 @@ StoredGrid read_nrrd(const std::string& path, const LoadOptions& options) {
     if (!blank_line) throw InputError(path + ": no data: the header names no 'data file' and has no blank line before attached data");
     payload.files.push_back({path, hdr.offset()});
   }
-  io::read_payload(payload, g);
+  io::read_payload(payload, g, options.region);
   return g;
 }
 

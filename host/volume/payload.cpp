@@ -4,6 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <optional>
 #include <limits>
 
 #include <zlib.h>
@@ -34,8 +37,41 @@ void read_raw(const std::string& at, std::istream& in, long long pos, unsigned c
   if (!in.read(reinterpret_cast<char*>(dst), std::streamsize(count * dtype_size(t)))) throw InputError(at + ": read error");
 }
 
-// Inflates a gzip or zlib stream into exactly count values: a shorter or longer stream is an error.
-void read_gzip(const std::string& at, std::istream& in, long long pos, unsigned char* dst, size_t count, DType t) {
+// Where inflated bytes go: all into one array, or (a region read) slice by slice into a buffer of
+// which only the region's rows are kept. window(done) is the space for bytes from `done` on;
+// filled(done) is called once the bytes before `done` have arrived.
+struct WholeSink {
+  unsigned char* dst;
+  size_t need;
+  std::pair<unsigned char*, size_t> window(size_t done) { return {dst + done, need - done}; }
+  void filled(size_t) {}
+};
+
+struct RegionSink {
+  glm::ivec3 dims;
+  VoxelBox box;
+  size_t esize;
+  unsigned char* dst;  // box.dims() voxels
+  std::vector<unsigned char> slice;  // one z slice of the whole grid
+  std::pair<unsigned char*, size_t> window(size_t done) {
+    const size_t at = done % slice.size();
+    return {slice.data() + at, slice.size() - at};
+  }
+  void filled(size_t done) {
+    if (done == 0 || done % slice.size() != 0) return;
+    const int k = int(done / slice.size()) - 1;
+    if (k < box.lo.z || k > box.hi.z) return;
+    const size_t row = size_t(box.dims().x) * esize;
+    unsigned char* out = dst + size_t(k - box.lo.z) * size_t(box.dims().y) * row;
+    for (int j = box.lo.y; j <= box.hi.y; ++j, out += row)
+      std::memcpy(out, slice.data() + (size_t(box.lo.x) + size_t(dims.x) * size_t(j)) * esize, row);
+  }
+};
+
+// Inflates a gzip or zlib stream into exactly count values (into `sink`): a shorter or longer
+// stream is an error.
+template <class Sink>
+void read_gzip(const std::string& at, std::istream& in, long long pos, Sink& sink, size_t count, DType t) {
   struct Inflater {
     z_stream zs{};
     bool ok = inflateInit2(&zs, 15 + 32) == Z_OK;  // 15 + 32: zlib or gzip header, detected
@@ -62,15 +98,19 @@ void read_gzip(const std::string& at, std::istream& in, long long pos, unsigned 
     }
     // Once the values are complete, inflate into scratch space: any output there is surplus.
     const bool surplus = done == need;
-    zs.next_out = surplus ? scratch : dst + done;
-    zs.avail_out = surplus ? uInt(sizeof scratch) : uInt(std::min<size_t>(need - done, size_t(1) << 30));
+    const auto window = sink.window(done);
+    zs.next_out = surplus ? scratch : window.first;
+    zs.avail_out = surplus ? uInt(sizeof scratch) : uInt(std::min<size_t>(window.second, size_t(1) << 30));
     const uInt room = zs.avail_out;
     const int ret = inflate(&zs, Z_NO_FLUSH);
     const size_t produced = room - zs.avail_out;
     if (surplus && produced > 0)
       throw InputError(at + ": data size mismatch: the compressed data holds more than the " + std::to_string(need) +
                        " bytes (" + values_text(count, t) + ") the header gives (oversized)");
-    if (!surplus) done += produced;
+    if (!surplus) {
+      done += produced;
+      sink.filled(done);
+    }
     if (ret == Z_STREAM_END) break;
     const bool stuck = eof && zs.avail_in == 0 && produced == 0;
     if (ret == Z_BUF_ERROR || (ret == Z_OK && stuck)) {
@@ -182,7 +222,43 @@ long long locate_data(const PayloadSpec& spec, const PayloadFile& file, size_t c
 
 }  // namespace
 
-void read_payload(const PayloadSpec& spec, StoredGrid& grid) {
+namespace {
+
+// A region of a single raw or compressed data file, read without holding the whole grid: raw
+// rows by seeking, a compressed stream decoded slice by slice.
+void read_region(const PayloadSpec& spec, long long start, const VoxelBox& box, StoredGrid& grid) {
+  const size_t esize = dtype_size(grid.dtype);
+  const glm::ivec3 n = grid.dims, d = box.dims();
+  std::vector<unsigned char> bytes(size_t(d.x) * size_t(d.y) * size_t(d.z) * esize);
+  const std::string at = describe_file(spec.what, spec.files[0].path);
+  long long size = 0;
+  std::ifstream in = open_input(spec.what, spec.files[0].path, size);
+  if (spec.encoding == Encoding::raw) {
+    const size_t row = size_t(d.x) * esize;
+    unsigned char* dst = bytes.data();
+    for (int k = box.lo.z; k <= box.hi.z; ++k)
+      for (int j = box.lo.y; j <= box.hi.y; ++j, dst += row) {
+        const long long voxel = box.lo.x + (long long)n.x * (j + (long long)n.y * k);
+        read_raw(at, in, start + voxel * (long long)esize, dst, size_t(d.x), grid.dtype);
+      }
+  } else {
+    RegionSink sink{n, box, esize, bytes.data(), std::vector<unsigned char>(size_t(n.x) * size_t(n.y) * esize)};
+    read_gzip(at, in, start, sink, grid.voxel_count(), grid.dtype);
+  }
+  grid.whole_dims = n;
+  grid.region = box;
+  grid.dims = d;
+  grid.bytes = std::move(bytes);
+}
+
+}  // namespace
+
+void read_payload(const PayloadSpec& spec, StoredGrid& grid, const RegionChooser& region) {
+  std::optional<VoxelBox> box;
+  if (region) {
+    box = region(grid.dims, grid.spacing);
+    check_region(spec.what, *box, grid.dims);
+  }
   const size_t count = grid.voxel_count(), esize = dtype_size(grid.dtype);
   if (spec.files.empty() || count % spec.files.size() != 0)
     throw InputError(spec.what + ": the data files do not split the volume evenly");
@@ -192,6 +268,11 @@ void read_payload(const PayloadSpec& spec, StoredGrid& grid) {
   const size_t per_file = count / spec.files.size();
   std::vector<long long> starts;
   for (const PayloadFile& file : spec.files) starts.push_back(locate_data(spec, file, per_file, grid.dtype));
+  if (box && spec.files.size() == 1 && spec.encoding != Encoding::ascii) {
+    read_region(spec, starts[0], *box, grid);
+    if (spec.big_endian == host_is_little_endian()) swap_bytes(grid.bytes.data(), grid.voxel_count(), esize);
+    return;
+  }
   grid.bytes.assign(count * esize, 0);
   for (size_t f = 0; f < spec.files.size(); ++f) {
     const std::string at = describe_file(spec.what, spec.files[f].path);
@@ -200,12 +281,18 @@ void read_payload(const PayloadSpec& spec, StoredGrid& grid) {
     unsigned char* dst = grid.bytes.data() + f * per_file * esize;
     switch (spec.encoding) {
       case Encoding::raw: read_raw(at, in, starts[f], dst, per_file, grid.dtype); break;
-      case Encoding::gzip: read_gzip(at, in, starts[f], dst, per_file, grid.dtype); break;
+      case Encoding::gzip: {
+        WholeSink sink{dst, per_file * esize};
+        read_gzip(at, in, starts[f], sink, per_file, grid.dtype);
+        break;
+      }
       case Encoding::ascii: read_ascii(at, in, starts[f], dst, per_file, grid.dtype, spec.trailing_allowed); break;
     }
   }
   if (spec.encoding != Encoding::ascii && spec.big_endian == host_is_little_endian())
     swap_bytes(grid.bytes.data(), count, esize);
+  // Several data files or text: read whole, then cropped (README "MPI").
+  if (box) grid = crop(grid, *box);
 }
 
 DataFileSpec parse_data_file_spec(const std::string& what, const std::string& value) {

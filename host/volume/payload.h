@@ -29,7 +29,10 @@ struct PayloadSpec {
 // Allocates grid.bytes for grid.dims and grid.dtype (the voxel count must have been checked)
 // and fills it in the host's byte order. Throws InputError for a missing file, truncated or
 // oversized data, a corrupt stream, or an ASCII value that is not a number of the type.
-void read_payload(const PayloadSpec& spec, StoredGrid& grid);
+// With `region`, only the box it chooses is kept (grid.region, grid.whole_dims): one raw file
+// is read row by row at its offsets, one compressed stream is decoded whole but kept slice by
+// slice; several files or text are read whole and cropped.
+void read_payload(const PayloadSpec& spec, StoredGrid& grid, const RegionChooser& region = {});
 
 // How a detached header names its data: one file, a list of files, or a printf-like pattern
 // with min, max and step. subdim: the number of leading axes each file holds (0 = default).

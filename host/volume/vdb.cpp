@@ -565,12 +565,24 @@ StoredGrid dense_grid(const std::string& path, const openvdb::GridBase::Ptr& g, 
   out.spacing = spacing;
   out.origin = translation + glm::dvec3(box.min().x(), box.min().y(), box.min().z()) * spacing;
   out.values_are_densities = true;  // fog volumes hold densities: kept as stored, like the report's .bin
+  // A region read (options.region): only that part of the box becomes dense (the sparse tree
+  // itself is read whole).
+  openvdb::CoordBBox fill = box;
+  if (options.region) {
+    const VoxelBox r = options.region(out.dims, spacing);
+    check_region(path, r, out.dims);
+    fill = openvdb::CoordBBox(box.min() + openvdb::Coord(r.lo.x, r.lo.y, r.lo.z),
+                              box.min() + openvdb::Coord(r.hi.x, r.hi.y, r.hi.z));
+    out.region = r;
+    out.whole_dims = out.dims;
+    out.dims = r.dims();
+  }
   if (auto f = openvdb::gridPtrCast<openvdb::FloatGrid>(g)) {
     out.dtype = DType::float32;
-    fill_dense(*f, box, out);
+    fill_dense(*f, fill, out);
   } else if (auto d = openvdb::gridPtrCast<openvdb::DoubleGrid>(g)) {
     out.dtype = DType::float64;
-    fill_dense(*d, box, out);
+    fill_dense(*d, fill, out);
   } else {
     throw InputError(path + ": grid '" + g->getName() + "' is not a float or double grid");
   }

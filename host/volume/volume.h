@@ -11,6 +11,7 @@
 #pragma once
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,13 @@ struct Volume {
   glm::vec3 origin{0.0f};   // world units
   std::vector<float> density;
   VolumeSource source;
+  // A region of a larger grid (LoadOptions::region): the whole grid's dims and world origin and
+  // where this region starts in it; spacing is the whole grid's.
+  struct Whole {
+    glm::ivec3 dims{0}, lo{0};
+    glm::vec3 origin{0.0f};
+  };
+  std::optional<Whole> brick_of;
 
   size_t voxel_count() const { return size_t(dims.x) * size_t(dims.y) * size_t(dims.z); }
   size_t index(int i, int j, int k) const { return size_t(i) + size_t(dims.x) * (size_t(j) + size_t(dims.y) * size_t(k)); }

@@ -105,7 +105,7 @@ class VtkParser {
         payload.encoding = binary_ ? io::Encoding::raw : io::Encoding::ascii;
         payload.big_endian = true;  // VTK legacy BINARY is always big-endian
         payload.trailing_allowed = true;
-        io::read_payload(payload, g);
+        io::read_payload(payload, g, options_.region);
         return g;
       } else if (kw == "VECTORS" || kw == "NORMALS" || kw == "TENSORS" || kw == "TENSORS6" || kw == "GLOBAL_IDS" ||
                  kw == "PEDIGREE_IDS") {
