@@ -184,8 +184,11 @@ if(VOLRENDER_TESTS AND MPI_CXX_FOUND AND CMAKE_BUILD_TYPE STREQUAL "Release" AND
   add_test(NAME "mpi: render --distribute"
            COMMAND bash ${CMAKE_SOURCE_DIR}/tests/mpi/test_render.sh ${MPIEXEC_EXECUTABLE}
                    $<TARGET_FILE:volrender-mpi> $<TARGET_FILE:volrender> ${CMAKE_BINARY_DIR}/mpi-test)
+  add_test(NAME "mpi: render --distribute bricks"
+           COMMAND bash ${CMAKE_SOURCE_DIR}/tests/mpi/test_bricks.sh ${MPIEXEC_EXECUTABLE}
+                   $<TARGET_FILE:volrender-mpi> $<TARGET_FILE:volrender> ${CMAKE_BINARY_DIR}/mpi-bricks-test)
   set_tests_properties("mpi: compositor P=1" "mpi: compositor P=2" "mpi: compositor P=3" "mpi: compositor P=4"
-                       "mpi: compositor P=5" "mpi: render --distribute"
+                       "mpi: compositor P=5" "mpi: render --distribute" "mpi: render --distribute bricks"
                        PROPERTIES LABELS mpi RESOURCE_LOCK mpi TIMEOUT 120 ENVIRONMENT "${VR_MPI_ENVIRONMENT}")
 endif()
 

@@ -128,8 +128,21 @@ inline float cell_density(VR_DENSITY_SOURCE, __constant RenderParams* P, VolCell
 #endif
 }
 
+/* Voxel coordinates of world point p in the volume's grid. With bricks: those in the whole grid
+ * less the brick's first voxel, an exact subtraction (both are multiples of the coordinate's
+ * ulp), so a brick's samples equal the whole volume's bit for bit. Alone: vol_cell's. Two
+ * statements: one expression could contract into fma(p - o, 1/s, -lo), rounded once. */
+inline float3 grid_coords(__constant RenderParams* P, float3 p) {
+#if VR_MODE_BRICK
+  const float3 u = (p - P->whole_origin.xyz) * P->volume.inv_spacing.xyz;
+  return u - P->brick_lo.xyz;
+#else
+  return (p - P->volume.origin.xyz) * P->volume.inv_spacing.xyz;
+#endif
+}
+
 inline float sample_density(VR_DENSITY_SOURCE, __constant RenderParams* P, float3 p) {
-  return cell_density(VR_DENSITY_ARG, P, vol_cell(&P->volume, p));
+  return cell_density(VR_DENSITY_ARG, P, vol_cell_at(&P->volume, grid_coords(P, p)));
 }
 
 /* The gradient at a sample: interpolated from the stored per-voxel gradients, or computed from
@@ -153,7 +166,7 @@ inline float3 cell_gradient(__global const float* density, __global const float4
 
 inline float3 sample_gradient(__global const float* density, __global const float4* gradient_density,
                               __constant RenderParams* P, float3 p) {
-  return cell_gradient(density, gradient_density, P, vol_cell(&P->volume, p));
+  return cell_gradient(density, gradient_density, P, vol_cell_at(&P->volume, grid_coords(P, p)));
 }
 
 /* The light reaching p: a shadow ray, a lookup in the precomputed light volume, or 1.
@@ -402,7 +415,11 @@ __kernel void render_image(__global const float* density, __global const float4*
 #endif
     const int skipping = P->macro_dims.w > 0 && count > 0;
     const MacrocellWalk walk = macrocell_walk(P, o + t_first * d, walk_dir * P->dt);
+#if VR_MODE_BRICK
+    const float3 u_origin = (o - P->whole_origin.xyz) * P->volume.inv_spacing.xyz, u_dir = d * P->volume.inv_spacing.xyz;
+#else
     const float3 u_origin = (o - P->volume.origin.xyz) * P->volume.inv_spacing.xyz, u_dir = d * P->volume.inv_spacing.xyz;
+#endif
     int m = m_lo, terminated = 0;
     while (m < m_hi && !terminated) {
       int m_end = m_hi;
@@ -431,7 +448,11 @@ __kernel void render_image(__global const float* density, __global const float4*
         /* Classify from density first: a sample that contributes nothing (zero density for the
          * report's classifier, zero opacity for a TF) never fetches its gradient. The cell comes
          * from the ray in voxel coordinates (one multiply-add); p is needed for shading only. */
+#if VR_MODE_BRICK
+        const VolCell cell = vol_cell_at(&P->volume, (u_origin + t * u_dir) - P->brick_lo.xyz); /* grid_coords */
+#else
         const VolCell cell = vol_cell_at(&P->volume, u_origin + t * u_dir);
+#endif
         const float rho = cell_density(VR_KERNEL_DENSITY, P, cell);
 #if VR_MODE_CLASSIFIER == VR_CLASSIFIER_TF
         if (rho < P->tf_zero_below) continue; /* zero opacity without the lookup */

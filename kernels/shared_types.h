@@ -146,6 +146,11 @@ typedef struct RenderParams {
    * volume descriptor is the brick's (plus ghost layers), which the fetches read. */
   vr_float4 own_min;
   vr_float4 own_max;
+  /* VR_MODE_BRICK: the whole grid's origin and the whole-grid index of the brick's voxel 0 (as
+   * floats): primary samples take their voxel coordinates in the whole grid, less brick_lo (an
+   * exact subtraction), so they equal one process's bit for bit. */
+  vr_float4 whole_origin;
+  vr_float4 brick_lo;
 } RenderParams;
 
 /* The owned box's bound at a face of the whole volume: finite, so the comparisons hold under any
@@ -159,7 +164,7 @@ VR_NAMESPACE_END
 static_assert(sizeof(vr::gpu::VolumeDesc) == 112, "VolumeDesc layout");
 static_assert(offsetof(vr::gpu::VolumeDesc, max_gradient_norm) == 96, "VolumeDesc layout");
 static_assert(sizeof(vr::gpu::CameraDesc) == 80, "CameraDesc layout");
-static_assert(sizeof(vr::gpu::RenderParams) == 480, "RenderParams layout");
+static_assert(sizeof(vr::gpu::RenderParams) == 512, "RenderParams layout");
 static_assert(offsetof(vr::gpu::RenderParams, own_min) == 448, "RenderParams layout");
 static_assert(offsetof(vr::gpu::RenderParams, light_grid) == 336, "RenderParams layout");
 static_assert(offsetof(vr::gpu::RenderParams, camera) == 112, "RenderParams layout");

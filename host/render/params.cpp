@@ -79,6 +79,8 @@ gpu::RenderParams make_render_params(const RenderSettings& s, const Camera& c, c
     hi = s.brick->whole_max;
     p.own_min = {{s.brick->own_min.x, s.brick->own_min.y, s.brick->own_min.z, 0.0f}};
     p.own_max = {{s.brick->own_max.x, s.brick->own_max.y, s.brick->own_max.z, 0.0f}};
+    p.whole_origin = {{s.brick->whole_min.x, s.brick->whole_min.y, s.brick->whole_min.z, 0.0f}};
+    p.brick_lo = {{float(s.brick->lo.x), float(s.brick->lo.y), float(s.brick->lo.z), 0.0f}};
   }
   clip_box(s.clips, lo, hi);
   p.clip_min = {{lo.x, lo.y, lo.z, 0.0f}};

@@ -61,6 +61,7 @@ VoxelBox brick_read_region(const KdBricks& bricks, int rank) {
 RenderSettings::Brick brick_view(const KdBricks& bricks, int rank, glm::vec3 origin, glm::vec3 spacing) {
   const VoxelBox& o = bricks.owned.at(size_t(rank));
   RenderSettings::Brick b;
+  b.lo = brick_read_region(bricks, rank).lo;
   // Positions as Volume::position computes them, so neighbours' planes are the same floats.
   b.whole_min = origin;
   b.whole_max = origin + glm::vec3(bricks.dims - 1) * spacing;

@@ -44,7 +44,7 @@ KdBricks kd_split(glm::ivec3 dims, glm::dvec3 spacing, int ranks);
 VoxelBox brick_read_region(const KdBricks& bricks, int rank);
 
 // What rank `rank` owns in world space, for a whole grid at `origin` with `spacing` (the world
-// placement of every rank's volume: the same floats everywhere).
+// placement of every rank's volume: the same floats everywhere); lo is its read region's.
 RenderSettings::Brick brick_view(const KdBricks& bricks, int rank, glm::vec3 origin, glm::vec3 spacing);
 
 // The ranks front (nearest the eye) to back: at each cut the side the camera looks from comes

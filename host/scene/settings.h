@@ -82,8 +82,10 @@ struct RenderSettings {
   // whole_min..whole_max, and this process takes the samples of the whole volume's rays that lie
   // in own_min <= p < own_max (VR_BRICK_UNBOUNDED at the whole volume's faces). Projections then
   // produce their raw value per pixel (DeviceRenderer::classify_projection).
+  // lo: the whole grid's index of the brick's voxel 0 (its samples take whole-grid coordinates).
   struct Brick {
     glm::vec3 whole_min{0.0f}, whole_max{0.0f}, own_min{0.0f}, own_max{0.0f};
+    glm::ivec3 lo{0};
   };
   std::optional<Brick> brick;
 };

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # `volrender-mpi render --distribute frames` under mpirun (ctest "mpi: render --distribute"):
 # frames byte-identical to one volrender process for P = 2 and 3 (a turntable and a series);
-# every failure (a bad file before any frame, a frame that cannot be written on one rank, an
-# unimplemented mode, a video (one file, several writers), a usage error) ends all ranks with exit 2, one line on stderr, no frame.
+# every failure (a bad file before any frame, a frame that cannot be written on one rank, a
+# video (one file, several writers), a usage error) ends all ranks with exit 2, one line on
+# stderr, no frame. --distribute bricks: test_bricks.sh.
 #   test_render.sh MPIEXEC VOLRENDER_MPI VOLRENDER WORKDIR
 set -uo pipefail
 mpiexec=$1 vmpi=$2 vr=$3 work=$4
@@ -64,8 +65,6 @@ expect_failure "bad last file" "missing.bin" "$work/bad" \
 mkdir -p "$work/late/t_0001.png"
 expect_failure "unwritable frame on one rank" "t_0001.png" "$work/late" \
   render --volume "$bucky" "${scene[@]}" --frames 3 --out "$work/late/t.png"
-expect_failure "bricks" "bricks" "$work/bad" \
-  render --distribute bricks --volume "$bucky" "${scene[@]}" --out "$work/bad/b.png"
 expect_failure "video" "one video" "$work/bad" \
   render --volume "$bucky" "${scene[@]}" --frames 2 --out "$work/bad/v.mp4"
 expect_failure "usage error" "usage error" "$work/bad" \

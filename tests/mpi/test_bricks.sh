@@ -1,0 +1,89 @@
+#!/usr/bin/env bash
+# `volrender-mpi render --distribute bricks` under mpirun (ctest "mpi: render --distribute bricks"):
+# the composited image equals one volrender process's within 1e-5 per channel with early
+# termination off (1/255 with it on) for P = 1..5; every blend mode at P = 3; an odd-sized
+# volume read from gzip NRRD (decoded as a stream) and an anisotropic headerless raw volume
+# (read by seeking) with an orthographic, clipped view; each rank's device bytes about 1/P of
+# the volume plus ghosts (bench); a failing rank (a NaN in one brick only), shadows and
+# --procedural end all ranks with exit 2, one line on stderr, no output.
+#   test_bricks.sh MPIEXEC VOLRENDER_MPI VOLRENDER WORKDIR
+set -uo pipefail
+mpiexec=$1 vmpi=$2 vr=$3 work=$4
+root=$(cd "$(dirname "$0")/../.." && pwd)
+rm -rf "$work" && mkdir -p "$work" || exit 1
+failures=0
+fail() { echo "test_bricks.sh: FAILED: $*" >&2; failures=$((failures + 1)); }
+mpi() { local np=$1; shift; "$mpiexec" -q -np "$np" --oversubscribe "$vmpi" "$@"; }
+
+iron=$root/data/derived/ironProt_68x68x68.a5.bin       # 68^3, densities as stored
+carotid=$root/data/derived/carotid_76x49x45.a5.bin     # odd sizes
+scene=(--width 96 --height 96 --backend opencl)
+
+# same NAME TOL ONE.pfm MANY.pfm: max |difference| per channel within TOL.
+same() {
+  local err
+  err=$("$vr" diff "$3" "$4" 2>&1 | awk '/^max_abs_error:/ {print $2}')
+  [[ -n $err ]] || { fail "$1: no image to compare ($3, $4)"; return; }
+  awk -v e="$err" -v t="$2" 'BEGIN { exit !(e <= t) }' || fail "$1: max_abs_error $err > $2"
+  echo "test_bricks.sh: $1: max_abs_error $err (tolerance $2)"
+}
+# case NAME NP TOL VOLUME_ARGS... -- RENDER_ARGS...: one process vs NP ranks.
+case_() {
+  local name=$1 np=$2 tol=$3
+  shift 3
+  local args=("$@")
+  "$vr" render "${args[@]}" "${scene[@]}" --out "$work/$name.one.pfm" 2>/dev/null || { fail "$name: volrender"; return; }
+  mpi "$np" render --distribute bricks "${args[@]}" "${scene[@]}" --out "$work/$name.pfm" || { fail "$name: volrender-mpi -np $np"; return; }
+  same "$name" "$tol" "$work/$name.one.pfm" "$work/$name.pfm"
+}
+
+off=(--early-termination 1)
+for np in 1 2 3 4 5; do
+  case_ "composite-P$np" "$np" 1e-5 --volume "$iron" "${off[@]}"
+done
+case_ "early-termination-P3" 3 0.0039216 --volume "$iron" --early-termination 0.95
+for blend in mip minip average isosurface; do
+  case_ "$blend-P3" 3 1e-5 --volume "$iron" --blend "$blend" --iso 0.3 --colormap viridis --opacity-points 0:0,1:1
+done
+case_ "backward-tf-P3" 3 1e-5 --volume "$iron" --composite backward --colormap inferno \
+  --opacity-points 0:0,0.2:0,0.5:0.05,1:0.6 --gradients on-the-fly
+# Odd-sized, from gzip NRRD (values mapped by the file's min..max: the ranks reduce it).
+"$vr" convert "$carotid" "$work/carotid.nrrd" --encoding gzip >/dev/null || fail "convert carotid"
+case_ "odd-gzip-P4" 4 1e-5 --volume "$work/carotid.nrrd" "${off[@]}" --azimuth 40 --elevation 25
+# Anisotropic headerless raw (the .bin's payload), orthographic and clipped.
+tail -c +25 "$iron" >"$work/iron.raw"
+raw=(--volume "$work/iron.raw" --dims 68,68,68 --dtype float32 --spacing 1,1.5,2.5)
+case_ "anisotropic-raw-P3" 3 1e-5 "${raw[@]}" "${off[@]}" --projection orthographic --azimuth 30 --clip y:0.05:0.3
+
+# Device bytes: each rank about 1/P of one process's, plus its ghost layers.
+bytes() { awk '/^ *[0-9]+ +[0-9]+ +[0-9]+ +[0-9]+ / {print $4}'; }
+whole=$(mpi 1 bench --distribute bricks --volume "$iron" "${scene[@]}" --repeat 1 | bytes)
+per=$(mpi 4 bench --distribute bricks --volume "$iron" "${scene[@]}" --repeat 1 | tee "$work/bench4.txt" | bytes)
+[[ -n $whole && $(wc -w <<<"$per") == 4 ]] || fail "bench: no device bytes ($whole / $per)"
+for b in $per; do
+  # 68^3 in 4 bricks of 34x34x68 voxel steps: 36..37 voxels a side with ghosts: 1.15-1.2 x 1/4.
+  awk -v b="$b" -v w="$whole" 'BEGIN { r = b / (w / 4); exit !(r > 1.05 && r < 1.3) }' ||
+    fail "bench: a rank's device bytes $b are not ~1/4 of $whole plus ghosts"
+done
+echo "test_bricks.sh: device bytes: whole $whole, per rank of 4: $per"
+
+# expect_failure NAME EXPECT_IN_MESSAGE ARGS...: exit 2, one line naming the problem, no output.
+expect_failure() {
+  local name=$1 expect=$2 rc=0
+  shift 2
+  mkdir -p "$work/bad"
+  mpi 3 "$@" 2>"$work/err" >/dev/null || rc=$?
+  [[ $rc == 2 ]] || fail "$name: exit $rc, not 2"
+  [[ $(wc -l <"$work/err") == 1 ]] || fail "$name: stderr is not one line: $(cat "$work/err")"
+  grep -q "^volrender: .*$expect" "$work/err" || fail "$name: stderr does not name '$expect': $(cat "$work/err")"
+  [[ -z $(ls "$work/bad") ]] || fail "$name: output left behind: $(ls "$work/bad")"
+}
+# A NaN in the last voxel: only the ranks whose region holds it fail (the others read no NaN).
+cp "$work/iron.raw" "$work/nan.raw" && printf '\x00\x00\xc0\x7f' | dd of="$work/nan.raw" bs=1 seek=$((4 * (68 * 68 * 68 - 1))) conv=notrunc status=none
+expect_failure "NaN in one brick" "NaN" render --distribute bricks --volume "$work/nan.raw" --dims 68,68,68 --dtype float32 "${scene[@]}" --out "$work/bad/n.png"
+expect_failure "shadows" "shadows" render --distribute bricks --volume "$iron" --shadows rays "${scene[@]}" --out "$work/bad/s.png"
+expect_failure "procedural" "--volume file" render --distribute bricks --procedural sphere "${scene[@]}" --out "$work/bad/p.png"
+
+if ((failures)); then exit 1; fi
+rm -rf "$work"
+echo "test_bricks.sh: all checks passed"
