@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # `volrender-mpi render --distribute bricks` under mpirun (ctest "mpi: render --distribute bricks"):
 # the composited image equals one volrender process's within 1e-5 per channel with early
-# termination off (1/255 with it on) for P = 1..5; every blend mode at P = 3; an odd-sized
+# termination off (1/255 with it on) for P = 1..5; every blend mode at P = 3 (also on rays whose
+# samples all lie on voxel planes, brick faces included); an odd-sized
 # volume read from gzip NRRD (decoded as a stream) and an anisotropic headerless raw volume
 # (read by seeking) with an orthographic, clipped view; each rank's device bytes about 1/P of
 # the volume plus ghosts (bench); a failing rank (a NaN in one brick only), shadows and
@@ -54,6 +55,16 @@ case_ "odd-gzip-P4" 4 1e-5 --volume "$work/carotid.nrrd" "${off[@]}" --azimuth 4
 tail -c +25 "$iron" >"$work/iron.raw"
 raw=(--volume "$work/iron.raw" --dims 68,68,68 --dtype float32 --spacing 1,1.5,2.5)
 case_ "anisotropic-raw-P3" 3 1e-5 "${raw[@]}" "${off[@]}" --projection orthographic --azimuth 30 --clip y:0.05:0.3
+
+# Rays along x through a 65^3 grid (spacing 1/64) from x = -2 with dt = 1/64: every sample lies
+# exactly on a voxel plane, the bricks' faces included, so a closed owned interval (a sample
+# taken twice) or ghost width 1 (a gradient at the isosurface refinement across a face) shows.
+head -c $((4 * 65 * 65 * 65)) "$work/iron.raw" >"$work/cube65.raw"
+planes=(--volume "$work/cube65.raw" --dims 65,65,65 --dtype float32 --projection orthographic
+  --camera-pos -2,0.5,0.5 --look-at 0,0.5,0.5 --dt 0.015625 "${off[@]}")
+for blend in composite average isosurface; do
+  case_ "planes-$blend-P3" 3 1e-5 "${planes[@]}" --blend "$blend" --iso 0.3
+done
 
 # Device bytes: each rank about 1/P of one process's, plus its ghost layers.
 bytes() { awk '/^ *[0-9]+ +[0-9]+ +[0-9]+ +[0-9]+ / {print $4}'; }
