@@ -82,6 +82,13 @@ if render_help=$("$exe" render --help 2>/dev/null); then
     commands+=("$scene --out $out/r.exr" "$scene --colormap viridis --density-fetch image --out $out/r.pfm --depth $out/d.pfm")
     for blend in mip minip average isosurface; do commands+=("$scene --blend $blend --out $out/r.exr"); done
   fi
+  # Sort-last bricks (VR_MODE_BRICK, classify_projection): volrender-mpi as one MPI process
+  # (a singleton, no mpirun), which renders its one brick through the brick kernels.
+  if [[ -x "$build/volrender-mpi" ]]; then
+    bricks="render --distribute bricks --volume $bucky --width 16 --height 12 --dt 0.02"
+    commands+=("mpi:$bricks --out $out/b.pfm" "mpi:$bricks --blend average --out $out/b.pfm"
+               "mpi:$bricks --blend isosurface --composite backward --out $out/b.pfm")
+  fi
 else
   echo "oclgrind: no 'volrender render' in this build: gradient kernels only"
 fi
@@ -109,7 +116,16 @@ for cmd in "${commands[@]}"; do
   # shellcheck disable=SC2086  # the command is a list of words by design
   run_checks=("${checks[@]}")
   [[ "$cmd" == *"--density-fetch image"* ]] && run_checks=(--check-api --data-races --build-options -cl-opt-disable)
-  oclgrind "${run_checks[@]}" --log "$log" "$exe" $cmd >"$logs/$n.out" 2>&1 || rc=$?
+  bin=$exe
+  env=()
+  if [[ "$cmd" == mpi:* ]]; then
+    bin=$build/volrender-mpi
+    cmd=${cmd#mpi:}
+    # OpenMPI's hwloc probes OpenCL devices with vendor queries the simulator refuses
+    # (CL_INVALID_VALUE from clGetDeviceInfo, not volrender's calls): without its OpenCL plugin.
+    env=(HWLOC_COMPONENTS=-opencl)
+  fi
+  env "${env[@]}" oclgrind "${run_checks[@]}" --log "$log" "$bin" $cmd >"$logs/$n.out" 2>&1 || rc=$?
   if ((rc != 0)); then
     echo "oclgrind: FAIL (exit $rc): volrender $cmd" >&2
     tail -n 5 "$logs/$n.out" >&2
@@ -122,7 +138,7 @@ for cmd in "${commands[@]}"; do
     echo "oclgrind: FAIL: volrender $cmd did not run on the Oclgrind simulator" >&2
     fail=1
   else
-    printf 'oclgrind: ok %3ds  volrender %s\n' $((SECONDS - t0)) "${cmd//$out\//}"
+    printf 'oclgrind: ok %3ds  %s %s\n' $((SECONDS - t0)) "$(basename "$bin")" "${cmd//$out\//}"
   fi
 done
 echo "oclgrind: $n commands in $((SECONDS - start))s, logs in $logs"

@@ -71,6 +71,21 @@ TEST_CASE("k-d split: every voxel and every cell owned once, reads within 2 ghos
   CHECK_THROWS_AS(kd_split(glm::ivec3(3, 2, 1), glm::dvec3(1.0), 3), InputError);
 }
 
+TEST_CASE("k-d split: README's figure (P = 5 on 60 x 40 voxel steps) and its visibility order", "[bricks]") {
+  const KdBricks b = kd_split(glm::ivec3(61, 41, 1), glm::dvec3(1.0), 5);
+  REQUIRE(b.splits.size() == 4);
+  const int want[4][2] = {{0, 24}, {1, 20}, {1, 13}, {0, 42}};  // (axis, plane) in split order
+  for (int i = 0; i < 4; ++i) {
+    CHECK(b.splits[size_t(i)].axis == want[i][0]);
+    CHECK(b.splits[size_t(i)].plane == want[i][1]);
+  }
+  Camera cam;
+  cam.position = {30.0f, 100.0f, 0.0f};
+  cam.look_at = {30.0f, 20.0f, 0.0f};
+  cam.up = {0.0f, 0.0f, 1.0f};
+  CHECK(visibility_order(b, glm::vec3(0.0f), glm::vec3(1.0f), cam) == std::vector<int>{3, 4, 2, 1, 0});
+}
+
 TEST_CASE("visibility order: the side of each cut nearer the eye first", "[bricks]") {
   const KdBricks bricks = kd_split(glm::ivec3(33, 9, 9), glm::dvec3(1.0), 3);  // cuts across x only
   REQUIRE(bricks.splits.size() == 2);
