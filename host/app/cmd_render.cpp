@@ -135,10 +135,11 @@ void render_bricks(const SceneArgs& a, RenderGroup& group) {
   if (!a.run.sequence.empty())
     throw InputError("--distribute bricks reads one --volume file by region (not --sequence)");
   check_outputs(a, group);
+  if (video_codec_for(a.run.out)) throw InputError("--distribute bricks writes images (.png, .pfm), not a video");
   if (!a.run.depth.empty() || lower_extension(a.run.out) == "exr")
     throw InputError("--distribute bricks writes no depth yet (--depth, .exr): use .png or .pfm");
-  BrickScene scene = prepare_bricks(a.volume, a.device, a.render, group);
   const EncodeOptions enc = a.render.encode_options();
+  BrickScene scene = prepare_bricks(a.volume, a.device, a.render, group);
   RenderSettings& s = scene.settings;
   const float base_azimuth = s.camera.azimuth.value_or(0.0f);
   for (int f = 0; f < count; ++f) {

@@ -5,7 +5,7 @@
 # samples all lie on voxel planes, brick faces included); an odd-sized
 # volume read from gzip NRRD (decoded as a stream) and an anisotropic headerless raw volume
 # (read by seeking) with an orthographic, clipped view; each rank's device bytes about 1/P of
-# the volume plus ghosts (bench); a failing rank (a NaN in one brick only), shadows and
+# the volume plus ghosts (bench); a turntable; a failing rank (a NaN in one brick only), shadows, video and
 # --procedural end all ranks with exit 2, one line on stderr, no output.
 #   test_bricks.sh MPIEXEC VOLRENDER_MPI VOLRENDER WORKDIR
 set -uo pipefail
@@ -56,6 +56,14 @@ tail -c +25 "$iron" >"$work/iron.raw"
 raw=(--volume "$work/iron.raw" --dims 68,68,68 --dtype float32 --spacing 1,1.5,2.5)
 case_ "anisotropic-raw-P3" 3 1e-5 "${raw[@]}" "${off[@]}" --projection orthographic --azimuth 30 --clip y:0.05:0.3
 
+# A turntable: every frame composited (one checkpoint per frame on every rank).
+mkdir -p "$work/turn1" "$work/turn2"
+"$vr" render --volume "$iron" "${scene[@]}" "${off[@]}" --frames 2 --out "$work/turn1/t.pfm" 2>/dev/null || fail "volrender turntable"
+mpi 2 render --distribute bricks --volume "$iron" "${scene[@]}" "${off[@]}" --frames 2 --out "$work/turn2/t.pfm" ||
+  fail "volrender-mpi -np 2 turntable"
+for f in t_0000.pfm t_0001.pfm; do same "turntable-P2 $f" 1e-5 "$work/turn1/$f" "$work/turn2/$f"; done
+[[ $(ls "$work/turn2" | wc -l) == 2 ]] || fail "turntable: $(ls "$work/turn2" | wc -l) files, not 2"
+
 # Rays along x through a 65^3 grid (spacing 1/64) from x = -2 with dt = 1/64: every sample lies
 # exactly on a voxel plane, the bricks' faces included, so a closed owned interval (a sample
 # taken twice) or ghost width 1 (a gradient at the isosurface refinement across a face) shows.
@@ -93,6 +101,7 @@ expect_failure() {
 cp "$work/iron.raw" "$work/nan.raw" && printf '\x00\x00\xc0\x7f' | dd of="$work/nan.raw" bs=1 seek=$((4 * (68 * 68 * 68 - 1))) conv=notrunc status=none
 expect_failure "NaN in one brick" "NaN" render --distribute bricks --volume "$work/nan.raw" --dims 68,68,68 --dtype float32 "${scene[@]}" --out "$work/bad/n.png"
 expect_failure "shadows" "shadows" render --distribute bricks --volume "$iron" --shadows rays "${scene[@]}" --out "$work/bad/s.png"
+expect_failure "video" "video" render --distribute bricks --volume "$iron" "${scene[@]}" --frames 2 --out "$work/bad/v.mp4"
 expect_failure "procedural" "--volume file" render --distribute bricks --procedural sphere "${scene[@]}" --out "$work/bad/p.png"
 
 if ((failures)); then exit 1; fi
