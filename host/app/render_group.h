@@ -1,10 +1,10 @@
 // How `render` shares its frames among cooperating processes. volrender runs alone (LocalGroup:
 // every frame, nothing to agree on); volrender-mpi (host/mpi/) passes a group of MPI ranks, so
 // this layer never includes mpi.h. Every process runs the same command line; each renders the
-// frames mine() gives it and writes them itself.
+// frames mine() gives it and writes them itself, or (bricks) its brick of every frame, which the
+// group combines for process 0 to write.
 #pragma once
 #include <array>
-#include <stdexcept>
 #include <string>
 #include <vector>
 

@@ -5,7 +5,6 @@
 #include <vector>
 
 #include "mpi/compositor.h"
-
 #include "util/error.h"
 
 namespace vr::mpi {
@@ -38,8 +37,6 @@ void RenderGroup::inputs_checked() {
     throw Error(agreed.exit_code, "another rank failed");  // replaced by failure_ in finish()
   }
 }
-
-void RenderGroup::check_mode() const {}
 
 void RenderGroup::checkpoint() {
   const app::Outcome agreed = agree(comm_, {});

@@ -27,7 +27,6 @@ class RenderGroup : public app::RenderGroup {
   int rank() const override { return rank_; }
   int size() const override { return size_; }
   void inputs_checked() override;
-  void check_mode() const override;
   bool bricks() const override { return mode == "bricks"; }
   void plan_checkpoints(int n) override { planned_ = n; }
   void checkpoint() override;

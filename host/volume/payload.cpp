@@ -6,8 +6,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
-#include <optional>
 #include <limits>
+#include <optional>
 
 #include <zlib.h>
 
