@@ -4,7 +4,7 @@
 # termination off (1/255 with it on) for P = 1..5; every blend mode at P = 3 (also on rays whose
 # samples all lie on voxel planes, brick faces included); an odd-sized
 # volume read from gzip NRRD (decoded as a stream) and an anisotropic headerless raw volume
-# (read by seeking) with an orthographic, clipped view; each rank's device bytes about 1/P of
+# (read by seeking) with an orthographic, clipped, jittered view; each rank's device bytes about 1/P of
 # the volume plus ghosts (bench); a turntable; a failing rank (a NaN in one brick only), shadows, video and
 # --procedural end all ranks with exit 2, one line on stderr, no output.
 #   test_bricks.sh MPIEXEC VOLRENDER_MPI VOLRENDER WORKDIR
@@ -54,7 +54,8 @@ case_ "odd-gzip-P4" 4 1e-5 --volume "$work/carotid.nrrd" "${off[@]}" --azimuth 4
 # Anisotropic headerless raw (the .bin's payload), orthographic and clipped.
 tail -c +25 "$iron" >"$work/iron.raw"
 raw=(--volume "$work/iron.raw" --dims 68,68,68 --dtype float32 --spacing 1,1.5,2.5)
-case_ "anisotropic-raw-P3" 3 1e-5 "${raw[@]}" "${off[@]}" --projection orthographic --azimuth 30 --clip y:0.05:0.3
+case_ "anisotropic-raw-P3" 3 1e-5 "${raw[@]}" "${off[@]}" --projection orthographic --azimuth 30 --clip y:0.05:0.3 \
+  --jitter --frame 3
 
 # A turntable: every frame composited (one checkpoint per frame on every rank).
 mkdir -p "$work/turn1" "$work/turn2"
