@@ -384,7 +384,7 @@ __kernel void render_image(__global const float* density, __global const float4*
     const int count = span >= 0.0f ? (int)span + 1 : 0;
 #if VR_MODE_BRICK
     /* The samples k_lo .. k_hi-1 cover the owned box (cut by the clipped box) with two samples
-     * of margin before and one after, for rounding; brick_owns decides each one. */
+     * of margin on each side, for rounding; brick_owns decides each one. */
     int k_lo = count, k_hi = count;
     {
       const float3 bmin = fmax(P->own_min.xyz, P->clip_min.xyz), bmax = fmin(P->own_max.xyz, P->clip_max.xyz);

@@ -6,7 +6,8 @@
 # volume read from gzip NRRD (decoded as a stream) and an anisotropic headerless raw volume
 # (read by seeking) with an orthographic, clipped, jittered view; each rank's device bytes about 1/P of
 # the volume plus ghosts (bench); a turntable; a failing rank (a NaN in one brick only), shadows, video and
-# --procedural end all ranks with exit 2, one line on stderr, no output.
+# --procedural end all ranks with exit 2, one line on stderr, no output; so does a rank that
+# fails on its own after the inputs were agreed (no device, kernels that do not build).
 #   test_bricks.sh MPIEXEC VOLRENDER_MPI VOLRENDER WORKDIR
 set -uo pipefail
 mpiexec=$1 vmpi=$2 vr=$3 work=$4
@@ -104,6 +105,30 @@ expect_failure "NaN in one brick" "NaN" render --distribute bricks --volume "$wo
 expect_failure "shadows" "shadows" render --distribute bricks --volume "$iron" --shadows rays "${scene[@]}" --out "$work/bad/s.png"
 expect_failure "video" "video" render --distribute bricks --volume "$iron" "${scene[@]}" --frames 2 --out "$work/bad/v.mp4"
 expect_failure "procedural" "--volume file" render --distribute bricks --procedural sphere "${scene[@]}" --out "$work/bad/p.png"
+
+# One rank of 3 fails after the inputs were agreed (MPMD: its own environment): no device for
+# it (before the upload's checkpoint), or kernels that do not build (at the first frame's render,
+# also in bench): every rank ends with that rank's exit code, nothing written, no hang.
+printf 'this is not OpenCL;\n' >"$work/broken.cl"
+mkdir -p "$work/kernels" && cp "$root"/kernels/* "$work/kernels/" && cat "$work/broken.cl" >>"$work/kernels/raymarch.cl"
+expect_late_failure() {
+  local name=$1 code=$2 expect=$3 env=$4 rc=0
+  shift 4
+  mkdir -p "$work/bad"
+  timeout 100 "$mpiexec" -q --oversubscribe -np 2 "$vmpi" "$@" : -np 1 -x "$env" -x VOLRENDER_CACHE_DIR=off "$vmpi" "$@" \
+    2>"$work/err" >/dev/null || rc=$?
+  [[ $rc == "$code" ]] || fail "$name: exit $rc, not $code"
+  # One message (a build log may follow it; PoCL's compiler may print "N errors generated").
+  grep -q "^volrender: .*$expect" "$work/err" || fail "$name: stderr does not name '$expect': $(head -n 3 "$work/err")"
+  [[ $(grep -c '^volrender:' "$work/err") == 1 ]] || fail "$name: not one message: $(cat "$work/err")"
+  [[ -z $(ls "$work/bad") ]] || fail "$name: output left behind: $(ls "$work/bad")"
+}
+expect_late_failure "no device on one rank" 3 "no OpenCL device" VOLRENDER_DEVICE=no-such-device \
+  render --distribute bricks --volume "$iron" "${scene[@]}" --out "$work/bad/d.png"
+expect_late_failure "kernel build fails on one rank" 4 "kernel build failed" VOLRENDER_KERNEL_DIR="$work/kernels" \
+  render --distribute bricks --volume "$iron" "${scene[@]}" --frames 2 --out "$work/bad/k.png"
+expect_late_failure "bench: kernel build fails on one rank" 4 "kernel build failed" VOLRENDER_KERNEL_DIR="$work/kernels" \
+  bench --distribute bricks --volume "$iron" "${scene[@]}" --repeat 1
 
 if ((failures)); then exit 1; fi
 rm -rf "$work"
