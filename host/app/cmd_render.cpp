@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <memory>
 
+#include "app/bricks.h"
 #include "app/commands.h"
 #include "app/measure.h"
 #include "app/options.h"
@@ -11,7 +12,6 @@
 #include "image/compare.h"
 #include "image/video.h"
 #include "reference/backend.h"
-#include "app/bricks.h"
 #include "render/device_backend.h"
 #include "util/error.h"
 #include "util/interrupt.h"

@@ -191,7 +191,8 @@ StoredGrid load_stored_grid(const std::string& path, const LoadOptions& options)
                  : format == "vdb"       ? formats::read_vdb(path, options)
                  : format == "nvdb"      ? formats::read_nvdb(path, options)
                                          : formats::read_vtk(path, options);
-  if (options.region && !g.region) g = crop(g, options.region(g.dims, g.spacing));  // any reader without it
+  // Every reader reads by region (payload.cpp, vdb.cpp); one that did not would be cropped here.
+  if (options.region && !g.region) g = crop(g, options.region(g.dims, g.spacing));
   check_geometry(g);
   check_finite(g, options);
   return g;
