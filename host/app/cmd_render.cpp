@@ -2,7 +2,7 @@
 #include <cstdio>
 #include <memory>
 
-#include "app/bricks.h"
+#include "app/brick_scene.h"
 #include "app/commands.h"
 #include "app/measure.h"
 #include "app/options.h"
@@ -126,7 +126,7 @@ void render_frames(const SceneArgs& a, const Volume& first, RenderSettings s, co
   if (video) video->finish();
 }
 
-// --distribute bricks (volrender-mpi, README "MPI"): app/bricks.h prepares this process's
+// --distribute bricks (volrender-mpi, README "MPI"): app/brick_scene.h prepares this process's
 // brick; process 0 writes each combined frame.
 void render_bricks(const SceneArgs& a, RenderGroup& group) {
   const bool turntable = a.run.frames > 0;

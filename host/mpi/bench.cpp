@@ -5,7 +5,7 @@
 #include <memory>
 #include <numeric>
 
-#include "app/bricks.h"
+#include "app/brick_scene.h"
 #include "app/options.h"
 #include "app/render_options.h"
 #include "mpi/compositor.h"

@@ -1,5 +1,5 @@
-// This process's brick of a sort-last render (app/bricks.h).
-#include "app/bricks.h"
+// This process's brick of a sort-last render (app/brick_scene.h).
+#include "app/brick_scene.h"
 
 #include <chrono>
 

@@ -1,5 +1,5 @@
-// The k-d split of sort-last bricks (scene/bricks.h).
-#include "scene/bricks.h"
+// The k-d split of sort-last bricks (scene/kd_bricks.h).
+#include "scene/kd_bricks.h"
 
 #include <algorithm>
 #include <cmath>
