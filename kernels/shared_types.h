@@ -143,11 +143,28 @@ typedef struct RenderParams {
    * [max(c*w-1, 0), min((c+1)*w+1, n-1)] on each axis, both ends included. */
   vr_int4 macro_dims;
   VolumeDesc light_grid; /* the light transmittance grid of VR_SHADOWS_VOLUME */
+  /* Sort-last bricks (VR_MODE_BRICK, volrender-mpi --distribute bricks): the part of world space
+   * this brick owns, half-open on every axis: a sample at p is taken iff own_min <= p < own_max
+   * (+-VR_BRICK_UNBOUNDED at the whole volume's faces), so the bricks partition space and each
+   * sample of the whole ray is taken by exactly one brick. clip_min/clip_max stay the whole
+   * (clipped) volume's box, so t_start and every sample position are the undivided ray's; the
+   * volume descriptor is the brick's (plus ghost layers), which the fetches read. */
+  vr_float4 own_min;
+  vr_float4 own_max;
+  /* VR_MODE_BRICK: the whole grid's origin and the whole-grid index of the brick's voxel 0 (as
+   * floats): primary samples take their voxel coordinates in the whole grid, less brick_lo (an
+   * exact subtraction), so they equal one process's bit for bit. */
+  vr_float4 whole_origin;
+  vr_float4 brick_lo;
   /* VR_STORAGE_BRICKS: bricks per axis (= macro_dims.xyz; w unused) and where the parts of the
    * brick buffer start, in floats: x = the constant table, y = the atlas (the index is at 0). */
   vr_int4 brick_grid;
   vr_int4 brick_layout;
 } RenderParams;
+
+/* The owned box's bound at a face of the whole volume: finite, so the comparisons hold under any
+ * floating-point build options. */
+#define VR_BRICK_UNBOUNDED 3.0e38f
 
 VR_NAMESPACE_END
 
@@ -156,8 +173,9 @@ VR_NAMESPACE_END
 static_assert(sizeof(vr::gpu::VolumeDesc) == 112, "VolumeDesc layout");
 static_assert(offsetof(vr::gpu::VolumeDesc, max_gradient_norm) == 96, "VolumeDesc layout");
 static_assert(sizeof(vr::gpu::CameraDesc) == 80, "CameraDesc layout");
-static_assert(sizeof(vr::gpu::RenderParams) == 480, "RenderParams layout");
-static_assert(offsetof(vr::gpu::RenderParams, brick_grid) == 448, "RenderParams layout");
+static_assert(sizeof(vr::gpu::RenderParams) == 544, "RenderParams layout");
+static_assert(offsetof(vr::gpu::RenderParams, own_min) == 448, "RenderParams layout");
+static_assert(offsetof(vr::gpu::RenderParams, brick_grid) == 512, "RenderParams layout");
 static_assert(offsetof(vr::gpu::RenderParams, light_grid) == 336, "RenderParams layout");
 static_assert(offsetof(vr::gpu::RenderParams, camera) == 112, "RenderParams layout");
 static_assert(offsetof(vr::gpu::RenderParams, light_position) == 192, "RenderParams layout");
