@@ -60,6 +60,8 @@ static_assert(sizeof(vr_int4) == 16 && alignof(vr_int4) == 16, "int4 layout");
 #define VR_GRADIENTS_ON_THE_FLY 1 /* from the density at each shaded sample (4 bytes a voxel) */
 #define VR_DENSITY_BUFFER 0 /* primary-ray densities interpolated in code from the float buffer */
 #define VR_DENSITY_IMAGE 1  /* ... read from a 3-D image with the device's sampler (texture units) */
+#define VR_STORAGE_DENSE 0  /* the volume as x-fastest buffers over the whole box */
+#define VR_STORAGE_BRICKS 1 /* an index of 8^3 bricks, constants and an atlas (kernels/common.cl) */
 
 /* Shading switches of the tf classifier and the isosurface (RenderParams.shading_flags). */
 #define VR_SHADE_LIGHTING 1         /* ambient/diffuse/specular; off: the TF colour alone */
@@ -68,6 +70,9 @@ static_assert(sizeof(vr_int4) == 16 && alignof(vr_int4) == 16, "int4 layout");
 
 /* Macrocell edge in voxel steps for empty-space skipping (measurements: render/params.h). */
 #define VR_MACROCELL_SIZE 8
+
+/* Brick edge in voxel steps of VR_STORAGE_BRICKS: bricks are the macrocells (one min/max each). */
+#define VR_BRICK_SIZE VR_MACROCELL_SIZE
 
 /* Bisection steps that refine an isosurface hit between two samples. */
 #define VR_ISO_REFINE_STEPS 8
@@ -151,6 +156,10 @@ typedef struct RenderParams {
    * exact subtraction), so they equal one process's bit for bit. */
   vr_float4 whole_origin;
   vr_float4 brick_lo;
+  /* VR_STORAGE_BRICKS: bricks per axis (= macro_dims.xyz; w unused) and where the parts of the
+   * brick buffer start, in floats: x = the constant table, y = the atlas (the index is at 0). */
+  vr_int4 brick_grid;
+  vr_int4 brick_layout;
 } RenderParams;
 
 /* The owned box's bound at a face of the whole volume: finite, so the comparisons hold under any
@@ -164,8 +173,9 @@ VR_NAMESPACE_END
 static_assert(sizeof(vr::gpu::VolumeDesc) == 112, "VolumeDesc layout");
 static_assert(offsetof(vr::gpu::VolumeDesc, max_gradient_norm) == 96, "VolumeDesc layout");
 static_assert(sizeof(vr::gpu::CameraDesc) == 80, "CameraDesc layout");
-static_assert(sizeof(vr::gpu::RenderParams) == 512, "RenderParams layout");
+static_assert(sizeof(vr::gpu::RenderParams) == 544, "RenderParams layout");
 static_assert(offsetof(vr::gpu::RenderParams, own_min) == 448, "RenderParams layout");
+static_assert(offsetof(vr::gpu::RenderParams, brick_grid) == 512, "RenderParams layout");
 static_assert(offsetof(vr::gpu::RenderParams, light_grid) == 336, "RenderParams layout");
 static_assert(offsetof(vr::gpu::RenderParams, camera) == 112, "RenderParams layout");
 static_assert(offsetof(vr::gpu::RenderParams, light_position) == 192, "RenderParams layout");
