@@ -182,8 +182,8 @@ mutant minip-max raymarch.cl "[mip]" \
   'v = fmax(v == INFINITY ? rho : v, rho);' \
   "MinIP takes the maximum"
 mutant average-count raymarch.cl "[mip]" \
-  'v /= (float)count;' \
-  'v /= (float)(count + 1);' \
+  'v /= (float)n;' \
+  'v /= (float)(n + 1);' \
   "average divides by one sample too many"
 mutant iso-refine raymarch.cl "[tf]" \
   'if (rho_mid >= P->iso_value) {' \
