@@ -218,6 +218,25 @@ TEST_CASE("region reads equal the crop of the whole read, for every format", "[b
     write_vdb(dir / "v.vdb", v, 0.0);
     check_region_read(dir / "v.vdb", plain, box);
   }
+  // OpenVDB, active voxels far outside the region: a 4^3 block at the origin and one 200 voxels
+  // away. The region read reads the grid clipped to the region, not the far block.
+  {
+    StoredGrid far = ramp_grid(glm::ivec3(204, 4, 4), DType::float32);
+    for (size_t i = 0; i < far.voxel_count(); ++i) {
+      const size_t x = i % 204;
+      far.set<float>(i, x < 4 || x >= 200 ? 1.0f + float(i % 7) : 0.0f);  // zero: inactive
+    }
+    Volume v = volume_from_grid(far, plain);
+    write_vdb(dir / "far.vdb", v, 0.0);
+    const VoxelBox near{glm::ivec3(1, 0, 1), glm::ivec3(5, 3, 2)};
+    check_region_read(dir / "far.vdb", plain, near);
+    LoadOptions o = plain;
+    o.region = [&](glm::ivec3, glm::dvec3) { return near; };
+    const uint64_t whole = vdb_active_voxels_read(dir / "far.vdb", plain), part = vdb_active_voxels_read(dir / "far.vdb", o);
+    CHECK(whole == 2 * 64);
+    CHECK(part >= 3 * 4 * 2);  // the region's active voxels (x 1..3 of the near block)
+    CHECK(part <= 64);         // none of the far block
+  }
   // A region outside the grid is an input error.
   LoadOptions bad;
   bad.region = [](glm::ivec3 d, glm::dvec3) { return VoxelBox{glm::ivec3(0), d}; };

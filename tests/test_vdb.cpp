@@ -342,6 +342,67 @@ TEST_CASE("malformed, truncated and corrupted VDB files are refused with one lin
   CHECK(!std::filesystem::exists(dir / "cut.png"));
 }
 
+TEST_CASE("a VDB region read reads the chosen grid clipped to the region, with or without grid statistics", "[vdb][bricks]") {
+  TempDir dir;
+  // A scaled, translated double grid: two blocks 300 voxels apart, one a tile (a constant 8^3
+  // leaf pruned), beside a float grid of another name.
+  auto density = make_grid<openvdb::DoubleGrid>("density", openvdb::Coord(-3, 2, 0), openvdb::Coord(12, 9, 5), bump);
+  density->tree().addTile(1, openvdb::Coord(296, 0, 0), 0.75, true);
+  density->setTransform(scale_translate(0.5, 1.0, 2.0, -1.0, 3.0, 0.25));
+  auto other = make_grid<openvdb::FloatGrid>("other", openvdb::Coord(0), openvdb::Coord(300, 2, 2), bump);
+  const std::string with = dir / "with.vdb", without = dir / "without.vdb";
+  write_grids(with, {density, other});
+  {
+    openvdb::io::File file(without);
+    file.setGridStatsMetadataEnabled(false);  // no file_bbox_min/max, file_voxel_count
+    file.write({density, other});
+    file.close();
+  }
+  const LoadOptions plain;
+  const StoredGrid whole = load_stored_grid(with, plain);
+  REQUIRE(whole.dims == glm::ivec3(303 - -3 + 1, 9 - 0 + 1, 7 - 0 + 1));
+  // Regions in the index box (from -3, 0, 0): part of the near block (768 active voxels), the
+  // tile's edge (512), both; each with the most active voxels its clipped read may hold.
+  const uint64_t near_block = 16 * 8 * 6, tile = 512;
+  REQUIRE(density->activeVoxelCount() == near_block + tile);
+  const std::pair<VoxelBox, uint64_t> cases[] = {{VoxelBox{glm::ivec3(1, 3, 1), glm::ivec3(10, 9, 4)}, near_block},
+                                                 {VoxelBox{glm::ivec3(295, 0, 0), glm::ivec3(306, 9, 7)}, tile},
+                                                 {VoxelBox{glm::ivec3(0, 0, 0), glm::ivec3(306, 5, 3)}, near_block + tile}};
+  for (const auto& [r, most] : cases) {
+    CAPTURE(r.lo.x, r.hi.x);
+    LoadOptions o;
+    o.region = [&](glm::ivec3 d, glm::dvec3) {
+      CHECK(d == whole.dims);
+      return r;
+    };
+    const StoredGrid part = load_stored_grid(with, o), fallback = load_stored_grid(without, o);
+    CHECK(part.bytes == crop(whole, r).bytes);
+    CHECK(fallback.bytes == part.bytes);
+    CHECK(part.origin == whole.origin);
+    // At least the region's active (nonzero) voxels, at most the blocks it meets.
+    uint64_t inside = 0;
+    for (size_t i = 0; i < part.voxel_count(); ++i) inside += part.get<double>(i) != 0.0;
+    const uint64_t clipped = vdb_active_voxels_read(with, o);
+    CHECK(clipped >= inside);
+    CHECK(clipped <= most);
+    CHECK(vdb_active_voxels_read(without, o) == density->activeVoxelCount());  // no statistics: read whole
+  }
+  // --vdb-box and --grid select as in a whole read.
+  LoadOptions boxed;
+  boxed.grid = "other";
+  boxed.index_box = std::array<int, 6>{-2, 0, 0, 5, 3, 3};
+  const StoredGrid whole_box = load_stored_grid(with, boxed);
+  const VoxelBox r{glm::ivec3(1, 1, 1), glm::ivec3(7, 3, 2)};
+  boxed.region = [&](glm::ivec3, glm::dvec3) { return r; };
+  CHECK(load_stored_grid(with, boxed).bytes == crop(whole_box, r).bytes);
+  CHECK(vdb_active_voxels_read(with, boxed) < other->activeVoxelCount());
+  // An empty grid is refused as in a whole read.
+  write_grids(dir / "empty.vdb", {openvdb::FloatGrid::create(0.0f)});
+  LoadOptions any;
+  any.region = [&](glm::ivec3 d, glm::dvec3) { return VoxelBox{glm::ivec3(0), d - 1}; };
+  CHECK_THAT(load_error(dir / "empty.vdb", any), Catch::Contains("has no active voxels"));
+}
+
 TEST_CASE("convert to .vdb and back keeps every value, and the VDB renders like its source", "[vdb]") {
   TempDir dir;
   // A plume's densities in NRRD (mapped to [0,1] by min-max when read).

@@ -552,12 +552,30 @@ void fill_dense(const GridT& grid, const openvdb::CoordBBox& box, StoredGrid& ou
   }
 }
 
-StoredGrid dense_grid(const std::string& path, const openvdb::GridBase::Ptr& g, const LoadOptions& options, const char* format) {
+// Fills `out` over `fill` from a float or double grid.
+void fill_values(const std::string& path, const openvdb::GridBase::Ptr& g, const openvdb::CoordBBox& fill, StoredGrid& out) {
+  if (auto f = openvdb::gridPtrCast<openvdb::FloatGrid>(g)) {
+    out.dtype = DType::float32;
+    fill_dense(*f, fill, out);
+  } else if (auto d = openvdb::gridPtrCast<openvdb::DoubleGrid>(g)) {
+    out.dtype = DType::float64;
+    fill_dense(*d, fill, out);
+  } else {
+    throw InputError(path + ": grid '" + g->getName() + "' is not a float or double grid");
+  }
+}
+
+// The dense copy of a grid. `placement` gives the name and transform; `box` the index box to
+// copy (read_box()); `values(fill)` returns the grid whose values fill `fill` (the region's part
+// of the box, or the whole box): `placement` itself after a whole read, a clipped read otherwise.
+// `active_read`, when given, receives the active voxel count of that grid (testing hook).
+template <class ReadValues>
+StoredGrid dense_grid(const std::string& path, const openvdb::GridBase& placement, const openvdb::CoordBBox& box,
+                      const LoadOptions& options, const char* format, ReadValues&& values, uint64_t* active_read) {
   glm::dvec3 spacing, translation;
-  axis_aligned_map(path, *g, spacing, translation);
-  const openvdb::CoordBBox box = read_box(path, *g, options);
+  axis_aligned_map(path, placement, spacing, translation);
   const openvdb::Coord size = box.dim();
-  checked_voxel_count(path + ": grid '" + g->getName() + "'", size.x(), size.y(), size.z(), options.limits);
+  checked_voxel_count(path + ": grid '" + placement.getName() + "'", size.x(), size.y(), size.z(), options.limits);
   StoredGrid out;
   out.name = path;
   out.format = format;
@@ -565,8 +583,7 @@ StoredGrid dense_grid(const std::string& path, const openvdb::GridBase::Ptr& g, 
   out.spacing = spacing;
   out.origin = translation + glm::dvec3(box.min().x(), box.min().y(), box.min().z()) * spacing;
   out.values_are_densities = true;  // fog volumes hold densities: kept as stored, like the report's .bin
-  // A region read (options.region): only that part of the box becomes dense (the sparse tree
-  // itself is read whole).
+  // A region read (options.region): only that part of the box becomes dense.
   openvdb::CoordBBox fill = box;
   if (options.region) {
     const VoxelBox r = options.region(out.dims, spacing);
@@ -577,16 +594,71 @@ StoredGrid dense_grid(const std::string& path, const openvdb::GridBase::Ptr& g, 
     out.whole_dims = out.dims;
     out.dims = r.dims();
   }
-  if (auto f = openvdb::gridPtrCast<openvdb::FloatGrid>(g)) {
-    out.dtype = DType::float32;
-    fill_dense(*f, fill, out);
-  } else if (auto d = openvdb::gridPtrCast<openvdb::DoubleGrid>(g)) {
-    out.dtype = DType::float64;
-    fill_dense(*d, fill, out);
-  } else {
-    throw InputError(path + ": grid '" + g->getName() + "' is not a float or double grid");
-  }
+  const openvdb::GridBase::Ptr g = values(fill);
+  if (active_read) *active_read = g->activeVoxelCount();
+  fill_values(path, g, fill, out);
   return out;
+}
+
+StoredGrid dense_whole(const std::string& path, const openvdb::GridBase::Ptr& g, const LoadOptions& options, const char* format,
+                       uint64_t* active_read = nullptr) {
+  return dense_grid(path, *g, read_box(path, *g, options), options, format, [&](const openvdb::CoordBBox&) { return g; },
+                    active_read);
+}
+
+// A region read of a .vdb: the grid is chosen from the grid metadata (names, types, classes and
+// the active box and count OpenVDB writes with each grid, io::Archive's grid statistics), then
+// only that grid is read, clipped to the region (File::readGrid with a world box: only the tree
+// nodes meeting it are read, and clipped). Returns nothing where that metadata is missing (files
+// written with grid statistics off): the caller reads the whole file then.
+std::optional<StoredGrid> read_vdb_region(const std::string& path, const LoadOptions& options, uint64_t* active_read) {
+  initialize_openvdb();
+  check_vdb_layout(path, read_whole_file(path));  // the guard against OpenVDB's trust (top of file)
+  openvdb::io::File file(path);
+  file.open(/*delayLoad=*/false);
+  const openvdb::GridPtrVecPtr metas = file.readAllGridMetadata();
+  std::vector<VdbGridInfo> listing;
+  for (const auto& m : *metas) {
+    for (const auto& seen : listing)
+      if (seen.name == m->getName()) return std::nullopt;  // duplicate names: readGrid(name) is ambiguous
+    VdbGridInfo info;
+    info.name = m->getName();
+    info.type = m->valueType();
+    info.grid_class = class_name(m->getGridClass());
+    listing.push_back(info);
+  }
+  const openvdb::GridBase& meta = *(*metas)[choose_grid(path, listing, options.grid)];
+  openvdb::CoordBBox box;
+  if (options.index_box) {
+    box = read_box(path, meta, options);
+  } else {
+    const auto lo = meta.getMetadata<openvdb::Vec3IMetadata>(openvdb::GridBase::META_FILE_BBOX_MIN);
+    const auto hi = meta.getMetadata<openvdb::Vec3IMetadata>(openvdb::GridBase::META_FILE_BBOX_MAX);
+    const auto count = meta.getMetadata<openvdb::Int64Metadata>(openvdb::GridBase::META_FILE_VOXEL_COUNT);
+    if (!lo || !hi || !count) return std::nullopt;
+    box = openvdb::CoordBBox(openvdb::Coord(lo->value()), openvdb::Coord(hi->value()));
+    if (count->value() <= 0 || box.empty())
+      throw InputError(path + ": grid '" + meta.getName() + "' has no active voxels (nothing to render; --vdb-box gives a box to read)");
+  }
+  StoredGrid out = dense_grid(path, meta, box, options, "vdb", [&](const openvdb::CoordBBox& fill) {
+    // The fill box's voxel centres, widened by one voxel: readGrid rounds the world box to
+    // voxels (Transform::worldToIndexNodeCentered), so the index box it clips to holds `fill`;
+    // whatever lies outside `fill` is not copied.
+    const openvdb::math::Transform& t = meta.transform();
+    const openvdb::BBoxd world(t.indexToWorld(fill.min().asVec3d() - openvdb::Vec3d(1.0)),
+                               t.indexToWorld(fill.max().asVec3d() + openvdb::Vec3d(1.0)));
+    return file.readGrid(meta.getName(), world);
+  }, active_read);
+  file.close();
+  return out;
+}
+
+StoredGrid read_vdb_any(const std::string& path, const LoadOptions& options, uint64_t* active_read) {
+  return guarded(path, [&] {
+    if (options.region)
+      if (auto part = read_vdb_region(path, options, active_read)) return std::move(*part);
+    return dense_whole(path, read_vdb_file(path, options, true).chosen, options, "vdb", active_read);
+  });
 }
 
 }  // namespace
@@ -623,15 +695,19 @@ VdbExtent vdb_extent(const std::string& path, const LoadOptions& options) {
 
 namespace formats {
 
-StoredGrid read_vdb(const std::string& path, const LoadOptions& options) {
-  return guarded(path, [&] { return dense_grid(path, read_vdb_file(path, options, true).chosen, options, "vdb"); });
-}
+StoredGrid read_vdb(const std::string& path, const LoadOptions& options) { return read_vdb_any(path, options, nullptr); }
 
 StoredGrid read_nvdb(const std::string& path, const LoadOptions& options) {
-  return guarded(path, [&] { return dense_grid(path, read_nvdb_file(path, options, true).chosen, options, "nvdb"); });
+  return guarded(path, [&] { return dense_whole(path, read_nvdb_file(path, options, true).chosen, options, "nvdb"); });
 }
 
 }  // namespace formats
+
+uint64_t vdb_active_voxels_read(const std::string& path, const LoadOptions& options) {
+  uint64_t n = 0;
+  read_vdb_any(path, options, &n);
+  return n;
+}
 
 void write_vdb(const std::string& path, const Volume& volume, double tolerance) {
   if (!(tolerance >= 0) || !std::isfinite(tolerance)) throw InputError("--vdb-tolerance must be a finite number >= 0");

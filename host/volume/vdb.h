@@ -54,6 +54,10 @@ struct VdbExtent {
 };
 VdbExtent vdb_extent(const std::string& path, const LoadOptions& options);
 
+// Testing hook: the active voxel count of the grid a load_stored_grid() of this .vdb with these
+// options reads before its dense copy (a region read reads the chosen grid clipped to the region).
+uint64_t vdb_active_voxels_read(const std::string& path, const LoadOptions& options);
+
 // Writes `volume`'s densities as a float grid named "density" (fog volume, background 0) whose
 // voxel (i,j,k) is the volume's voxel (i,j,k), with voxel size = the file spacing and
 // translation = the file origin. A voxel is active where |density| > tolerance; the others are
