@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
 # `volrender-mpi render --distribute bricks` under mpirun (ctest "mpi: render --distribute bricks"):
-# the composited image equals one volrender process's within 1e-5 per channel with early
-# termination off (1/255 with it on) for P = 1..5; every blend mode at P = 3 (also on rays whose
-# samples all lie on voxel planes, brick faces included); an odd-sized
-# volume read from gzip NRRD (decoded as a stream) and an anisotropic headerless raw volume
-# (read by seeking) with an orthographic, clipped, jittered view; each rank's device bytes about 1/P of
-# the volume plus ghosts (bench); a turntable; a failing rank (a NaN in one brick only), shadows, video and
-# --procedural end all ranks with exit 2, one line on stderr, no output; so does a rank that
-# fails on its own after the inputs were agreed (no device, kernels that do not build).
+# the composited image equals one volrender process's within 1e-5 per channel with early termination
+# off (1/255 with it on) for P = 1..5; every blend mode at P = 3 (also on rays whose samples all lie
+# on voxel planes, brick faces included); an odd-sized volume read from gzip NRRD (decoded as a
+# stream) and as a .vdb (each rank's grid clipped to its brick), and an anisotropic headerless raw
+# volume (read by seeking) with an orthographic, clipped, jittered view; each rank's device bytes
+# about 1/P of the volume plus ghosts (bench); a turntable; a failing rank (a NaN in one brick
+# only), shadows, video and --procedural end all ranks with exit 2, one line on stderr, no output;
+# so does a rank that fails on its own after the inputs were agreed (no device, kernels that do not
+# build).
 #   test_bricks.sh MPIEXEC VOLRENDER_MPI VOLRENDER WORKDIR
 set -uo pipefail
 mpiexec=$1 vmpi=$2 vr=$3 work=$4
@@ -52,6 +53,9 @@ case_ "backward-tf-P3" 3 1e-5 --volume "$iron" --composite backward --colormap i
 # Odd-sized, from gzip NRRD (values mapped by the file's min..max: the ranks reduce it).
 "$vr" convert "$carotid" "$work/carotid.nrrd" --encoding gzip >/dev/null || fail "convert carotid"
 case_ "odd-gzip-P4" 4 1e-5 --volume "$work/carotid.nrrd" "${off[@]}" --azimuth 40 --elevation 25
+# OpenVDB: each rank reads the grid clipped to its brick (its active box from the grid's metadata).
+"$vr" convert "$carotid" "$work/carotid.vdb" >/dev/null || fail "convert carotid to vdb"
+case_ "vdb-P3" 3 1e-5 --volume "$work/carotid.vdb" "${off[@]}" --azimuth 40 --elevation 25
 # Anisotropic headerless raw (the .bin's payload), orthographic and clipped.
 tail -c +25 "$iron" >"$work/iron.raw"
 raw=(--volume "$work/iron.raw" --dims 68,68,68 --dtype float32 --spacing 1,1.5,2.5)
