@@ -314,21 +314,26 @@ TEST_CASE("malformed, truncated and corrupted VDB files are refused with one lin
     const std::string path = dir / ("bad." + ext);
     // Every truncation (in steps), then bytes flipped all over the header and the data: each
     // must read or fail with an InputError naming the file, never crash.
-    size_t refused = 0, tried = 0;
-    for (size_t n = 0; n < good.size(); n += 1 + n / 16) {
-      write_bytes(path, good.substr(0, n));
-      const std::string err = load_error(path);
-      ++tried;
-      refused += err.rfind(path + ": ", 0) == 0;
-    }
-    CHECK(refused == tried);  // no prefix of the file is a file
-    for (size_t at = 0; at < good.size(); at += 1 + at / 8) {
-      std::string bytes = good;
-      bytes[at] = char(bytes[at] ^ 0xA5);
-      write_bytes(path, bytes);
-      const std::string err = load_error(path);
-      INFO(ext << " byte " << at << ": " << err);
-      CHECK((err.empty() || err.rfind(path + ": ", 0) == 0));
+    // Whole reads and region reads (the .vdb one clipped, from the grid metadata).
+    LoadOptions region;
+    region.region = [](glm::ivec3 d, glm::dvec3) { return VoxelBox{glm::ivec3(0), glm::max(d / 2, glm::ivec3(0))}; };
+    for (const LoadOptions& o : {LoadOptions{}, region}) {
+      size_t refused = 0, tried = 0;
+      for (size_t n = 0; n < good.size(); n += 1 + n / 16) {
+        write_bytes(path, good.substr(0, n));
+        const std::string err = load_error(path, o);
+        ++tried;
+        refused += err.rfind(path + ": ", 0) == 0;
+      }
+      CHECK(refused == tried);  // no prefix of the file is a file
+      for (size_t at = 0; at < good.size(); at += 1 + at / 8) {
+        std::string bytes = good;
+        bytes[at] = char(bytes[at] ^ 0xA5);
+        write_bytes(path, bytes);
+        const std::string err = load_error(path, o);
+        INFO(ext << " byte " << at << (o.region ? " (region)" : "") << ": " << err);
+        CHECK((err.empty() || err.rfind(path + ": ", 0) == 0));
+      }
     }
   }
   write_bytes(dir / "empty.vdb", "");
