@@ -117,6 +117,25 @@ if ! grep -q "Invalid write" "$logs/canary.log" 2>/dev/null; then
   echo "  (the canary in scripts/oclgrind.sh may no longer match kernels/gradient.cl; see $logs/canary.log)" >&2
   exit 1
 fi
+# One run's verdict: its exit status, Oclgrind's log (any text is a report) and, where `expect` is
+# given, a line of its output that shows it ran on the simulator.
+judge() {  # label rc log output expect
+  local label=$1 rc=$2 log=$3 output=$4 expect=$5
+  if ((rc != 0)); then
+    echo "oclgrind: FAIL (exit $rc): $label" >&2
+    tail -n 5 "$output" >&2
+    fail=1
+  elif [[ -s "$log" ]] && grep -q '[^[:space:]]' "$log"; then
+    echo "oclgrind: FAIL (Oclgrind reported): $label" >&2
+    head -n 30 "$log" >&2
+    fail=1
+  elif [[ -n "$expect" ]] && ! grep -q "$expect" "$output"; then
+    echo "oclgrind: FAIL: $label did not run on the Oclgrind simulator" >&2
+    fail=1
+  else
+    printf 'oclgrind: ok %3ds  %s\n' $((SECONDS - t0)) "$label"
+  fi
+}
 # 2. The real kernels: each command must exit 0 and leave an empty log.
 for cmd in "${commands[@]}"; do
   n=$((n + 1))
@@ -137,47 +156,26 @@ for cmd in "${commands[@]}"; do
     env=(HWLOC_COMPONENTS=-opencl)
   fi
   env "${env[@]}" oclgrind "${run_checks[@]}" --log "$log" "$bin" $cmd >"$logs/$n.out" 2>&1 || rc=$?
-  if ((rc != 0)); then
-    echo "oclgrind: FAIL (exit $rc): volrender $cmd" >&2
-    tail -n 5 "$logs/$n.out" >&2
-    fail=1
-  elif [[ -s "$log" ]] && grep -q '[^[:space:]]' "$log"; then
-    echo "oclgrind: FAIL (Oclgrind reported): volrender $cmd" >&2
-    head -n 30 "$log" >&2
-    fail=1
-  elif [[ "$cmd" == info* ]] && ! grep -q '^device: Oclgrind' "$logs/$n.out"; then
-    echo "oclgrind: FAIL: volrender $cmd did not run on the Oclgrind simulator" >&2
-    fail=1
-  else
-    printf 'oclgrind: ok %3ds  %s %s\n' $((SECONDS - t0)) "$(basename "$bin")" "${cmd//$out\//}"
-  fi
+  expect=""
+  [[ "$cmd" == info* ]] && expect='^device: Oclgrind'
+  judge "$(basename "$bin") ${cmd//$out\//}" "$rc" "$log" "$logs/$n.out" "$expect"
 done
-# 3. The stage kernels of kernels/test_entry.cl (sampling, TF lookup, shadow transmittance, the
-#    report's classifier, ray-box), through the test suite's [stage] cases. API, memory and race
-#    checks only: Oclgrind 21.10's uninitialised-value plugin reports "Controlflow depends on
-#    uninitialized value" in gradient_norm_max when all five cases run in one process, and nothing
-#    for any one of them alone (the values match the reference in every case).
+# 3. The stage kernels of kernels/test_entry.cl (sampling and gradients, TF lookup, shadow
+#    transmittance, the report's classifier, ray-box), through the test suite's [stage] cases, one
+#    process per case: with all five in one process Oclgrind 21.10 reports uninitialised values in
+#    gradient_norm_max and then aborts at exit ("corrupted double-linked list"; each case alone,
+#    and the same process on PoCL under ASan, is clean).
 if [[ -x "$build/vr_tests" ]]; then
-  n=$((n + 1))
-  log=$logs/$n.log
-  t0=$SECONDS
-  rc=0
-  oclgrind --check-api --data-races --build-options -cl-opt-disable --log "$log" "$build/vr_tests" "[stage]" \
-    >"$logs/$n.out" 2>&1 || rc=$?
-  if ((rc != 0)); then
-    echo "oclgrind: FAIL (exit $rc): vr_tests [stage]" >&2
-    tail -n 20 "$logs/$n.out" >&2
-    fail=1
-  elif [[ -s "$log" ]] && grep -q '[^[:space:]]' "$log"; then
-    echo "oclgrind: FAIL (Oclgrind reported): vr_tests [stage]" >&2
-    head -n 30 "$log" >&2
-    fail=1
-  elif ! grep -q 'run on: Oclgrind' "$logs/$n.out"; then
-    echo "oclgrind: FAIL: vr_tests [stage] did not run on the Oclgrind simulator" >&2
-    fail=1
-  else
-    printf 'oclgrind: ok %3ds  vr_tests [stage]\n' $((SECONDS - t0))
-  fi
+  while IFS= read -r case_name; do
+    [[ -n "$case_name" ]] || continue
+    n=$((n + 1))
+    log=$logs/$n.log
+    t0=$SECONDS
+    rc=0
+    # A comma in a Catch test spec separates names: escaped, it is part of the name.
+    oclgrind "${checks[@]}" --log "$log" "$build/vr_tests" "${case_name//,/\\,}" >"$logs/$n.out" 2>&1 || rc=$?
+    judge "vr_tests \"$case_name\"" "$rc" "$log" "$logs/$n.out" 'run on: Oclgrind'
+  done < <("$build/vr_tests" "[stage]" --list-test-names-only 2>/dev/null | grep -v '^$')
 fi
 echo "oclgrind: $n commands in $((SECONDS - start))s, logs in $logs"
 exit $fail
