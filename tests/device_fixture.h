@@ -24,4 +24,12 @@ inline RenderSettings buffer_fetch_settings() {
 Image render_device(const cl::Context& ctx, const Volume& volume, const RenderSettings& settings, const Camera& camera);
 Image render_reference(const Volume& volume, const RenderSettings& settings, const Camera& camera);
 
+// Sum of every channel of every pixel: the report classifier's opacities are tiny (often clamped
+// to 0), its colours are not, so "the image is not empty" looks at both.
+inline double channel_sum(const Image& img) {
+  double t = 0;
+  for (const auto& p : img.pixels) t += double(p.x) + double(p.y) + double(p.z) + double(p.w);
+  return t;
+}
+
 }  // namespace vr::test

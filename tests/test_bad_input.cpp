@@ -29,14 +29,6 @@ bool exists(const std::string& path) {
   return f != nullptr;
 }
 
-// Sum of every channel: the report classifier's opacities are tiny (often clamped to 0), its
-// colours are not, so "the image is not empty" looks at both.
-double total(const Image& img) {
-  double t = 0;
-  for (const auto& p : img.pixels) t += double(p.x) + double(p.y) + double(p.z) + double(p.w);
-  return t;
-}
-
 }  // namespace
 
 TEST_CASE("clip intervals that do not meet, or lie outside the box, render exactly the background", "[device][render][clip]") {
@@ -58,8 +50,8 @@ TEST_CASE("clip intervals that do not meet, or lie outside the box, render exact
       s.light_offset = {5.0f, 0.0f, 0.0f};
       const Camera cam = make_camera(s.camera, v, s.width, s.height);
       // The scene is not empty without the clips (the check below could not fail otherwise).
-      REQUIRE(total(test::render_reference(v, s, cam)) > 1.0);
-      REQUIRE(total(test::render_device(test::device_context(), v, s, cam)) > 1.0);
+      REQUIRE(test::channel_sum(test::render_reference(v, s, cam)) > 1.0);
+      REQUIRE(test::channel_sum(test::render_device(test::device_context(), v, s, cam)) > 1.0);
       for (const auto& clips : empty_clips) {
         s.clips = clips;
         INFO("blend " << int(blend) << " shadows " << int(sh) << " clip axis " << clips[0].axis << " ["
@@ -74,7 +66,7 @@ TEST_CASE("clip intervals that do not meet, or lie outside the box, render exact
   s.width = s.height = 16;
   s.clips = {{0, 0.3f, 0.6f}};
   const Camera cam = make_camera(s.camera, v, s.width, s.height);
-  CHECK(total(test::render_device(test::device_context(), v, s, cam)) > 1.0);
+  CHECK(test::channel_sum(test::render_device(test::device_context(), v, s, cam)) > 1.0);
 }
 
 TEST_CASE("every float field of the settings must be finite", "[render][validate]") {

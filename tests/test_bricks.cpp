@@ -70,12 +70,6 @@ double max_abs_diff(const Image& a, const Image& b) {
   return m;
 }
 
-double total(const Image& img) {
-  double t = 0;
-  for (const auto& p : img.pixels) t += double(p.x) + double(p.y) + double(p.z) + double(p.w);
-  return t;
-}
-
 }  // namespace
 
 TEST_CASE("brick plan: grid, constant bricks and their values, min/max per brick", "[host][bricks]") {
@@ -216,7 +210,7 @@ TEST_CASE("bricks equal dense on the device and match the reference in every pat
           else
             CHECK(max_abs_diff(a, b) <= 1e-6);
           if (g == GradientStorage::stored && interp == Interp::trilinear) {
-            if (s.clips.empty()) CHECK(total(b) > 0.0);
+            if (s.clips.empty()) CHECK(test::channel_sum(b) > 0.0);
             const ImageDiff d = compare_images(test::render_reference(vol.v, s, cam), b);
             INFO("bricks vs reference: max " << d.max_abs_error << " frac>1/255 " << d.frac_over_1_255);
             CHECK(within(d, app::compare_tolerance(s)));
@@ -238,7 +232,7 @@ TEST_CASE("a volume of constant bricks only, of a non-zero value, renders as den
     bricks.prepare(v, s);
     CHECK(bricks.volume().occupied_bricks() == 0);
     const Image b = bricks.render(s, cam).rgba;
-    CHECK(total(b) > 0.0);
+    CHECK(test::channel_sum(b) > 0.0);
     s.storage = Storage::dense;
     CHECK(same_bytes(test::render_device(ctx, v, s, cam), b));
   }
