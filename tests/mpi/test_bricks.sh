@@ -10,12 +10,8 @@
 # fails on its own after the inputs were agreed (no device, kernels that do not build).
 #   test_bricks.sh MPIEXEC VOLRENDER_MPI VOLRENDER WORKDIR
 set -uo pipefail
-mpiexec=$1 vmpi=$2 vr=$3 work=$4
-root=$(cd "$(dirname "$0")/../.." && pwd)
-rm -rf "$work" && mkdir -p "$work" || exit 1
-failures=0
-fail() { echo "test_bricks.sh: FAILED: $*" >&2; failures=$((failures + 1)); }
-mpi() { local np=$1; shift; "$mpiexec" -q -np "$np" --oversubscribe "$vmpi" "$@"; }
+# shellcheck source=tests/mpi/common.sh
+source "$(dirname "$0")/common.sh"
 
 iron=$root/data/derived/ironProt_68x68x68.a5.bin       # 68^3, densities as stored
 carotid=$root/data/derived/carotid_76x49x45.a5.bin     # odd sizes

@@ -6,13 +6,8 @@
 # stderr, no frame. --distribute bricks: test_bricks.sh.
 #   test_render.sh MPIEXEC VOLRENDER_MPI VOLRENDER WORKDIR
 set -uo pipefail
-mpiexec=$1 vmpi=$2 vr=$3 work=$4
-root=$(cd "$(dirname "$0")/../.." && pwd)
-rm -rf "$work" && mkdir -p "$work" || exit 1
-failures=0
-fail() { echo "test_render.sh: FAILED: $*" >&2; failures=$((failures + 1)); }
-# -q: without it mpirun adds its own banner when a rank exits non-zero.
-mpi() { local np=$1; shift; "$mpiexec" -q -np "$np" --oversubscribe "$vmpi" "$@"; }
+# shellcheck source=tests/mpi/common.sh
+source "$(dirname "$0")/common.sh"
 
 scene=(--width 48 --height 48 --backend opencl)
 bucky=$root/data/derived/bucky_32x32x32.a5.bin
