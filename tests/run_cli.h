@@ -39,6 +39,17 @@ inline CliResult run_volrender(const std::string& args, const std::string& env =
   return r;
 }
 
+// Starts volrender `args` in the background with its stderr in `err_path`, sends it SIGINT once
+// `marker` shows on that stderr (waiting at most 60 s, or less if it exits first), and returns
+// its exit code (-1 if it did not exit normally). Interrupts land mid-work on any device speed.
+inline int interrupt_volrender(const std::string& args, const std::string& err_path, const std::string& marker) {
+  const std::string cmd = "'" VOLRENDER_EXE "' " + args + " 2>'" + err_path + "' & pid=$!; i=0; "
+                          "while [ $i -lt 1200 ] && ! grep -q '" + marker + "' '" + err_path + "' && kill -0 $pid 2>/dev/null; "
+                          "do sleep 0.05; i=$((i+1)); done; kill -INT $pid; wait $pid";
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
 // Number of lines in s (a final line without '\n' counts).
 inline int line_count(const std::string& s) {
   int n = 0;

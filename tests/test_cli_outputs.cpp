@@ -19,6 +19,7 @@
 #include "temp_dir.h"
 
 namespace fs = std::filesystem;
+using vr::test::interrupt_volrender;
 using vr::test::line_count;
 using vr::test::run_volrender;
 
@@ -123,13 +124,8 @@ TEST_CASE("Ctrl-C during encoding: exit 130, the encoder stopped, no video and n
   TempDir dir;
   const std::string out = dir / "long.mp4", err_path = dir / "err";
   // Thousands of frames; the interrupt goes once the progress line shows encoding under way.
-  const std::string cmd = "'" VOLRENDER_EXE "' render --backend reference --procedural sphere:16 --width 64 --height 64 "
-                          "--frames 20000 --progress --out '" + out + "' 2>'" + err_path + "' & pid=$!; i=0; "
-                          "while [ $i -lt 1200 ] && ! grep -q 'frame 3/' '" + err_path + "' && kill -0 $pid 2>/dev/null; "
-                          "do sleep 0.05; i=$((i+1)); done; kill -INT $pid; wait $pid";
-  const int status = std::system(cmd.c_str());
-  REQUIRE(WIFEXITED(status));
-  CHECK(WEXITSTATUS(status) == 130);
+  CHECK(interrupt_volrender("render --backend reference --procedural sphere:16 --width 64 --height 64 --frames 20000 "
+                            "--progress --out '" + out + "'", err_path, "frame 3/") == 130);
   const std::string err = vr::test::read_text(err_path);
   CHECK(err.find("volrender: error: interrupted") != std::string::npos);
   fs::remove(err_path);

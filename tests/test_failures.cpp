@@ -20,6 +20,7 @@
 #include "tests/fuzz/fuzz_volume.h"
 #include "temp_dir.h"
 
+using vr::test::interrupt_volrender;
 using vr::test::line_count;
 using vr::test::run_volrender;
 namespace fs = std::filesystem;
@@ -183,13 +184,8 @@ TEST_CASE("Ctrl-C during a render: exit 130, no output and no temporary left", "
   // progress line (forced: stderr is a file) shows the tile loop running: mid-render on a fast GPU as on two CPU cores (a
   // fixed delay let a fast device finish first). The wait gives up after 60 s.
   const std::string err_path = dir / "err";
-  const std::string cmd = "'" VOLRENDER_EXE "' render --width 2048 --height 2048 --dt 0.001 --shadows rays --shadow-dt 0.005 "
-                          "--progress --out '" + out + "' 2>'" + err_path + "' & pid=$!; i=0; while [ $i -lt 1200 ] && "
-                          "! grep -q rendering: '" + err_path + "' && kill -0 $pid 2>/dev/null; do sleep 0.05; i=$((i+1)); done; "
-                          "kill -INT $pid; wait $pid";
-  const int status = std::system(cmd.c_str());
-  REQUIRE(WIFEXITED(status));
-  CHECK(WEXITSTATUS(status) == vr::kExitInterrupted);
+  CHECK(interrupt_volrender("render --width 2048 --height 2048 --dt 0.001 --shadows rays --shadow-dt 0.005 "
+                            "--progress --out '" + out + "'", err_path, "rendering:") == vr::kExitInterrupted);
   const std::string err = vr::test::read_text(dir / "err");
   CHECK(err.find("volrender: error: interrupted") != std::string::npos);
   fs::remove(dir / "err");
