@@ -248,12 +248,6 @@ inline int3 brick_strides(VolCell c) {
                 c.dk ? VR_BRICK_SLOT * VR_BRICK_SLOT * VR_BRICK_WORDS : 0);
 }
 
-/* Trilinear density in cell c: vol_interpolate's operations on the brick's slot. */
-inline float brick_interpolate(__global const float* bricks, __constant RenderParams* P, VolCell c) {
-  const uint e = brick_entry(bricks, P, c);
-  if (e & VR_BRICK_CONSTANT) return bricks[brick_constant_at(P, e) + (VR_BRICK_WORDS - 1)];
-  return lerp8(bricks + brick_voxel_at(P, e, c, c.i0, c.j0, c.k0) + (VR_BRICK_WORDS - 1), brick_strides(c), c.f);
-}
 
 /* The nearest corner of cell c (vol_cell_nearest's rule), as global voxel coordinates. */
 inline int3 brick_nearest_voxel(VolCell c) {
@@ -268,10 +262,6 @@ inline float brick_nearest(__global const float* bricks, __constant RenderParams
   return bricks[brick_voxel_at(P, e, c, q.x, q.y, q.z) + (VR_BRICK_WORDS - 1)];
 }
 
-inline float brick_sample_trilinear(__global const float* bricks, __constant RenderParams* P, float3 p) {
-  return brick_interpolate(bricks, P, vol_cell(&P->volume, p));
-}
-
 #if VR_MODE_GRADIENTS == VR_GRADIENTS_STORED
 /* Stored gradients in cell c: vol_interpolate4's operations on the slot (w: the density). */
 inline float4 brick_interpolate4(__global const float* bricks, __constant RenderParams* P, VolCell c) {
@@ -284,6 +274,15 @@ inline float4 brick_interpolate4(__global const float* bricks, __constant Render
   const float4 x01 = lerp4(vload4(0, d + s.z), vload4(0, d + s.z + s.x), c.f.x);
   const float4 x11 = lerp4(vload4(0, d + s.z + s.y), vload4(0, d + s.z + s.y + s.x), c.f.x);
   return lerp4(lerp4(x00, x10, c.f.y), lerp4(x01, x11, c.f.y), c.f.z);
+}
+
+/* Trilinear density in cell c: the w of the slot's interpolated (gradient, density), so that the
+ * marcher's gradient of the same cell is the same loads and lerps, which the compiler merges:
+ * one interpolation of 8 float4 per sample instead of 8 strided scalars and then 8 float4
+ * (measured: 97 -> 86 instructions per sample and 0.78x -> 0.92x dense's frame time on
+ * plume:512, PoCL). Lane w's operations are vol_interpolate's. */
+inline float brick_interpolate(__global const float* bricks, __constant RenderParams* P, VolCell c) {
+  return brick_interpolate4(bricks, P, c).w;
 }
 
 inline float4 brick_nearest4(__global const float* bricks, __constant RenderParams* P, VolCell c) {
@@ -330,7 +329,18 @@ inline float3 brick_nearest_gradient(__global const float* bricks, __constant Re
   const int3 q = brick_nearest_voxel(c);
   return brick_voxel_gradient(bricks, P, e, c, q.x, q.y, q.z);
 }
+
+/* Trilinear density in cell c: vol_interpolate's operations on the brick's slot. */
+inline float brick_interpolate(__global const float* bricks, __constant RenderParams* P, VolCell c) {
+  const uint e = brick_entry(bricks, P, c);
+  if (e & VR_BRICK_CONSTANT) return bricks[brick_constant_at(P, e)];
+  return lerp8(bricks + brick_voxel_at(P, e, c, c.i0, c.j0, c.k0), brick_strides(c), c.f);
+}
 #endif
+
+inline float brick_sample_trilinear(__global const float* bricks, __constant RenderParams* P, float3 p) {
+  return brick_interpolate(bricks, P, vol_cell(&P->volume, p));
+}
 
 /* A trilinear density sample at p in either storage (shadow rays, the light volume). */
 inline float volume_sample_trilinear(__global const float* density, __constant RenderParams* P, float3 p) {
