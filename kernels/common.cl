@@ -208,7 +208,10 @@ inline float pow_int(float x, int n) {
  * stored gradients keep (gx, gy, gz, density) over 9^3 (the cell corners reach one voxel above),
  * on-the-fly ones the density over 11^3 (their stencils reach one below and two above), so a
  * sample reads its own brick only. Stencil clamping at the faces uses global coordinates, as
- * the dense path does; apron voxels beyond the volume are never read. */
+ * the dense path does; apron voxels beyond the volume are never read.
+ * VR_BRICK_PAGED: the atlas exceeds the device's largest allocation, so it is split over up to
+ * VR_BRICK_MAX_PAGES buffers (pages) of 2^brick_layout.z slots each; the first buffer then holds
+ * the index and the constants only, and slot s lies in page s >> z at s & (2^z - 1). */
 #if VR_MODE_GRADIENTS == VR_GRADIENTS_ON_THE_FLY
 #define VR_BRICK_APRON_LO 1
 #define VR_BRICK_SLOT (VR_BRICK_SIZE + 3)
@@ -218,28 +221,77 @@ inline float pow_int(float x, int n) {
 #define VR_BRICK_SLOT (VR_BRICK_SIZE + 1)
 #define VR_BRICK_WORDS 4
 #endif
+#define VR_BRICK_SLOT_FLOATS (VR_BRICK_SLOT * VR_BRICK_SLOT * VR_BRICK_SLOT * VR_BRICK_WORDS)
 #define VR_BRICK_CONSTANT 0x80000000u
+#ifndef VR_BRICK_PAGED
+#define VR_BRICK_PAGED 0
+#endif
+
+/* What the kernels read the volume from: a float buffer (the dense density, or the one brick
+ * buffer), or with pages the index buffer and the pages, gathered by the kernel entry. */
+#if VR_MODE_STORAGE == VR_STORAGE_BRICKS && VR_BRICK_PAGED
+typedef struct BrickPages {
+  __global const float* index;
+  __global const float* page[VR_BRICK_MAX_PAGES];
+} BrickPages;
+typedef const BrickPages* VolumeSource;
+/* The pages as the last kernel arguments, and the source a kernel entry makes of them. */
+#define VR_BRICK_PAGE_PARAMS                                                                                     \
+  , __global const float *page0, __global const float *page1, __global const float *page2,                    \
+      __global const float *page3, __global const float *page4, __global const float *page5,                 \
+      __global const float *page6, __global const float *page7
+#define VR_VOLUME_SOURCE(buffer, name)                                                                         \
+  const BrickPages name##_pages = {buffer, {page0, page1, page2, page3, page4, page5, page6, page7}};          \
+  const VolumeSource name = &name##_pages
+#else
+typedef __global const float* VolumeSource;
+#define VR_BRICK_PAGE_PARAMS
+#define VR_VOLUME_SOURCE(buffer, name) const VolumeSource name = buffer
+#endif
 
 /* The index word of cell c's brick. */
-inline uint brick_entry(__global const float* bricks, __constant RenderParams* P, VolCell c) {
+inline uint brick_entry(VolumeSource bricks, __constant RenderParams* P, VolCell c) {
   const uint b = (uint)c.i0 / VR_BRICK_SIZE +
                  (uint)P->brick_grid.x * ((uint)c.j0 / VR_BRICK_SIZE + (uint)P->brick_grid.y * ((uint)c.k0 / VR_BRICK_SIZE));
+#if VR_BRICK_PAGED
+  return as_uint(bricks->index[b]);
+#else
   return as_uint(bricks[b]);
+#endif
 }
 
-/* Where a constant's value starts (the density is its last word). */
-inline size_t brick_constant_at(__constant RenderParams* P, uint entry) {
-  return (size_t)P->brick_layout.x + (size_t)(entry & ~VR_BRICK_CONSTANT) * VR_BRICK_WORDS;
+/* A constant's words (the density is the last). */
+inline __global const float* brick_constant(VolumeSource bricks, __constant RenderParams* P, uint entry) {
+#if VR_BRICK_PAGED
+  __global const float* index = bricks->index;
+#else
+  __global const float* index = bricks;
+#endif
+  return index + (size_t)P->brick_layout.x + (size_t)(entry & ~VR_BRICK_CONSTANT) * VR_BRICK_WORDS;
 }
 
-/* Where the slot of a non-constant brick holds voxel (i, j, k) of the volume. */
-inline size_t brick_voxel_at(__constant RenderParams* P, uint entry, VolCell c, int i, int j, int k) {
+/* The slot of a non-constant brick. */
+inline __global const float* brick_slot(VolumeSource bricks, __constant RenderParams* P, uint entry) {
+#if VR_BRICK_PAGED
+  const uint shift = (uint)P->brick_layout.z;
+  return bricks->page[entry >> shift] + (size_t)(entry & ((1u << shift) - 1u)) * VR_BRICK_SLOT_FLOATS;
+#else
+  return bricks + (size_t)P->brick_layout.y + (size_t)entry * VR_BRICK_SLOT_FLOATS;
+#endif
+}
+
+/* Where voxel (i, j, k) of the volume lies in the slot of cell c's brick, in floats. */
+inline int brick_voxel_offset(VolCell c, int i, int j, int k) {
   const int li = i - (c.i0 & ~(VR_BRICK_SIZE - 1)) + VR_BRICK_APRON_LO;
   const int lj = j - (c.j0 & ~(VR_BRICK_SIZE - 1)) + VR_BRICK_APRON_LO;
   const int lk = k - (c.k0 & ~(VR_BRICK_SIZE - 1)) + VR_BRICK_APRON_LO;
-  return (size_t)P->brick_layout.y +
-         ((size_t)entry * (VR_BRICK_SLOT * VR_BRICK_SLOT * VR_BRICK_SLOT) +
-          (size_t)(li + VR_BRICK_SLOT * (lj + VR_BRICK_SLOT * lk))) * VR_BRICK_WORDS;
+  return (li + VR_BRICK_SLOT * (lj + VR_BRICK_SLOT * lk)) * VR_BRICK_WORDS;
+}
+
+/* Voxel (i, j, k) of the volume in the slot of non-constant brick `entry` of cell c. */
+inline __global const float* brick_voxel(VolumeSource bricks, __constant RenderParams* P, uint entry, VolCell c, int i,
+                                         int j, int k) {
+  return brick_slot(bricks, P, entry) + brick_voxel_offset(c, i, j, k);
 }
 
 /* The slot's offsets from a cell's lower corner to its upper corners (0 on one-voxel axes). */
@@ -255,19 +307,19 @@ inline int3 brick_nearest_voxel(VolCell c) {
                 c.k0 + (c.dk && c.f.z >= 0.5f ? 1 : 0));
 }
 
-inline float brick_nearest(__global const float* bricks, __constant RenderParams* P, VolCell c) {
+inline float brick_nearest(VolumeSource bricks, __constant RenderParams* P, VolCell c) {
   const uint e = brick_entry(bricks, P, c);
-  if (e & VR_BRICK_CONSTANT) return bricks[brick_constant_at(P, e) + (VR_BRICK_WORDS - 1)];
+  if (e & VR_BRICK_CONSTANT) return brick_constant(bricks, P, e)[VR_BRICK_WORDS - 1];
   const int3 q = brick_nearest_voxel(c);
-  return bricks[brick_voxel_at(P, e, c, q.x, q.y, q.z) + (VR_BRICK_WORDS - 1)];
+  return brick_voxel(bricks, P, e, c, q.x, q.y, q.z)[VR_BRICK_WORDS - 1];
 }
 
 #if VR_MODE_GRADIENTS == VR_GRADIENTS_STORED
 /* Stored gradients in cell c: vol_interpolate4's operations on the slot (w: the density). */
-inline float4 brick_interpolate4(__global const float* bricks, __constant RenderParams* P, VolCell c) {
+inline float4 brick_interpolate4(VolumeSource bricks, __constant RenderParams* P, VolCell c) {
   const uint e = brick_entry(bricks, P, c);
-  if (e & VR_BRICK_CONSTANT) return vload4(0, bricks + brick_constant_at(P, e));
-  __global const float* d = bricks + brick_voxel_at(P, e, c, c.i0, c.j0, c.k0);
+  if (e & VR_BRICK_CONSTANT) return vload4(0, brick_constant(bricks, P, e));
+  __global const float* d = brick_voxel(bricks, P, e, c, c.i0, c.j0, c.k0);
   const int3 s = brick_strides(c);
   const float4 x00 = lerp4(vload4(0, d), vload4(0, d + s.x), c.f.x);
   const float4 x10 = lerp4(vload4(0, d + s.y), vload4(0, d + s.y + s.x), c.f.x);
@@ -281,24 +333,24 @@ inline float4 brick_interpolate4(__global const float* bricks, __constant Render
  * one interpolation of 8 float4 per sample instead of 8 strided scalars and then 8 float4
  * (measured: 97 -> 86 instructions per sample and 0.78x -> 0.92x dense's frame time on
  * plume:512, PoCL). Lane w's operations are vol_interpolate's. */
-inline float brick_interpolate(__global const float* bricks, __constant RenderParams* P, VolCell c) {
+inline float brick_interpolate(VolumeSource bricks, __constant RenderParams* P, VolCell c) {
   return brick_interpolate4(bricks, P, c).w;
 }
 
-inline float4 brick_nearest4(__global const float* bricks, __constant RenderParams* P, VolCell c) {
+inline float4 brick_nearest4(VolumeSource bricks, __constant RenderParams* P, VolCell c) {
   const uint e = brick_entry(bricks, P, c);
-  if (e & VR_BRICK_CONSTANT) return vload4(0, bricks + brick_constant_at(P, e));
+  if (e & VR_BRICK_CONSTANT) return vload4(0, brick_constant(bricks, P, e));
   const int3 q = brick_nearest_voxel(c);
-  return vload4(0, bricks + brick_voxel_at(P, e, c, q.x, q.y, q.z));
+  return vload4(0, brick_voxel(bricks, P, e, c, q.x, q.y, q.z));
 }
 #else
 /* vol_voxel_gradient of voxel (i, j, k) of a non-constant brick of cell c, from its slot: the
  * stencil centre is clamped in global coordinates, then read from the slot. */
-inline float3 brick_voxel_gradient(__global const float* bricks, __constant RenderParams* P, uint e, VolCell c, int i,
+inline float3 brick_voxel_gradient(VolumeSource bricks, __constant RenderParams* P, uint e, VolCell c, int i,
                                    int j, int k) {
   const int3 n = P->volume.dims.xyz;
-  __global const float* d = bricks + brick_voxel_at(P, e, c, vol_stencil_center(i, n.x), vol_stencil_center(j, n.y),
-                                                    vol_stencil_center(k, n.z));
+  __global const float* d =
+      brick_voxel(bricks, P, e, c, vol_stencil_center(i, n.x), vol_stencil_center(j, n.y), vol_stencil_center(k, n.z));
   const int sy = VR_BRICK_SLOT, sz = VR_BRICK_SLOT * VR_BRICK_SLOT;
   return (float3)(n.x >= 3 ? (d[1] - d[-1]) / (2.0f * P->volume.spacing.x) : 0.0f,
                   n.y >= 3 ? (d[sy] - d[-sy]) / (2.0f * P->volume.spacing.y) : 0.0f,
@@ -307,12 +359,12 @@ inline float3 brick_voxel_gradient(__global const float* bricks, __constant Rend
 
 /* vol_gradient_on_the_fly's operations on the slot; a constant brick has gradient 0 (its
  * stencils see one value, so every difference is exactly 0). */
-inline float3 brick_gradient_on_the_fly(__global const float* bricks, __constant RenderParams* P, VolCell c) {
+inline float3 brick_gradient_on_the_fly(VolumeSource bricks, __constant RenderParams* P, VolCell c) {
   const uint e = brick_entry(bricks, P, c);
   if (e & VR_BRICK_CONSTANT) return (float3)(0.0f);
   const int3 n = P->volume.dims.xyz;
   if (c.i0 >= 1 && c.i0 <= n.x - 3 && c.j0 >= 1 && c.j0 <= n.y - 3 && c.k0 >= 1 && c.k0 <= n.z - 3)
-    return gradient_interior(bricks + brick_voxel_at(P, e, c, c.i0, c.j0, c.k0), VR_BRICK_SLOT,
+    return gradient_interior(brick_voxel(bricks, P, e, c, c.i0, c.j0, c.k0), VR_BRICK_SLOT,
                              VR_BRICK_SLOT * VR_BRICK_SLOT, c, P->volume.spacing.xyz);
   const int i0 = c.i0, j0 = c.j0, k0 = c.k0;
   const int i1 = i0 + (c.di ? 1 : 0), j1 = j0 + (c.dj ? 1 : 0), k1 = k0 + (c.dk ? 1 : 0);
@@ -323,7 +375,7 @@ inline float3 brick_gradient_on_the_fly(__global const float* bricks, __constant
   return lerp3(lerp3(x00, x10, c.f.y), lerp3(x01, x11, c.f.y), c.f.z);
 }
 
-inline float3 brick_nearest_gradient(__global const float* bricks, __constant RenderParams* P, VolCell c) {
+inline float3 brick_nearest_gradient(VolumeSource bricks, __constant RenderParams* P, VolCell c) {
   const uint e = brick_entry(bricks, P, c);
   if (e & VR_BRICK_CONSTANT) return (float3)(0.0f);
   const int3 q = brick_nearest_voxel(c);
@@ -331,19 +383,19 @@ inline float3 brick_nearest_gradient(__global const float* bricks, __constant Re
 }
 
 /* Trilinear density in cell c: vol_interpolate's operations on the brick's slot. */
-inline float brick_interpolate(__global const float* bricks, __constant RenderParams* P, VolCell c) {
+inline float brick_interpolate(VolumeSource bricks, __constant RenderParams* P, VolCell c) {
   const uint e = brick_entry(bricks, P, c);
-  if (e & VR_BRICK_CONSTANT) return bricks[brick_constant_at(P, e)];
-  return lerp8(bricks + brick_voxel_at(P, e, c, c.i0, c.j0, c.k0), brick_strides(c), c.f);
+  if (e & VR_BRICK_CONSTANT) return brick_constant(bricks, P, e)[0];
+  return lerp8(brick_voxel(bricks, P, e, c, c.i0, c.j0, c.k0), brick_strides(c), c.f);
 }
 #endif
 
-inline float brick_sample_trilinear(__global const float* bricks, __constant RenderParams* P, float3 p) {
+inline float brick_sample_trilinear(VolumeSource bricks, __constant RenderParams* P, float3 p) {
   return brick_interpolate(bricks, P, vol_cell(&P->volume, p));
 }
 
 /* A trilinear density sample at p in either storage (shadow rays, the light volume). */
-inline float volume_sample_trilinear(__global const float* density, __constant RenderParams* P, float3 p) {
+inline float volume_sample_trilinear(VolumeSource density, __constant RenderParams* P, float3 p) {
 #if VR_MODE_STORAGE == VR_STORAGE_BRICKS
   return brick_sample_trilinear(density, P, p);
 #else
@@ -354,7 +406,7 @@ inline float volume_sample_trilinear(__global const float* density, __constant R
 /* Beer-Lambert transmittance from p towards the light: shadow samples at p + j*step*L,
  * j = 1, 2, ... while inside the (clipped) box and before the light; T = prod exp(-kappa*rho_j*step),
  * evaluated as one exp of the summed optical depth. */
-inline float shadow_transmittance(__global const float* density /* the brick buffer with bricks */, __constant RenderParams* P, float3 p, uint* samples) {
+inline float shadow_transmittance(VolumeSource density, __constant RenderParams* P, float3 p, uint* samples) {
   const float3 to_light = P->light_position.xyz - p;
   const float dist = length(to_light);
   if (dist <= 0.0f) return 1.0f;

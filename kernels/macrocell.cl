@@ -27,7 +27,9 @@ __kernel void build_macrocells(__global const float* density, __constant VolumeD
   min_max[(size_t)cx + (size_t)cells.x * ((size_t)cy + (size_t)cells.y * (size_t)cz)] = (float2)(lo, hi);
 }
 
-__kernel void build_light_volume(__global const float* density, __constant RenderParams* P, __global float* transmittance) {
+__kernel void build_light_volume(__global const float* volume_buffer, __constant RenderParams* P,
+                                 __global float* transmittance VR_BRICK_PAGE_PARAMS) {
+  VR_VOLUME_SOURCE(volume_buffer, density);
   const int i = (int)get_global_id(0), j = (int)get_global_id(1), k = (int)get_global_id(2);
   const int4 n = P->light_grid.dims;
   if (i >= n.x || j >= n.y || k >= n.z) return;

@@ -106,7 +106,7 @@ __constant sampler_t vr_density_sampler = CLK_NORMALIZED_COORDS_FALSE | CLK_ADDR
 #define VR_DENSITY_ARG density_image
 #define VR_KERNEL_DENSITY density_image /* render_image's argument */
 #else
-#define VR_DENSITY_SOURCE __global const float* density_values
+#define VR_DENSITY_SOURCE VolumeSource density_values
 #define VR_DENSITY_ARG density_values
 #define VR_KERNEL_DENSITY density
 #endif
@@ -155,7 +155,7 @@ inline float sample_density(VR_DENSITY_SOURCE, __constant RenderParams* P, float
  * the density (VR_GRADIENTS_ON_THE_FLY; `gradient_density` is then unused). Nearest takes the
  * nearest voxel's gradient either way. With bricks both come from the brick buffer `density`
  * (`gradient_density` unused). */
-inline float3 cell_gradient(__global const float* density, __global const float4* gradient_density,
+inline float3 cell_gradient(VolumeSource density, __global const float4* gradient_density,
                             __constant RenderParams* P, VolCell c) {
 #if VR_MODE_STORAGE == VR_STORAGE_BRICKS && VR_MODE_GRADIENTS == VR_GRADIENTS_ON_THE_FLY
 #if VR_MODE_INTERP == VR_INTERP_TRILINEAR
@@ -181,14 +181,14 @@ inline float3 cell_gradient(__global const float* density, __global const float4
 #endif
 }
 
-inline float3 sample_gradient(__global const float* density, __global const float4* gradient_density,
+inline float3 sample_gradient(VolumeSource density, __global const float4* gradient_density,
                               __constant RenderParams* P, float3 p) {
   return cell_gradient(density, gradient_density, P, vol_cell_at(&P->volume, grid_coords(P, p)));
 }
 
 /* The light reaching p: a shadow ray, a lookup in the precomputed light volume, or 1.
  * `samples` counts shadow samples for `volrender bench` (counted, not estimated). */
-inline float light_transmittance(__global const float* density, __global const float* light_volume,
+inline float light_transmittance(VolumeSource density, __global const float* light_volume,
                                  __constant RenderParams* P, float3 p, uint* samples) {
 #if VR_MODE_SHADOWS == VR_SHADOWS_RAYS
   return shadow_transmittance(density, P, p, samples);
@@ -287,7 +287,7 @@ inline float2 phong_cosines(__constant RenderParams* P, float3 p, float3 view_di
 
 /* The report's classifier (section 2.3): colour (not premultiplied) and opacity of one sample.
  * static, so that its one call site inlines it (PoCL kept an external function as a call). */
-static inline float4 classify_report(__global const float* density, __global const float* light_volume,
+static inline float4 classify_report(VolumeSource density, __global const float* light_volume,
                                      __global const float4* lut, __constant RenderParams* P, float3 p,
                                      float3 view_dir, float rho, float3 g, uint* shadow_samples) {
   const float g_norm = fast_norm(g);
@@ -355,7 +355,7 @@ inline int brick_owns(__constant RenderParams* P, float3 p) {
   return all(p >= P->own_min.xyz) && all(p < P->own_max.xyz);
 }
 
-__kernel void render_image(__global const float* density, __global const float4* gradient_density,
+__kernel void render_image(__global const float* volume_buffer, __global const float4* gradient_density,
                            __global const float4* lut, __global const uchar* macro_leap_codes,
                            __global const float* light_volume, __constant RenderParams* P, __global float4* image,
                            __global uint2* sample_counts
@@ -367,7 +367,8 @@ __kernel void render_image(__global const float* density, __global const float4*
                             * gradients still read */
                            , __read_only image3d_t density_image
 #endif
-) {
+                           VR_BRICK_PAGE_PARAMS) {
+  VR_VOLUME_SOURCE(volume_buffer, density);
   const int px = (int)get_global_id(0), py = (int)get_global_id(1);
   const int W = P->camera.width, H = P->camera.height;
   if (px >= W || py >= H) return;

@@ -74,6 +74,10 @@ static_assert(sizeof(vr_int4) == 16 && alignof(vr_int4) == 16, "int4 layout");
 /* Brick edge in voxel steps of VR_STORAGE_BRICKS: bricks are the macrocells (one min/max each). */
 #define VR_BRICK_SIZE VR_MACROCELL_SIZE
 
+/* At most this many buffers (pages) hold a brick atlas larger than the device's largest
+ * allocation (VR_BRICK_PAGED, kernels/common.cl). */
+#define VR_BRICK_MAX_PAGES 8
+
 /* Bisection steps that refine an isosurface hit between two samples. */
 #define VR_ISO_REFINE_STEPS 8
 
@@ -157,7 +161,8 @@ typedef struct RenderParams {
   vr_float4 whole_origin;
   vr_float4 brick_lo;
   /* VR_STORAGE_BRICKS: bricks per axis (= macro_dims.xyz; w unused) and where the parts of the
-   * brick buffer start, in floats: x = the constant table, y = the atlas (the index is at 0). */
+   * brick buffer start, in floats: x = the constant table, y = the atlas (the index is at 0);
+   * z: with VR_BRICK_PAGED, log2 of the slots a page holds (the atlas is then in the pages). */
   vr_int4 brick_grid;
   vr_int4 brick_layout;
 } RenderParams;
