@@ -221,13 +221,17 @@ mutant brick-apron bricks.cl "[bricks]" \
   'const int k = clamp(bz * VR_BRICK_SIZE + min(lz, VR_BRICK_SLOT - 2) - VR_BRICK_APRON_LO, 0, n.z - 1);' \
   "the atlas's upper z apron repeats the plane below it"
 mutant brick-constant common.cl "[bricks]" \
-  'return (size_t)P->brick_layout.x + (size_t)(entry & ~VR_BRICK_CONSTANT) * VR_BRICK_WORDS;' \
-  'return (size_t)P->brick_layout.x;' \
+  'return index + (size_t)P->brick_layout.x + (size_t)(entry & ~VR_BRICK_CONSTANT) * VR_BRICK_WORDS;' \
+  'return index + (size_t)P->brick_layout.x;' \
   "every constant brick reads the table's first constant"
 mutant brick-otf-stencil common.cl "[bricks]" \
   'vol_stencil_center(i, n.x), vol_stencil_center(j, n.y),' \
   'i, vol_stencil_center(j, n.y),' \
   "brick gradients on the fly do not clamp the x stencil at the faces"
+mutant brick-page common.cl "[bricks]" \
+  'return bricks->page[entry >> shift] + (size_t)(entry & ((1u << shift) - 1u)) * VR_BRICK_SLOT_FLOATS;' \
+  'return bricks->page[0] + (size_t)(entry & ((1u << shift) - 1u)) * VR_BRICK_SLOT_FLOATS;' \
+  "a paged atlas reads every slot from its first page"
 
 # Host code that derives data for the device path only (render/params.cpp, render/lut.cpp and the
 # TF model's evaluate(), which only the device's table bakes; the reference derives its rays,

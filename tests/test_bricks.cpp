@@ -238,6 +238,67 @@ TEST_CASE("a volume of constant bricks only, of a non-zero value, renders as den
   }
 }
 
+TEST_CASE("an atlas split into pages renders the same bytes as one buffer; too many pages are refused", "[device][bricks]") {
+  const cl::Context& ctx = test::device_context();
+  const Volume volumes[] = {make_volume({21, 18, 29}, {0.011f, 0.008f, 0.013f}, blob_on_step),
+                            make_procedural("plume:24", 1)};
+  // Every brick stored: 4x4x4 bricks of noise that is nowhere constant.
+  const Volume noise = make_volume({33, 33, 33}, glm::vec3(0.01f), [](int i, int j, int k) {
+    return 0.5f + 0.4f * std::sin(0.9f * float(i) + 1.7f * float(j) + 2.3f * float(k));
+  });
+  for (const Volume& v : volumes)
+    for (GradientStorage g : {GradientStorage::stored, GradientStorage::on_the_fly})
+      for (Interp interp : {Interp::nearest, Interp::trilinear})
+        for (Shadows shadows : {Shadows::none, Shadows::rays, Shadows::volume}) {
+          RenderSettings s = test::buffer_fetch_settings();
+          s.width = 20;
+          s.height = 16;
+          s.gain = 20.0f;
+          s.dt = 0.004f;
+          s.camera.azimuth = 30.0f;
+          s.camera.elevation = 20.0f;
+          s.gradients = g;
+          s.interp = interp;
+          s.shadows = shadows;
+          s.light_volume_max_dim = 9;
+          s.storage = Storage::bricks;
+          const Camera cam = make_camera(s.camera, v, s.width, s.height);
+          INFO(v.source.name << " " << v.dims.x << "x" << v.dims.y << "x" << v.dims.z << ", " << mode_name(g) << ", "
+                             << mode_name(interp) << ", shadows " << mode_name(shadows));
+          DeviceBackend one(ctx);
+          one.prepare(v, s);
+          REQUIRE(one.volume().brick_layout().pages == 0);
+          // Pages of 4 slots: a page of 2^2 slots is the most that fits 4.5 slots' bytes.
+          const size_t slot_bytes = one.volume().brick_layout().slot_floats() * sizeof(float);
+          DeviceBackend paged(ctx);
+          paged.set_max_buffer_bytes(slot_bytes * 9 / 2);
+          paged.prepare(v, s);
+          const BrickLayout& l = paged.volume().brick_layout();
+          REQUIRE(l.page_shift == 2);
+          CHECK(l.pages == (one.volume().occupied_bricks() + 3) / 4);
+          REQUIRE(l.pages >= 2);
+          CHECK(paged.volume().brick_pages().size() == l.pages);
+          CHECK(paged.volume().device_bytes() ==
+                l.atlas_offset * sizeof(float) + one.volume().occupied_bricks() * slot_bytes);
+          CHECK(paged.max_gradient_norm() == one.max_gradient_norm());
+          const Image a = one.render(s, cam).rgba, b = paged.render(s, cam).rgba;
+          CHECK(test::channel_sum(a) > 0.0);
+          CHECK(same_bytes(a, b));
+        }
+  // 64 slots in pages of one: more than the kernels' VR_BRICK_MAX_PAGES buffers.
+  RenderSettings s = test::buffer_fetch_settings();
+  s.storage = Storage::bricks;
+  s.gradients = GradientStorage::stored;
+  DeviceBackend paged(ctx);
+  paged.set_max_buffer_bytes(9 * 9 * 9 * 4 * sizeof(float));
+  try {
+    paged.prepare(noise, s);
+    FAIL("no error for 64 atlas pages");
+  } catch (const cl::DeviceLimitError& e) {
+    CHECK(std::string(e.what()).find("needs 64 atlas buffers") != std::string::npos);
+  }
+}
+
 TEST_CASE("bricks with a 3-D image fetch asked for are refused; auto fetch reads the buffer", "[device][bricks]") {
   const Volume v = make_procedural("sphere:12", 1);
   const cl::Context& ctx = test::device_context();

@@ -6,22 +6,23 @@
 #include <string>
 
 namespace vr::cl {
-namespace {
 
-std::string mib(cl_ulong bytes) {
+std::string format_mib(cl_ulong bytes) {
   std::ostringstream ss;
   ss.precision(1);
   ss << std::fixed << double(bytes) / (1024.0 * 1024.0) << " MiB";
   return ss.str();
 }
 
+namespace {
+
 // Refuses an allocation the device cannot make, before asking the driver (DeviceLimitError).
 void check_allocation(const DeviceInfo& dev, size_t bytes, const char* what) {
   if (bytes > dev.max_alloc)
-    throw DeviceLimitError(std::string(what) + " needs " + mib(bytes) + " but the device's largest allocation is " +
-                           mib(dev.max_alloc) + " (" + dev.name + ")");
+    throw DeviceLimitError(std::string(what) + " needs " + format_mib(bytes) + " but the device's largest allocation is " +
+                           format_mib(dev.max_alloc) + " (" + dev.name + ")");
   if (bytes > dev.global_mem)
-    throw DeviceLimitError(std::string(what) + " needs " + mib(bytes) + " but the device has " + mib(dev.global_mem) +
+    throw DeviceLimitError(std::string(what) + " needs " + format_mib(bytes) + " but the device has " + format_mib(dev.global_mem) +
                            " of global memory (" + dev.name + ")");
 }
 

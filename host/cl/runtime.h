@@ -46,6 +46,9 @@ using ProgramHandle = Handle<cl_program, clReleaseProgram>;
 using KernelHandle = Handle<cl_kernel, clReleaseKernel>;
 using EventHandle = Handle<cl_event, clReleaseEvent>;
 
+// A byte count as device-limit messages state it: "409.7 MiB".
+std::string format_mib(cl_ulong bytes);
+
 // What `volrender devices` lists about one device.
 struct DeviceInfo {
   int platform_index = 0;

@@ -57,7 +57,7 @@ BrickPlan plan_bricks(const Volume& v) {
   return plan;
 }
 
-BrickLayout brick_layout(const BrickPlan& plan, GradientStorage gradients) {
+BrickLayout brick_layout(const BrickPlan& plan, GradientStorage gradients, size_t max_buffer_bytes) {
   if (gradients == GradientStorage::automatic) throw std::logic_error("brick_layout: resolve the gradient storage first");
   const bool stored = gradients == GradientStorage::stored;
   BrickLayout l;
@@ -66,8 +66,16 @@ BrickLayout brick_layout(const BrickPlan& plan, GradientStorage gradients) {
   l.constants_offset = plan.index.size();
   // The atlas starts on a 16-byte boundary (float4 voxels of stored gradients).
   l.atlas_offset = (l.constants_offset + plan.constants.size() * size_t(l.words) + 3) / 4 * 4;
-  const size_t slot = size_t(l.slot_edge) * size_t(l.slot_edge) * size_t(l.slot_edge) * size_t(l.words);
+  const size_t slot = l.slot_floats();
   l.total_floats = l.atlas_offset + plan.occupied * slot;
+  if (l.bytes() <= max_buffer_bytes || plan.occupied == 0) return l;
+  // Pages of the most slots (a power of two: the kernels split a slot number with a shift) that
+  // fit one buffer; `pages` may exceed what the kernels take (DeviceVolume refuses that).
+  const size_t slot_bytes = slot * sizeof(float);
+  if (slot_bytes > max_buffer_bytes) throw std::length_error("brick layout: one slot exceeds the largest buffer");
+  while (l.page_shift < 30 && (slot_bytes << (l.page_shift + 1)) <= max_buffer_bytes) ++l.page_shift;
+  const size_t per_page = size_t(1) << l.page_shift;
+  l.pages = (plan.occupied + per_page - 1) / per_page;
   return l;
 }
 

@@ -4,7 +4,9 @@
 // (DeviceVolume, kernels/bricks.cl), so the dense volume never has to fit there.
 #pragma once
 #include <cstddef>
+#include <algorithm>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -35,13 +37,27 @@ BrickPlan plan_bricks(const Volume& volume);
 
 // Where the parts of the brick buffer start, in floats: index words, the constant table
 // (`words` floats each), the atlas (slot_edge^3 voxels of `words` floats per occupied brick).
+// When that buffer would exceed `max_buffer_bytes` (the device's largest allocation), the atlas
+// goes into pages of 2^page_shift slots each, buffers of their own (VR_BRICK_PAGED, kernels/
+// common.cl), and the first buffer keeps the index and the constants (atlas_offset floats).
 struct BrickLayout {
   int slot_edge = 0;  // 9 for stored gradients (one voxel above), 11 on the fly (one below, two above)
   int words = 0;      // floats a voxel: 4 (gx, gy, gz, density) stored, 1 (density) on the fly
   size_t constants_offset = 0, atlas_offset = 0, total_floats = 0;
+  size_t pages = 0;    // atlas pages; 0: everything in one buffer
+  int page_shift = 0;  // log2 of the slots a page holds (pages > 0)
+  size_t slot_floats() const { return size_t(slot_edge) * size_t(slot_edge) * size_t(slot_edge) * size_t(words); }
   size_t bytes() const { return total_floats * sizeof(float); }
+  // The first buffer's floats: all of them, or with pages the index and the constants.
+  size_t first_buffer_floats() const { return pages > 0 ? atlas_offset : total_floats; }
+  // Slots of page p (the last one may hold fewer).
+  size_t page_slots(size_t p, size_t occupied) const {
+    const size_t full = size_t(1) << page_shift, first = p * full;
+    return first >= occupied ? 0 : std::min(full, occupied - first);
+  }
 };
-BrickLayout brick_layout(const BrickPlan& plan, GradientStorage gradients);
+BrickLayout brick_layout(const BrickPlan& plan, GradientStorage gradients,
+                         size_t max_buffer_bytes = std::numeric_limits<size_t>::max());
 
 // Device bytes of the dense layout: the density buffer, the packed gradients when stored, and
 // a density image when fetched from one.

@@ -15,7 +15,8 @@ std::string DeviceBackend::description() const {
 
 void DeviceBackend::prepare(const Volume& volume, const RenderSettings& settings) {
   volume_.reset();  // the previous volume's device memory goes before the next one's
-  volume_ = std::make_unique<DeviceVolume>(ctx_, volume, settings.gradients, settings.density_fetch, 0, settings.storage);
+  volume_ = std::make_unique<DeviceVolume>(ctx_, volume, settings.gradients, settings.density_fetch, 0, settings.storage,
+                                           max_buffer_bytes_);
   host_volume_ = &volume;
 }
 

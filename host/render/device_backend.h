@@ -26,12 +26,16 @@ class DeviceBackend final : public Backend {
   const cl::Context& context() const { return ctx_; }
   const DeviceVolume& volume() const;
   DeviceRenderer& renderer() { return renderer_; }
+  // The largest buffer the next prepare() allocates (0: the device's largest allocation); a
+  // brick atlas beyond it goes into pages. For tests of the paged layout on small volumes.
+  void set_max_buffer_bytes(size_t bytes) { max_buffer_bytes_ = bytes; }
 
  private:
   std::unique_ptr<cl::Context> owned_;
   const cl::Context& ctx_;
   std::unique_ptr<DeviceVolume> volume_;
   const Volume* host_volume_ = nullptr;
+  size_t max_buffer_bytes_ = 0;
   DeviceRenderer renderer_;
 };
 

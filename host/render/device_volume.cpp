@@ -49,7 +49,7 @@ DensityFetch resolve_density_fetch(DensityFetch requested, const cl::DeviceInfo&
 }
 
 DeviceVolume::DeviceVolume(const cl::Context& ctx, const Volume& volume, GradientStorage gradients, DensityFetch fetch,
-                           size_t norm_local_size, Storage storage)
+                           size_t norm_local_size, Storage storage, size_t max_buffer_bytes)
     : ctx_(ctx),
       serial_(++volume_serials),
       desc_(make_volume_desc(volume)),
@@ -70,8 +70,22 @@ DeviceVolume::DeviceVolume(const cl::Context& ctx, const Volume& volume, Gradien
     throw InputError("--storage bricks and --density-fetch image exclude each other (bricks read densities from "
                      "their atlas buffer, not from a 3-D image)");
   if (storage != Storage::dense && fetch_ != DensityFetch::image) {
+    const cl::DeviceInfo& device = ctx.device();
+    const size_t max_buffer = max_buffer_bytes > 0 ? std::min(max_buffer_bytes, device.max_alloc) : device.max_alloc;
     const BrickPlan plan = plan_bricks(volume);
-    planned_brick_bytes_ = vr::brick_layout(plan, gradients_).bytes();
+    // Automatic gradients with bricks: stored when the layout that would be used with them fits
+    // (bricks page, so only the total counts: half the global memory, as for dense).
+    if (gradients == GradientStorage::automatic) {
+      const BrickLayout l = vr::brick_layout(plan, GradientStorage::stored, max_buffer);
+      const size_t dense_stored = dense_device_bytes(count, GradientStorage::stored, fetch_);
+      const bool bricks_chosen = resolve_storage(storage, dense_stored, l.bytes(), fetch_) == Storage::bricks;
+      if (bricks_chosen && l.pages <= VR_BRICK_MAX_PAGES && double(l.bytes()) <= 0.5 * double(device.global_mem)) {
+        gradients_ = GradientStorage::stored;
+        dense_bytes_ = dense_stored;
+      }
+    }
+    brick_layout_ = vr::brick_layout(plan, gradients_, max_buffer);
+    planned_brick_bytes_ = brick_layout_.bytes();
     if (resolve_storage(storage, dense_bytes_, planned_brick_bytes_, fetch_) == Storage::bricks) {
       build_bricks(volume, plan);
       return;
@@ -164,10 +178,22 @@ DeviceVolume::DeviceVolume(const cl::Context& ctx, const Volume& volume, Gradien
 void DeviceVolume::build_bricks(const Volume& volume, const BrickPlan& plan) {
   storage_ = Storage::bricks;
   brick_grid_ = plan.grid;
-  brick_layout_ = vr::brick_layout(plan, gradients_);
   occupied_bricks_ = plan.occupied;
   const BrickLayout& l = brick_layout_;
-  bricks_ = cl::Buffer(ctx_, l.bytes(), CL_MEM_READ_WRITE, "brick storage");
+  const cl::DeviceInfo& device = ctx_.device();
+  if (l.pages > VR_BRICK_MAX_PAGES)
+    throw cl::DeviceLimitError("brick storage of " + cl::format_mib(l.bytes()) + " needs " + std::to_string(l.pages) +
+                               " atlas buffers of at most " +
+                               cl::format_mib((l.slot_floats() * sizeof(float)) << l.page_shift) +
+                               " (the largest allocation); the kernels take at most " +
+                               std::to_string(VR_BRICK_MAX_PAGES) + " (" + device.name + ")");
+  if (l.bytes() > device.global_mem)
+    throw cl::DeviceLimitError("brick storage needs " + cl::format_mib(l.bytes()) + " but the device has " +
+                               cl::format_mib(device.global_mem) + " of global memory (" + device.name + ")");
+  bricks_ = cl::Buffer(ctx_, l.first_buffer_floats() * sizeof(float), CL_MEM_READ_WRITE, "brick storage");
+  for (size_t p = 0; p < l.pages; ++p)
+    brick_pages_.emplace_back(ctx_, l.page_slots(p, plan.occupied) * l.slot_floats() * sizeof(float),
+                              CL_MEM_READ_WRITE, "brick atlas page");
   // The index words (uint bits) and the constant table: a constant's stored gradient is 0.
   std::vector<float> head(l.atlas_offset, 0.0f);
   std::memcpy(head.data(), plan.index.data(), plan.index.size() * sizeof(std::uint32_t));
@@ -197,17 +223,18 @@ void DeviceVolume::build_bricks(const Volume& volume, const BrickPlan& plan) {
   float max_norm = 0.0f;
   for (int bz = 0; bz < g.z; ++bz) {
     const int z_first = std::max(bz * kBrickSize - 1, 0), z_last = std::min(bz * kBrickSize + kBrickSize + 1, n.z - 1);
-    bool any = false;
+    // The layer's slots, and the pages they lie in (one buffer: "page" 0 is the brick buffer).
+    std::uint32_t first_slot = kBrickConstant, last_slot = 0;
     for (size_t b = 0; b < layer; ++b) {
       const std::uint32_t e = plan.index[size_t(bz) * layer + b];
-      layer_slots[b] = e & kBrickConstant ? -1 : cl_int(e);
-      any = any || !(e & kBrickConstant);
+      if (e & kBrickConstant) continue;
+      first_slot = std::min(first_slot, e);
+      last_slot = std::max(last_slot, e);
     }
-    if (!any) continue;  // a layer of constants: nothing to store, every gradient 0
+    if (first_slot == kBrickConstant) continue;  // a layer of constants: nothing to store, every gradient 0
     planes.write(ctx_, volume.density.data() + plane * size_t(z_first), plane * size_t(z_last - z_first + 1) * sizeof(float),
                  &ev);
     times_.upload_ms += cl::event_milliseconds(ev);
-    slots.write(ctx_, layer_slots.data(), layer * sizeof(cl_int));
     for (cl::Kernel* k : {&fill, &norm}) {
       k->set_arg(0, planes);
       k->set_arg(1, desc_buffer_);
@@ -216,13 +243,27 @@ void DeviceVolume::build_bricks(const Volume& volume, const BrickPlan& plan) {
       k->set_arg(4, slots);
       k->set_arg(5, grid);
     }
-    fill.set_arg(6, cl_int(l.atlas_offset));
-    fill.set_arg(7, bricks_);
+    const size_t page_first = l.pages > 0 ? first_slot >> l.page_shift : 0;
+    const size_t page_last = l.pages > 0 ? last_slot >> l.page_shift : 0;
+    for (size_t page = page_first; page <= page_last; ++page) {
+      // Slots within this page (-1: constant, or in another page).
+      for (size_t b = 0; b < layer; ++b) {
+        const std::uint32_t e = plan.index[size_t(bz) * layer + b];
+        const bool here = !(e & kBrickConstant) && (l.pages == 0 || (e >> l.page_shift) == page);
+        layer_slots[b] = !here ? -1 : l.pages == 0 ? cl_int(e) : cl_int(e & ((1u << l.page_shift) - 1u));
+      }
+      slots.write(ctx_, layer_slots.data(), layer * sizeof(cl_int));
+      fill.set_arg(6, cl_int(l.pages > 0 ? 0 : l.atlas_offset));
+      fill.set_arg(7, l.pages > 0 ? brick_pages_[page] : bricks_);
+      const size_t fill_global[3] = {size_t(g.x) * size_t(l.slot_edge), size_t(g.y) * size_t(l.slot_edge),
+                                     size_t(l.slot_edge)};
+      cl::launch_default(ctx_, fill, 3, fill_global, &ev);
+      times_.gradient_ms += cl::event_milliseconds(ev);
+    }
+    // The norms of every non-constant brick of the layer.
+    for (size_t b = 0; b < layer; ++b) layer_slots[b] = plan.index[size_t(bz) * layer + b] & kBrickConstant ? -1 : 0;
+    slots.write(ctx_, layer_slots.data(), layer * sizeof(cl_int));
     norm.set_arg(6, norms);
-    const size_t fill_global[3] = {size_t(g.x) * size_t(l.slot_edge), size_t(g.y) * size_t(l.slot_edge),
-                                   size_t(l.slot_edge)};
-    cl::launch_default(ctx_, fill, 3, fill_global, &ev);
-    times_.gradient_ms += cl::event_milliseconds(ev);
     const size_t norm_global[2] = {size_t(g.x), size_t(g.y)};
     cl::launch_default(ctx_, norm, 2, norm_global, &ev);
     times_.norm_ms += cl::event_milliseconds(ev);
@@ -248,7 +289,11 @@ const cl::Buffer& DeviceVolume::gradient_density() const {
 }
 
 size_t DeviceVolume::device_bytes() const {
-  if (storage_ == Storage::bricks) return bricks_.bytes();
+  if (storage_ == Storage::bricks) {
+    size_t bytes = bricks_.bytes();
+    for (const cl::Buffer& page : brick_pages_) bytes += page.bytes();
+    return bytes;
+  }
   return density_.bytes() * (fetch_ == DensityFetch::image ? 2 : 1) +
          (gradients_ == GradientStorage::stored ? gradient_density_.bytes() : 0);
 }

@@ -38,9 +38,11 @@ class DeviceVolume {
   // `storage`: dense buffers (the default here, so that code that reads the dense buffers
   // back gets them), or bricks (render/bricks.h; `automatic` resolves per resolve_storage). Bricks with an `image` fetch asked for are an InputError; with an
   // `automatic` fetch they read the buffer.
+  // `max_buffer_bytes`: the largest buffer to allocate (0: the device's largest allocation); a
+  // brick atlas beyond it is split into pages (render/bricks.h). Smaller values are for tests.
   DeviceVolume(const cl::Context& ctx, const Volume& volume, GradientStorage gradients = GradientStorage::automatic,
                DensityFetch fetch = DensityFetch::automatic, size_t norm_local_size = 0,
-               Storage storage = Storage::dense);
+               Storage storage = Storage::dense, size_t max_buffer_bytes = 0);
 
   const gpu::VolumeDesc& desc() const { return desc_; }
   float max_gradient_norm() const { return desc_.max_gradient_norm; }
@@ -50,6 +52,8 @@ class DeviceVolume {
   // What the kernels' `density` argument takes: the density buffer, or the brick buffer
   // (index words, constants, atlas: kernels/common.cl).
   const cl::Buffer& volume_buffer() const { return storage_ == Storage::bricks ? bricks_ : density_; }
+  // The brick atlas pages when it is split (brick_layout().pages of them; empty otherwise).
+  const std::vector<cl::Buffer>& brick_pages() const { return brick_pages_; }
   // Bricks per axis and the brick buffer's layout (Storage::bricks only; RenderParams carries them).
   glm::ivec3 brick_grid() const { return brick_grid_; }
   const BrickLayout& brick_layout() const { return brick_layout_; }
@@ -90,6 +94,7 @@ class DeviceVolume {
   BrickLayout brick_layout_;
   size_t occupied_bricks_ = 0, dense_bytes_ = 0, planned_brick_bytes_ = 0;
   cl::Buffer bricks_;
+  std::vector<cl::Buffer> brick_pages_;
   // Builds the brick buffer from `plan` a slab at a time (kernels/bricks.cl); sets the max norm.
   void build_bricks(const Volume& volume, const BrickPlan& plan);
   cl::Image3D density_image_;

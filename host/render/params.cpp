@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "render/bricks.h"
+
 namespace vr {
 
 CameraBasis camera_basis(const Camera& c) {
@@ -127,10 +129,10 @@ gpu::RenderParams make_render_params(const RenderSettings& s, const Camera& c, c
   return p;
 }
 
-void set_brick_params(gpu::RenderParams& p, glm::ivec3 grid, size_t constants_offset, size_t atlas_offset) {
-  if (atlas_offset > size_t(0x7fffffff)) throw std::length_error("brick index too large for the kernels' offsets");
+void set_brick_params(gpu::RenderParams& p, glm::ivec3 grid, const BrickLayout& layout) {
+  if (layout.atlas_offset > size_t(0x7fffffff)) throw std::length_error("brick index too large for the kernels' offsets");
   p.brick_grid = {{grid.x, grid.y, grid.z, 0}};
-  p.brick_layout = {{int(constants_offset), int(atlas_offset), 0, 0}};
+  p.brick_layout = {{int(layout.constants_offset), int(layout.atlas_offset), layout.page_shift, 0}};
 }
 
 }  // namespace vr

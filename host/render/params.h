@@ -16,6 +16,8 @@
 
 namespace vr {
 
+struct BrickLayout;  // render/bricks.h
+
 // Orthonormal basis (forward, right, up) of the camera convention (scene/camera.h, README "Camera").
 struct CameraBasis {
   glm::vec3 forward, right, up;
@@ -55,8 +57,8 @@ std::vector<std::pair<std::string, std::string>> mode_defines(const RenderSettin
 // The kernel parameter block for a scene.
 gpu::RenderParams make_render_params(const RenderSettings& settings, const Camera& camera, const gpu::VolumeDesc& volume);
 
-// The brick fields of a parameter block (VR_STORAGE_BRICKS): bricks per axis and where the
-// constant table and the atlas start in the brick buffer, in floats.
-void set_brick_params(gpu::RenderParams& params, glm::ivec3 brick_grid, size_t constants_offset, size_t atlas_offset);
+// The brick fields of a parameter block (VR_STORAGE_BRICKS): bricks per axis, where the constant
+// table and the atlas start in the brick buffer, in floats, and the slots of a page.
+void set_brick_params(gpu::RenderParams& params, glm::ivec3 brick_grid, const BrickLayout& layout);
 
 }  // namespace vr

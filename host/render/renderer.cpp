@@ -14,6 +14,23 @@
 #include "util/interrupt.h"
 
 namespace vr {
+namespace {
+
+// A brick atlas in pages is another build of the kernels (VR_BRICK_PAGED: they read it through
+// the pages' arguments, kernels/common.cl).
+void add_page_define(std::vector<std::pair<std::string, std::string>>& defines, const DeviceVolume& volume) {
+  if (volume.storage() == Storage::bricks && volume.brick_layout().pages > 0) defines.emplace_back("VR_BRICK_PAGED", "1");
+}
+
+// The VR_BRICK_MAX_PAGES page arguments from `first` on, when paged; those past the last page
+// repeat it (never read).
+void set_page_args(cl::Kernel& kernel, cl_uint first, const DeviceVolume& volume) {
+  const std::vector<cl::Buffer>& pages = volume.brick_pages();
+  if (pages.empty()) return;
+  for (cl_uint p = 0; p < VR_BRICK_MAX_PAGES; ++p) kernel.set_arg(first + p, pages[std::min<size_t>(p, pages.size() - 1)]);
+}
+
+}  // namespace
 
 DeviceRenderer::DeviceRenderer(const cl::Context& ctx) : ctx_(ctx) {}
 
@@ -24,8 +41,8 @@ cl::Kernel& DeviceRenderer::kernel_for(const RenderSettings& settings, const Cam
 
 DeviceRenderer::CompiledModes& DeviceRenderer::program_for(const RenderSettings& settings, const Camera& camera,
                                                            const DeviceVolume& volume) {
-  const auto defines =
-      mode_defines(settings, camera, volume.gradient_storage(), volume.density_fetch(), volume.storage());
+  auto defines = mode_defines(settings, camera, volume.gradient_storage(), volume.density_fetch(), volume.storage());
+  add_page_define(defines, volume);
   std::string key;
   for (const auto& [name, value] : defines) key += name + "=" + value + ";";
   auto& slot = programs_[key];
@@ -90,9 +107,10 @@ const cl::Buffer& DeviceRenderer::light_volume(const DeviceVolume& volume, const
                 double(p.clip_max.s[2]));
   if (light_volume_key_ == key) return light_volume_;
   // One builder per storage layout (bricks: per gradient layout too, which sets their slots).
-  const std::vector<std::pair<std::string, std::string>> defines = {
+  std::vector<std::pair<std::string, std::string>> defines = {
       {"VR_MODE_STORAGE", std::to_string(mode_define(volume.storage()))},
       {"VR_MODE_GRADIENTS", std::to_string(mode_define(volume.gradient_storage()))}};
+  add_page_define(defines, volume);
   std::string builder_key;
   for (const auto& [name, value] : defines) builder_key += name + "=" + value + ";";
   if (!light_builder_ || light_builder_key_ != builder_key) {
@@ -109,6 +127,7 @@ const cl::Buffer& DeviceRenderer::light_volume(const DeviceVolume& volume, const
   k.set_arg(0, volume.volume_buffer());
   k.set_arg(1, params);
   k.set_arg(2, light_volume_);
+  set_page_args(k, 3, volume);
   const size_t global[3] = {size_t(g.dims.s[0]), size_t(g.dims.s[1]), size_t(g.dims.s[2])};
   cl_event ev = nullptr;
   cl::launch_default(ctx_, k, 3, global, &ev);
@@ -120,8 +139,7 @@ const cl::Buffer& DeviceRenderer::light_volume(const DeviceVolume& volume, const
 Image DeviceRenderer::render(const DeviceVolume& volume, const RenderSettings& settings, const Camera& camera) {
   gpu::RenderParams params = make_render_params(settings, camera, volume.desc());
   if (volume.storage() == Storage::bricks)
-    set_brick_params(params, volume.brick_grid(), volume.brick_layout().constants_offset,
-                     volume.brick_layout().atlas_offset);
+    set_brick_params(params, volume.brick_grid(), volume.brick_layout());
   const int W = camera.width, H = camera.height;
   const size_t pixels = size_t(W) * size_t(H);
   times_ = FrameTimes{};
@@ -197,7 +215,8 @@ Image DeviceRenderer::render(const DeviceVolume& volume, const RenderSettings& s
     depth_buffer = &sized(depth_buffer_, pixels * sizeof(cl_float), CL_MEM_WRITE_ONLY, "depth");
     kernel.set_arg(next_arg++, *depth_buffer);
   }
-  if (volume.density_fetch() == DensityFetch::image) kernel.set_arg(next_arg, volume.density_image().get());
+  if (volume.density_fetch() == DensityFetch::image) kernel.set_arg(next_arg++, volume.density_image().get());
+  set_page_args(kernel, next_arg, volume);
 
   // The work-group shape: the one asked for, or the default for this kernel on this device, cut
   // to what they allow (cl/launch_shape.h).
