@@ -56,7 +56,7 @@ void add_device_options(CLI::App& cmd, DeviceOptions& opt) {
 
 void add_volume_options(CLI::App& cmd, VolumeOptions& opt, bool required) {
   auto* file = cmd.add_option("--volume", opt.volume_file, "volume file (.bin, .nrrd/.nhdr, .mhd/.mha, .vtk, .vdb, .nvdb, or headerless raw with --dims/--dtype; see docs/formats.md)");
-  auto* proc = cmd.add_option("--procedural", opt.procedural, "procedural volume NAME[:N]: plume, sphere, marschner-lobb, linear");
+  auto* proc = add_procedural_options(cmd, opt);
   file->excludes(proc);
   if (required) {
     auto* group = cmd.add_option_group("volume input");
@@ -70,7 +70,12 @@ void add_volume_options(CLI::App& cmd, VolumeOptions& opt, bool required) {
   // A file's layout and value mapping mean nothing to a procedural volume: say so rather than
   // ignore them (--range on --procedural used to render unmapped values without a word).
   for (CLI::Option* file_only : add_volume_file_options(cmd, opt)) file_only->excludes(proc);
+}
+
+CLI::Option* add_procedural_options(CLI::App& cmd, VolumeOptions& opt) {
+  auto* proc = cmd.add_option("--procedural", opt.procedural, "procedural volume NAME[:N]: plume, sphere, marschner-lobb, linear");
   cmd.add_option("--seed", opt.seed, "seed of procedural volumes")->capture_default_str();
+  return proc;
 }
 
 std::vector<CLI::Option*> add_volume_file_options(CLI::App& cmd, VolumeOptions& opt) {

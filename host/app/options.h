@@ -57,6 +57,9 @@ void require_finite_numbers(CLI::App& app);
 
 // --volume or --procedural, --world, --seed, and the file options below.
 void add_volume_options(CLI::App& cmd, VolumeOptions& opt, bool required = false);
+// --procedural NAME[:N] and --seed (returns --procedural), for commands that take their input
+// file otherwise (`convert IN`) and call add_volume_file_options themselves.
+CLI::Option* add_procedural_options(CLI::App& cmd, VolumeOptions& opt);
 // How a file is read and mapped: raw layout (--dims ...), --range, --nan-as, VDB --grid and
 // --vdb-box, --max-voxels.
 // Returns the options that apply to files only (all but --max-voxels).
