@@ -10,6 +10,7 @@
 #include "app/render_options.h"
 #include "app/scene_file.h"
 #include "image/compare.h"
+#include "image/image.h"
 #include "image/video.h"
 #include "reference/backend.h"
 #include "render/device_backend.h"
@@ -196,9 +197,10 @@ void add_compare_command(CLI::App& app) {
   auto a = std::make_shared<SceneArgs>();
   auto diff = std::make_shared<std::string>();
   auto tolerance = std::make_shared<std::vector<double>>();
+  auto json = std::make_shared<std::string>();
   add_scene_args(*cmd, *a);
-  add_compare_options(*cmd, *diff, *tolerance);
-  cmd->callback([cmd, a, diff, tolerance] {
+  add_compare_options(*cmd, *diff, *tolerance, json.get());
+  cmd->callback([cmd, a, diff, tolerance, json] {
     install_interrupt_handler();
     apply_scene_file(*cmd, a->scene);
     const Scene scene = load_scene(a->volume, a->render);
@@ -208,6 +210,7 @@ void add_compare_command(CLI::App& app) {
     const auto report =
         compare_backends(ctx, scene.volume, scene.settings, scene.camera, tolerance_from(*tolerance), *diff);
     print_compare(report);
+    if (!json->empty()) write_file_atomically(*json, report.dump(2) + "\n");
     if (!report["within_tolerance"].get<bool>())
       throw Error(kExitOutOfTolerance, std::string("device and reference images differ beyond the tolerance") +
                                     (report["density_fetch"] == "image"

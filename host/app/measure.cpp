@@ -28,6 +28,34 @@ Stats stats(std::vector<double> v) {
   return {n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]), v.front(), v.back()};
 }
 
+// The layout the volume took on the device, under the keys bench --json and compare share:
+// its device bytes, the storage, the dense bytes and the brick bytes when planned (null when
+// dense was asked for), and the brick counts when bricks are used (else null).
+nlohmann::ordered_json storage_keys(const DeviceVolume& dv) {
+  nlohmann::ordered_json j;
+  j["volume_device_bytes"] = dv.device_bytes();
+  j["storage"] = mode_name(dv.storage());
+  j["dense_device_bytes"] = dv.dense_bytes();
+  j["brick_device_bytes"] = dv.planned_brick_bytes() > 0 ? nlohmann::ordered_json(dv.planned_brick_bytes()) : nullptr;
+  j["bricks"] = dv.storage() == Storage::bricks
+                    ? nlohmann::ordered_json({{"total", dv.brick_count()}, {"occupied", dv.occupied_bricks()}})
+                    : nullptr;
+  return j;
+}
+
+// "storage: LAYOUT[, K of N bricks stored] (dense X MiB[, bricks Y MiB])" from those keys.
+template <class Json>
+void print_storage(const Json& j) {
+  std::printf("storage: %s", j["storage"].template get<std::string>().c_str());
+  if (!j["bricks"].is_null())
+    std::printf(", %zu of %zu bricks stored", j["bricks"]["occupied"].template get<size_t>(),
+                j["bricks"]["total"].template get<size_t>());
+  std::printf(" (dense %.1f MiB", double(j["dense_device_bytes"].template get<size_t>()) / (1024.0 * 1024.0));
+  if (!j["brick_device_bytes"].is_null())
+    std::printf(", bricks %.1f MiB", double(j["brick_device_bytes"].template get<size_t>()) / (1024.0 * 1024.0));
+  std::printf(")\n");
+}
+
 }  // namespace
 
 nlohmann::ordered_json compare_backends(const cl::Context& ctx, const Volume& v, const RenderSettings& s,
@@ -49,6 +77,7 @@ nlohmann::ordered_json compare_backends(const cl::Context& ctx, const Volume& v,
   r["device"] = info.name + " (" + info.platform_name + ")";
   r["density_fetch"] = mode_name(dv.density_fetch());
   r["gradients"] = mode_name(dv.gradient_storage());
+  r.update(storage_keys(dv));
   r["max_abs_error"] = d.max_abs_error;
   r["mean_abs_error"] = d.mean_abs_error;
   r["max_alpha_error"] = d.max_alpha_error;
@@ -61,8 +90,9 @@ nlohmann::ordered_json compare_backends(const cl::Context& ctx, const Volume& v,
   return r;
 }
 
-void add_compare_options(CLI::App& cmd, std::string& diff, std::vector<double>& tolerance) {
+void add_compare_options(CLI::App& cmd, std::string& diff, std::vector<double>& tolerance, std::string* json) {
   cmd.add_option("--diff", diff, "write a difference heat map PNG (full scale 4/255)");
+  if (json) cmd.add_option("--json", *json, "also write every figure as JSON (written out of tolerance too)");
   cmd.add_option("--tolerance", tolerance, "MAX_ABS,MAX_FRAC_OVER_1_255 (default per mode, see README)")
       ->delimiter(',')
       ->expected(2);
@@ -90,7 +120,15 @@ void add_bench_options(CLI::App& cmd, BenchConfig& c, std::string& json) {
 
 void print_compare(const nlohmann::ordered_json& report) {
   for (const auto& [key, value] : report.items()) {
-    if (value.is_string())
+    if (key == "storage")
+      print_storage(report);  // the line bench prints; the exact bytes follow, a key a line
+    else if (value.is_null())
+      std::printf("%s: none\n", key.c_str());
+    else if (key == "bricks")
+      std::printf("bricks: %zu of %zu stored\n", value["occupied"].get<size_t>(), value["total"].get<size_t>());
+    else if (value.is_number_unsigned())
+      std::printf("%s: %llu\n", key.c_str(), value.get<unsigned long long>());
+    else if (value.is_string())
       std::printf("%s: %s\n", key.c_str(), value.get<std::string>().c_str());
     else if (value.is_boolean())
       std::printf("%s: %s\n", key.c_str(), value.get<bool>() ? "yes" : "no");
@@ -186,13 +224,8 @@ nlohmann::json bench_scene(const cl::Context& ctx, const Volume& v, const Render
                   {"max_norm_ms", dv.times().norm_ms}, {"macrocell_ms", dv.times().macrocell_ms},
                   {"light_volume_ms", s.shadows == Shadows::volume ? nlohmann::json(light_volume_ms) : nlohmann::json(nullptr)},
                   {"leap_codes_host_ms", leap_codes_ms}};
-  j["volume_device_bytes"] = dv.device_bytes();
-  j["storage"] = mode_name(dv.storage());
-  j["dense_device_bytes"] = dv.dense_bytes();
-  j["brick_device_bytes"] = dv.planned_brick_bytes() > 0 ? nlohmann::json(dv.planned_brick_bytes()) : nlohmann::json(nullptr);
-  j["bricks"] = dv.storage() == Storage::bricks
-                    ? nlohmann::json({{"total", dv.brick_count()}, {"occupied", dv.occupied_bricks()}})
-                    : nlohmann::json(nullptr);
+  const nlohmann::ordered_json storage = storage_keys(dv);  // named: items() of a temporary would dangle
+  for (const auto& [key, value] : storage.items()) j[key] = nlohmann::json(value);
   j["gradients"] = mode_name(dv.gradient_storage());
   j["density_fetch"] = mode_name(dv.density_fetch());
   j["device_type"] = info.type_name();
@@ -220,13 +253,7 @@ void print_bench(const nlohmann::json& j) {
               double(j["volume_device_bytes"].get<size_t>()) / (1024.0 * 1024.0),
               j["gradients"] == "on-the-fly" ? "on the fly" : "stored",
               j["density_fetch"] == "image" ? "3-D image" : "buffer");
-  std::printf("storage: %s", j["storage"].get<std::string>().c_str());
-  if (!j["bricks"].is_null())
-    std::printf(", %zu of %zu bricks stored", j["bricks"]["occupied"].get<size_t>(), j["bricks"]["total"].get<size_t>());
-  std::printf(" (dense %.1f MiB", double(j["dense_device_bytes"].get<size_t>()) / (1024.0 * 1024.0));
-  if (!j["brick_device_bytes"].is_null())
-    std::printf(", bricks %.1f MiB", double(j["brick_device_bytes"].get<size_t>()) / (1024.0 * 1024.0));
-  std::printf(")\n");
+  print_storage(j);
   std::printf("%-28s %10s %10s %10s\n", "per volume (once)", "ms", "", "");
   std::printf("  %-26s %10.2f\n", "upload density", num(kn["volume_upload_ms"]));
   std::printf("  %-26s %10.2f\n", "gradient kernel", num(kn["gradient_ms"]));

@@ -13,14 +13,17 @@
 namespace vr::app {
 
 // Renders the scene on the device of `ctx` and with the reference and compares the raw
-// premultiplied RGBA. Keys in print order: device, density_fetch, gradients, max_abs_error,
+// premultiplied RGBA. Keys in print order: device, density_fetch, gradients, the storage keys of
+// bench --json (volume_device_bytes, storage, dense_device_bytes, brick_device_bytes or null,
+// bricks {total, occupied} or null; storage printed as bench's "storage:" line), max_abs_error,
 // mean_abs_error, max_alpha_error, mean_alpha_error, frac_over_1_255, tolerance_max_abs,
 // tolerance_frac_over_1_255, tolerance_mean_abs, within_tolerance (a boolean; printed yes|no).
 nlohmann::ordered_json compare_backends(const cl::Context& ctx, const Volume& volume, const RenderSettings& settings,
                                         const Camera& camera, std::optional<Tolerance> tolerance,
                                         const std::string& diff_path = "");
-// --diff FILE and --tolerance MAX_ABS,MAX_FRAC of `compare`.
-void add_compare_options(CLI::App& cmd, std::string& diff, std::vector<double>& tolerance);
+// --diff FILE, --tolerance MAX_ABS,MAX_FRAC and, given `json`, --json FILE of `compare` (the
+// Python module returns the figures instead).
+void add_compare_options(CLI::App& cmd, std::string& diff, std::vector<double>& tolerance, std::string* json = nullptr);
 // The tolerance given, else none (the per-mode default, compare_tolerance).
 std::optional<Tolerance> tolerance_from(const std::vector<double>& tolerance);
 // `compare`'s stdout: one "key: value" line per key.
