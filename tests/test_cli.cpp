@@ -17,14 +17,39 @@ TEST_CASE("version flag and usage errors", "[cli]") {
   r = run_volrender("info --procedural sphere --no-such-flag");
   CHECK(r.exit_code == 2);
   CHECK(line_count(r.err) == 1);
-  r = run_volrender("info");
-  CHECK(r.exit_code == 2);
-  CHECK(line_count(r.err) == 1);
+  // Genuinely wrong arguments stay usage errors: a stray positional, an option without its value.
+  for (const char* args : {"info extra.nrrd", "info --volume", "info --procedural", "info --volume a.nrrd --procedural sphere"}) {
+    INFO(args);
+    r = run_volrender(args);
+    CHECK(r.exit_code == 2);
+    CHECK(line_count(r.err) == 1);
+  }
   r = run_volrender("info --procedural cube");
   CHECK(r.exit_code == 2);
   CHECK(r.err.find("unknown procedural volume 'cube'") != std::string::npos);
   r = run_volrender("info --procedural sphere --backend cuda");
   CHECK(r.exit_code == 2);
+}
+
+TEST_CASE("info with no volume describes the default scene render uses then", "[cli]") {
+  const auto r = run_volrender("info --backend reference");
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.err.empty());
+  CHECK(r.out.find("source: default scene (data/smoke_plume.nrrd, embedded)\n") != std::string::npos);
+  CHECK(r.out.find("dims: 96 144 96\n") != std::string::npos);
+  CHECK(r.out.find("mapping: window [0, 65535] -> [0, 1], clamped\n") != std::string::npos);  // as stored: uint16 / 65535
+  // The embedded file itself, read from data/: the same grid and densities.
+  const auto file = run_volrender("info --backend reference --volume '" VOLRENDER_SOURCE_DIR "/data/smoke_plume.nrrd'");
+  REQUIRE(file.exit_code == 0);
+  const auto line = [](const std::string& out, const std::string& key) {
+    const size_t at = out.find("\n" + key + ": ");
+    return at == std::string::npos ? std::string() : out.substr(at + 1, out.find('\n', at + 1) - at - 1);
+  };
+  for (const char* key : {"dims", "spacing", "origin", "world_box", "density_range", "max_gradient_norm"}) {
+    INFO(key);
+    CHECK(!line(r.out, key).empty());
+    CHECK(line(r.out, key) == line(file.out, key));
+  }
 }
 
 TEST_CASE("info prints the documented keys on the reference backend", "[cli]") {

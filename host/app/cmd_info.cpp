@@ -1,4 +1,5 @@
-// `volrender info`: what a volume is and its max gradient norm from the chosen backend.
+// `volrender info`: what a volume is and its max gradient norm from the chosen backend; with no
+// volume given, the default scene that render uses then.
 #include <cstdio>
 #include <memory>
 
@@ -10,10 +11,10 @@
 namespace vr::app {
 
 void add_info_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("info", "Describe a volume: dims, spacing, range, max gradient norm");
+  auto* cmd = app.add_subcommand("info", "Describe a volume (default: the default scene): dims, spacing, range, max gradient norm");
   auto vol = std::make_shared<VolumeOptions>();
   auto dev = std::make_shared<DeviceOptions>();
-  add_volume_options(*cmd, *vol, /*required=*/true);
+  add_volume_options(*cmd, *vol);
   add_device_options(*cmd, *dev);
   auto storage = std::make_shared<std::string>("auto");
   cmd->add_option("--storage", *storage, "the device layout to report: dense, bricks or auto (as render chooses)")

@@ -54,16 +54,10 @@ void add_device_options(CLI::App& cmd, DeviceOptions& opt) {
                  "OpenCL device: index within the platform, or substring of its name (env VOLRENDER_DEVICE)");
 }
 
-void add_volume_options(CLI::App& cmd, VolumeOptions& opt, bool required) {
+void add_volume_options(CLI::App& cmd, VolumeOptions& opt) {
   auto* file = cmd.add_option("--volume", opt.volume_file, "volume file (.bin, .nrrd/.nhdr, .mhd/.mha, .vtk, .vdb, .nvdb, or headerless raw with --dims/--dtype; see docs/formats.md)");
   auto* proc = add_procedural_options(cmd, opt);
   file->excludes(proc);
-  if (required) {
-    auto* group = cmd.add_option_group("volume input");
-    group->add_option(file);
-    group->add_option(proc);
-    group->require_option(1);
-  }
   cmd.add_option("--world", opt.world, "world units: normalized (longest side 1) or physical (the file's units)")
       ->check(CLI::IsMember({"normalized", "physical"}))
       ->capture_default_str();

@@ -55,8 +55,9 @@ void add_device_options(CLI::App& cmd, DeviceOptions& opt);
 void require_finite_numbers(CLI::App& app);
 
 
-// --volume or --procedural, --world, --seed, and the file options below.
-void add_volume_options(CLI::App& cmd, VolumeOptions& opt, bool required = false);
+// --volume or --procedural (neither: the default scene), --world, --seed, and the file options
+// below.
+void add_volume_options(CLI::App& cmd, VolumeOptions& opt);
 // --procedural NAME[:N] and --seed (returns --procedural), for commands that take their input
 // file otherwise (`convert IN`) and call add_volume_file_options themselves.
 CLI::Option* add_procedural_options(CLI::App& cmd, VolumeOptions& opt);
