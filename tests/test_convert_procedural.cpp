@@ -74,13 +74,21 @@ TEST_CASE("a VDB written by convert --procedural renders like the procedural vol
 TEST_CASE("convert --procedural excludes an input file and the file options", "[formats][cli]") {
   TempDir dir;
   REQUIRE(run_volrender("convert --procedural sphere:8 " + dir / "in.nrrd").exit_code == 0);
-  for (const std::string& args : std::vector<std::string>{"convert --procedural sphere:8 --dims 8,8,8 " + dir / "x.nrrd", "convert --procedural sphere:8 --dtype uint8 " + dir / "x.nrrd",
-        "convert --procedural sphere:8 --range 0,1 " + dir / "x.bin", "convert --procedural sphere:8 --grid density " + dir / "x.nrrd",
-        "convert --procedural sphere:8 --nan-as 0 " + dir / "x.nrrd", "convert --procedural sphere:8 --vdb-box 0,0,0,1,1,1 " + dir / "x.nrrd",
-        "convert " + dir / "in.nrrd" + " --procedural sphere:8 " + dir / "x.nrrd",
-        "convert --procedural sphere:8 --out " + dir / "x.nrrd " + dir / "y.nrrd", "convert --procedural cube " + dir / "x.nrrd",
-        std::string("convert --procedural sphere:8"), "convert --procedural sphere:8 " + dir / "x.png", std::string("convert"),
-        "convert --procedural sphere:4096 --max-voxels 1000 " + dir / "x.nrrd"}) {
+  // Every file-only option: CLI11's exclusion, named.
+  for (const std::string& option : {"--dims 8,8,8", "--dtype uint8", "--endian big", "--spacing 1,1,1", "--header-bytes 4",
+                                    "--range 0,1", "--nan-as 0", "--grid density", "--vdb-box 0,0,0,1,1,1"}) {
+    INFO(option);
+    const auto r = run_volrender("convert --procedural sphere:8 " + dir / "x.nrrd " + option);
+    CHECK(r.exit_code == 2);
+    CHECK(line_count(r.err) == 1);
+    CHECK(r.err.find("--procedural excludes " + option.substr(0, option.find(' '))) != std::string::npos);
+  }
+  // An input file beside it, two outputs, no output, a bad spec or size, no input at all.
+  for (const std::string& args : std::vector<std::string>{
+           "convert " + dir / "in.nrrd" + " --procedural sphere:8 " + dir / "x.nrrd",
+           "convert --procedural sphere:8 --out " + dir / "x.nrrd " + dir / "y.nrrd", "convert --procedural cube " + dir / "x.nrrd",
+           std::string("convert --procedural sphere:8"), "convert --procedural sphere:8 " + dir / "x.png", std::string("convert"),
+           "convert --procedural sphere:4096 --max-voxels 1000 " + dir / "x.nrrd"}) {
     INFO(args);
     const auto r = run_volrender(args);
     CHECK(r.exit_code == 2);
