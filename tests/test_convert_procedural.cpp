@@ -75,8 +75,8 @@ TEST_CASE("convert --procedural excludes an input file and the file options", "[
   TempDir dir;
   REQUIRE(run_volrender("convert --procedural sphere:8 " + dir / "in.nrrd").exit_code == 0);
   // Every file-only option: CLI11's exclusion, named.
-  for (const std::string& option : {"--dims 8,8,8", "--dtype uint8", "--endian big", "--spacing 1,1,1", "--header-bytes 4",
-                                    "--range 0,1", "--nan-as 0", "--grid density", "--vdb-box 0,0,0,1,1,1"}) {
+  for (const std::string option : {"--dims 8,8,8", "--dtype uint8", "--endian big", "--spacing 1,1,1", "--header-bytes 4",
+                                   "--range 0,1", "--nan-as 0", "--grid density", "--vdb-box 0,0,0,1,1,1"}) {
     INFO(option);
     const auto r = run_volrender("convert --procedural sphere:8 " + dir / "x.nrrd " + option);
     CHECK(r.exit_code == 2);
