@@ -1,5 +1,6 @@
 // `volrender info`: what a volume is and its max gradient norm from the chosen backend; with no
 // volume given, the default scene that render uses then.
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 
@@ -69,7 +70,8 @@ void add_info_command(CLI::App& app) {
                   mode_name(dv.gradient_storage()), dv.device_bytes(), dv.dense_bytes());
       if (dv.planned_brick_bytes() > 0) std::printf("brick_device_bytes: %zu\n", dv.planned_brick_bytes());
       if (dv.storage() == Storage::bricks)
-        std::printf("bricks: %zu of %zu stored (%d^3 voxels each)\n", dv.occupied_bricks(), dv.brick_count(), kBrickSize);
+        std::printf("bricks: %zu of %zu stored (%d^3 voxels each)\natlas_buffers: %zu\n", dv.occupied_bricks(),
+                    dv.brick_count(), kBrickSize, std::max<size_t>(dv.brick_layout().pages, 1));
     }
   });
 }

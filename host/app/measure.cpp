@@ -38,18 +38,23 @@ nlohmann::ordered_json storage_keys(const DeviceVolume& dv) {
   j["dense_device_bytes"] = dv.dense_bytes();
   j["brick_device_bytes"] = dv.planned_brick_bytes() > 0 ? nlohmann::ordered_json(dv.planned_brick_bytes()) : nullptr;
   j["bricks"] = dv.storage() == Storage::bricks
-                    ? nlohmann::ordered_json({{"total", dv.brick_count()}, {"occupied", dv.occupied_bricks()}})
+                    ? nlohmann::ordered_json({{"total", dv.brick_count()},
+                                              {"occupied", dv.occupied_bricks()},
+                                              {"atlas_buffers", std::max<size_t>(dv.brick_layout().pages, 1)}})
                     : nullptr;
   return j;
 }
 
-// "storage: LAYOUT[, K of N bricks stored] (dense X MiB[, bricks Y MiB])" from those keys.
+// "storage: LAYOUT[, K of N bricks stored[, atlas in P buffers]] (dense X MiB[, bricks Y MiB])"
+// from those keys.
 template <class Json>
 void print_storage(const Json& j) {
   std::printf("storage: %s", j["storage"].template get<std::string>().c_str());
   if (!j["bricks"].is_null())
     std::printf(", %zu of %zu bricks stored", j["bricks"]["occupied"].template get<size_t>(),
                 j["bricks"]["total"].template get<size_t>());
+  if (!j["bricks"].is_null() && j["bricks"]["atlas_buffers"].template get<size_t>() > 1)
+    std::printf(", atlas in %zu buffers", j["bricks"]["atlas_buffers"].template get<size_t>());
   std::printf(" (dense %.1f MiB", double(j["dense_device_bytes"].template get<size_t>()) / (1024.0 * 1024.0));
   if (!j["brick_device_bytes"].is_null())
     std::printf(", bricks %.1f MiB", double(j["brick_device_bytes"].template get<size_t>()) / (1024.0 * 1024.0));
