@@ -10,8 +10,9 @@
 #                                      that decide buffers or images and stored or on-the-fly
 #                                      gradients, and runs `volrender check` (every device of
 #                                      every platform against the reference: check.txt,
-#                                      check.json). Logs, bench JSON and summary.txt go to OUT
-#                                      (default $OUT, else gpu-out/).
+#                                      check.json), and brick against dense storage speed
+#                                      (scripts/bench_storage.sh, storage/). Logs, bench JSON
+#                                      and summary.txt go to OUT (default $OUT, else gpu-out/).
 # The tests read data files through the source path compiled into vr_tests, so both steps use
 # the fixed paths below: the build sees the repository as $src and is made in $bin, and `run`
 # recreates both on the other machine.
@@ -42,6 +43,7 @@ run)
   out=${2:-${OUT:-$root/gpu-out}}
   mkdir -p "$out"
   rm -f "$out"/devices.txt "$out"/tests.txt "$out"/check.txt "$out"/check.json "$out"/bench_*.json "$out"/bench_*.txt "$out"/summary.txt  # no stale figures
+  rm -rf "$out/storage"
   [[ -x "$bundle/bin/volrender" ]] || { echo "gpu_check: no bundle; run 'scripts/gpu_check.sh bundle' first" >&2; exit 1; }
   ln -sfn "$root" "$src"
   mkdir -p "$bin"
@@ -94,21 +96,24 @@ run)
   bench peer --scene data/scenes/vtk_peer.json --procedural plume:256 --no-reference
   bench peer_image --scene data/scenes/vtk_peer.json --procedural plume:256 --density-fetch image --no-reference
   bench big --procedural plume:512 --width 1024 --height 1024 --no-reference
+  # Brick against dense storage (issue 14's speed goal: locality): alternated rounds, storage/.
+  VOLRENDER=$vr SIZES="128 512" ROUNDS=3 WIDTH=512 HEIGHT=512 bash "$root/scripts/bench_storage.sh" "$out/storage" ||
+    status=1
   python3 - "$out" <<'PY' | tee "$out/summary.txt"
 import glob, json, os, sys
-print(f"{'run':<20} {'device':<28} {'fetch':<7} {'gradients':<11} {'frame med/min ms':>17} {'kernel ms':>10} {'Msamples/s':>11} {'vs ref':>7}")
+print(f"{'run':<20} {'device':<28} {'fetch':<7} {'gradients':<11} {'storage':<7} {'frame med/min ms':>17} {'kernel ms':>10} {'Msamples/s':>11} {'vs ref':>7}")
 for path in sorted(glob.glob(os.path.join(sys.argv[1], "bench_*.json"))):
     j = json.load(open(path))
     name = os.path.basename(path)[6:-5]
     sp = j.get("speedup_vs_reference")
-    print(f"{name:<20} {j['device'][:28]:<28} {j['density_fetch']:<7} {j['gradients']:<11} "
+    print(f"{name:<20} {j['device'][:28]:<28} {j['density_fetch']:<7} {j['gradients']:<11} {j['storage']:<7} "
           f"{j['frame_ms_median']:>8.2f}/{j['frame_ms_min']:<8.2f} {j['kernels']['ray_march_ms_median']:>10.2f} "
           f"{j['samples_per_second'] * 1e-6:>11.1f} {'' if sp is None else f'{sp:.1f}x':>7}")
 PY
   exit $status
   ;;
 *)
-  sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'
+  sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'
   exit 2
   ;;
 esac
