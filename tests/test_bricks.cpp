@@ -70,6 +70,20 @@ double max_abs_diff(const Image& a, const Image& b) {
   return m;
 }
 
+// The 20x16 oblique view the device comparisons render, in gradient layout g and interpolation interp.
+RenderSettings small_view_settings(GradientStorage g, Interp interp) {
+  RenderSettings s = test::buffer_fetch_settings();
+  s.width = 20;
+  s.height = 16;
+  s.gain = 20.0f;
+  s.dt = 0.004f;
+  s.camera.azimuth = 30.0f;
+  s.camera.elevation = 20.0f;
+  s.gradients = g;
+  s.interp = interp;
+  return s;
+}
+
 }  // namespace
 
 TEST_CASE("brick plan: grid, constant bricks and their values, min/max per brick", "[host][bricks]") {
@@ -182,15 +196,7 @@ TEST_CASE("bricks equal dense on the device and match the reference in every pat
     for (const Case& c : cases)
       for (GradientStorage g : {GradientStorage::stored, GradientStorage::on_the_fly})
         for (Interp interp : {Interp::nearest, Interp::trilinear}) {
-          RenderSettings s = test::buffer_fetch_settings();
-          s.width = 20;
-          s.height = 16;
-          s.gain = 20.0f;
-          s.dt = 0.004f;
-          s.camera.azimuth = 30.0f;
-          s.camera.elevation = 20.0f;
-          s.gradients = g;
-          s.interp = interp;
+          RenderSettings s = small_view_settings(g, interp);
           c.apply(s);
           const Camera cam = make_camera(s.camera, vol.v, s.width, s.height);
           INFO(vol.name << ", " << c.name << ", " << mode_name(g) << ", " << mode_name(interp));
@@ -250,15 +256,7 @@ TEST_CASE("an atlas split into pages renders the same bytes as one buffer; too m
     for (GradientStorage g : {GradientStorage::stored, GradientStorage::on_the_fly})
       for (Interp interp : {Interp::nearest, Interp::trilinear})
         for (Shadows shadows : {Shadows::none, Shadows::rays, Shadows::volume}) {
-          RenderSettings s = test::buffer_fetch_settings();
-          s.width = 20;
-          s.height = 16;
-          s.gain = 20.0f;
-          s.dt = 0.004f;
-          s.camera.azimuth = 30.0f;
-          s.camera.elevation = 20.0f;
-          s.gradients = g;
-          s.interp = interp;
+          RenderSettings s = small_view_settings(g, interp);
           s.shadows = shadows;
           s.light_volume_max_dim = 9;
           s.storage = Storage::bricks;
