@@ -177,5 +177,20 @@ if [[ -x "$build/vr_tests" ]]; then
     judge "vr_tests \"$case_name\"" "$rc" "$log" "$logs/$n.out" 'run on: Oclgrind'
   done < <("$build/vr_tests" "[stage]" --list-test-names-only 2>/dev/null | grep -v '^$')
 fi
+# 4. A brick atlas split into pages (VR_BRICK_PAGED), which only the test suite makes on small
+#    volumes: its case renders every gradient, interpolation and shadow path from pages. Checked
+#    without uninitialised values, as the other brick runs. Oclgrind 21.10 may then abort at exit
+#    ("corrupted double-linked list", after Catch's summary, the log empty; the same case on PoCL
+#    under ASan is clean): that abort alone is not a failure.
+if [[ -x "$build/vr_tests" ]] && "$build/vr_tests" "[bricks]" --list-test-names-only 2>/dev/null | grep -q "atlas split"; then
+  n=$((n + 1))
+  log=$logs/$n.log
+  t0=$SECONDS
+  rc=0
+  oclgrind --check-api --data-races --build-options -cl-opt-disable --log "$log" "$build/vr_tests" "an atlas split*" \
+    >"$logs/$n.out" 2>&1 || rc=$?
+  ((rc == 134)) && grep -q "^All tests passed" "$logs/$n.out" && grep -q "corrupted double-linked list" "$logs/$n.out" && rc=0
+  judge "vr_tests \"an atlas split*\" (paged brick atlas)" "$rc" "$log" "$logs/$n.out" 'run on: Oclgrind'
+fi
 echo "oclgrind: $n commands in $((SECONDS - start))s, logs in $logs"
 exit $fail
