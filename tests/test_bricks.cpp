@@ -146,10 +146,13 @@ TEST_CASE("brick layout: sizes from the formula, within 1.5x of occupied bricks 
   CHECK(dense_device_bytes(v.voxel_count(), GradientStorage::on_the_fly, DensityFetch::image) == v.voxel_count() * 8);
 }
 
-TEST_CASE("storage auto takes bricks when they save at least a third; image fetch keeps dense", "[host][bricks]") {
+TEST_CASE("storage auto takes bricks when they save at least a third; an image fetch asked for keeps dense", "[host][bricks]") {
   CHECK(resolve_storage(Storage::automatic, 300, 200, DensityFetch::buffer) == Storage::bricks);
   CHECK(resolve_storage(Storage::automatic, 300, 201, DensityFetch::buffer) == Storage::dense);
   CHECK(resolve_storage(Storage::automatic, 300, 10, DensityFetch::image) == Storage::dense);
+  // An automatic fetch (an image on a GPU for the dense layout) leaves bricks in the running.
+  CHECK(resolve_storage(Storage::automatic, 300, 200, DensityFetch::automatic) == Storage::bricks);
+  CHECK(resolve_storage(Storage::automatic, 300, 201, DensityFetch::automatic) == Storage::dense);
   CHECK(resolve_storage(Storage::dense, 300, 10, DensityFetch::buffer) == Storage::dense);
   CHECK(resolve_storage(Storage::bricks, 300, 3000, DensityFetch::buffer) == Storage::bricks);
   RenderSettings s;

@@ -84,9 +84,9 @@ size_t dense_device_bytes(size_t voxels, GradientStorage gradients, DensityFetch
                                    (fetch == DensityFetch::image ? 1 : 0));
 }
 
-Storage resolve_storage(Storage requested, size_t dense_bytes, size_t brick_bytes, DensityFetch fetch) {
+Storage resolve_storage(Storage requested, size_t dense_bytes, size_t brick_bytes, DensityFetch requested_fetch) {
   if (requested != Storage::automatic) return requested;
-  if (fetch == DensityFetch::image) return Storage::dense;
+  if (requested_fetch == DensityFetch::image) return Storage::dense;
   return double(brick_bytes) <= kBrickAutoMaxFraction * double(dense_bytes) ? Storage::bricks : Storage::dense;
 }
 

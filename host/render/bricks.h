@@ -64,8 +64,10 @@ BrickLayout brick_layout(const BrickPlan& plan, GradientStorage gradients,
 size_t dense_device_bytes(size_t voxels, GradientStorage gradients, DensityFetch fetch);
 
 // `automatic` resolved: bricks when they take at most 2/3 of the dense bytes (they save at least
-// a third of the device memory the volume needs). A density image rules bricks out.
+// a third of the device memory the volume needs). A density image asked for (`requested_fetch`)
+// rules bricks out; with `automatic` fetch the dense bytes are those of the fetch the device
+// would get (its image on a GPU), and bricks, if chosen, read the buffer.
 constexpr double kBrickAutoMaxFraction = 2.0 / 3.0;
-Storage resolve_storage(Storage requested, size_t dense_bytes, size_t brick_bytes, DensityFetch fetch);
+Storage resolve_storage(Storage requested, size_t dense_bytes, size_t brick_bytes, DensityFetch requested_fetch);
 
 }  // namespace vr

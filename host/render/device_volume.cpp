@@ -69,7 +69,9 @@ DeviceVolume::DeviceVolume(const cl::Context& ctx, const Volume& volume, Gradien
   if (storage == Storage::bricks && fetch_ == DensityFetch::image)
     throw InputError("--storage bricks and --density-fetch image exclude each other (bricks read densities from "
                      "their atlas buffer, not from a 3-D image)");
-  if (storage != Storage::dense && fetch_ != DensityFetch::image) {
+  // Bricks are weighed unless an image is asked for; chosen under an automatic fetch that gave
+  // the dense layout an image (a GPU), they read the buffer instead.
+  if (storage != Storage::dense && fetch != DensityFetch::image) {
     const cl::DeviceInfo& device = ctx.device();
     const size_t max_buffer = max_buffer_bytes > 0 ? std::min(max_buffer_bytes, device.max_alloc) : device.max_alloc;
     const BrickPlan plan = plan_bricks(volume);
@@ -78,7 +80,7 @@ DeviceVolume::DeviceVolume(const cl::Context& ctx, const Volume& volume, Gradien
     if (gradients == GradientStorage::automatic) {
       const BrickLayout l = vr::brick_layout(plan, GradientStorage::stored, max_buffer);
       const size_t dense_stored = dense_device_bytes(count, GradientStorage::stored, fetch_);
-      const bool bricks_chosen = resolve_storage(storage, dense_stored, l.bytes(), fetch_) == Storage::bricks;
+      const bool bricks_chosen = resolve_storage(storage, dense_stored, l.bytes(), fetch) == Storage::bricks;
       if (bricks_chosen && l.pages <= VR_BRICK_MAX_PAGES && double(l.bytes()) <= 0.5 * double(device.global_mem)) {
         gradients_ = GradientStorage::stored;
         dense_bytes_ = dense_stored;
@@ -86,7 +88,8 @@ DeviceVolume::DeviceVolume(const cl::Context& ctx, const Volume& volume, Gradien
     }
     brick_layout_ = vr::brick_layout(plan, gradients_, max_buffer);
     planned_brick_bytes_ = brick_layout_.bytes();
-    if (resolve_storage(storage, dense_bytes_, planned_brick_bytes_, fetch_) == Storage::bricks) {
+    if (resolve_storage(storage, dense_bytes_, planned_brick_bytes_, fetch) == Storage::bricks) {
+      fetch_ = DensityFetch::buffer;
       build_bricks(volume, plan);
       return;
     }
