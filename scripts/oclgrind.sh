@@ -182,7 +182,10 @@ fi
 #    without uninitialised values, as the other brick runs. Oclgrind 21.10 may then abort at exit
 #    ("corrupted double-linked list", after Catch's summary, the log empty; the same case on PoCL
 #    under ASan is clean): that abort alone is not a failure.
-if [[ -x "$build/vr_tests" ]] && "$build/vr_tests" "[bricks]" --list-test-names-only 2>/dev/null | grep -q "atlas split"; then
+# (Catch2 2 exits with the number of tests it lists: the names are taken whatever the status.)
+paged_case=""
+[[ -x "$build/vr_tests" ]] && paged_case=$("$build/vr_tests" "[bricks]" --list-test-names-only 2>/dev/null || true)
+if grep -q "^an atlas split" <<<"$paged_case"; then
   n=$((n + 1))
   log=$logs/$n.log
   t0=$SECONDS
