@@ -347,6 +347,64 @@ TEST_CASE("malformed, truncated and corrupted VDB files are refused with one lin
   CHECK(!std::filesystem::exists(dir / "cut.png"));
 }
 
+TEST_CASE("a VDB tree that disagrees with what its file says of it is refused before its dense copy", "[vdb]") {
+  TempDir dir;
+  auto density = make_grid<openvdb::FloatGrid>("density", openvdb::Coord(0), openvdb::Coord(9, 9, 9), bump);
+  auto heat = make_grid<openvdb::DoubleGrid>("heat", openvdb::Coord(0), openvdb::Coord(3), bump);
+  write_grids(dir / "good.vdb", {density, heat});
+  const std::string good = read_text(dir / "good.vdb"), path = dir / "bad.vdb";
+  REQUIRE(load_error(dir / "good.vdb").empty());
+  const std::string refused = path + ": grid 'density': its tree (";
+  {
+    // The grid statistics OpenVDB writes with each grid (file_bbox_max: uint32 name length,
+    // name, uint32 type length, "vec3i", uint32 size 12, x y z) say 8 where the tree reaches 9.
+    std::string bytes = good;
+    const size_t x = bytes.find("file_bbox_max") + 13 + 4 + 5 + 4;
+    REQUIRE(bytes.at(x) == 9);
+    bytes[x] = 8;
+    write_bytes(path, bytes);
+    CHECK(load_error(path) == refused + "1000 active voxels in 0,0,0..9,9,9) disagrees with the grid statistics stored with it "
+                                        "(1000 active voxels in 0,0,0..8,9,9): corrupted");
+  }
+  {
+    // Bits flipped in the child mask of density's top internal node (after its tree's buffer
+    // count 1, background 0, 0 tiles, 1 child at 0,0,0, the mask starts with that child's bit):
+    // OpenVDB reads nodes that are not there, past the end of the file, and then 'heat' from
+    // its failed stream. Each grid has a stream of its own, so this is the tree disagreeing
+    // with its statistics, not a KeyError quoting a transform name of uninitialized length.
+    std::string bytes = good;
+    const std::string root("\1\0\0\0" "\0\0\0\0" "\0\0\0\0" "\1\0\0\0" "\0\0\0\0\0\0\0\0\0\0\0\0" "\1", 29);
+    const size_t mask = bytes.find(root, bytes.find("UniformScaleMap"));
+    REQUIRE(mask != std::string::npos);
+    bytes[mask + 28 + 975] = char(bytes[mask + 28 + 975] ^ 0xA5);
+    write_bytes(path, bytes);
+    const std::string err = load_error(path);
+    INFO(err.substr(0, 300));
+    CHECK(err.rfind(refused, 0) == 0);
+    CHECK(err.find("disagrees with the grid statistics stored with it (1000 active voxels in 0,0,0..9,9,9): corrupted") != std::string::npos);
+  }
+  {
+    // NanoVDB: one more active voxel in the last leaf's value mask (its byte 63 is x=7, y=7 of
+    // the leaf at 8,8,8, all inactive), where NanoVDB's default checksum does not reach: the
+    // nodes disagree with the tree header's voxel count and the root's box.
+    auto handle = nanovdb::openToNanoVDB(*density);
+    const auto* grid = handle.grid<float>();
+    REQUIRE(grid != nullptr);
+    const auto* leaf = grid->tree().getFirstLeaf() + (grid->tree().nodeCount(0) - 1);
+    REQUIRE(leaf->origin() == nanovdb::Coord(8, 8, 8));
+    const size_t mask_at = size_t(reinterpret_cast<const char*>(&leaf->valueMask()) - reinterpret_cast<const char*>(grid));
+    nanovdb::io::writeGrid(dir / "good.nvdb", handle);
+    std::string bytes = read_text(dir / "good.nvdb");
+    REQUIRE(bytes.size() > grid->gridSize());
+    const size_t at = bytes.size() - grid->gridSize() + mask_at + 63;  // the grid's buffer ends the file
+    REQUIRE(bytes.at(at) == 0);
+    bytes[at] = char(0x80);
+    write_bytes(dir / "bad.nvdb", bytes);
+    CHECK(load_error(dir / "bad.nvdb") == dir / "bad.nvdb" + ": grid 'density': its tree (1001 active voxels in 0,0,0..15,15,15) "
+                                                          "disagrees with its NanoVDB tree and root headers (1000 active voxels in 0,0,0..9,9,9): corrupted");
+  }
+}
+
 TEST_CASE("a VDB region read reads the chosen grid clipped to the region, with or without grid statistics", "[vdb][bricks]") {
   TempDir dir;
   // A scaled, translated double grid: two blocks 300 voxels apart, one a tile (a constant 8^3

@@ -405,21 +405,72 @@ auto guarded(const std::string& path, F&& f) {
   }
 }
 
+std::string box_text(const glm::ivec3& lo, const glm::ivec3& hi) {
+  auto c = [](const glm::ivec3& v) { return std::to_string(v.x) + "," + std::to_string(v.y) + "," + std::to_string(v.z); };
+  return c(lo) + ".." + c(hi);
+}
+
+// A grid's tree, read in full (`tree`), against what the file says of it apart from the tree
+// (`stored`): its active voxel count and, where `stored_box`, its active box. They differ only
+// in a corrupted file: one flipped bit of a child or value mask adds nodes or active tiles
+// anywhere, which can stretch the box to a billion voxels (4 GiB of dense copy) in a file of a
+// few kilobytes.
+void check_tree_agrees(const std::string& path, const VdbGridInfo& tree, uint64_t stored_count, const glm::ivec3* stored_box,
+                       const char* stored_what) {
+  bool agree = tree.active_voxels == stored_count;
+  if (agree && stored_box && !tree.empty) agree = tree.box_min == stored_box[0] && tree.box_max == stored_box[1];
+  if (agree) return;
+  throw InputError(path + ": grid '" + io::excerpt(tree.name) + "': its tree (" + std::to_string(tree.active_voxels) +
+                   " active voxels" + (tree.empty ? "" : " in " + box_text(tree.box_min, tree.box_max)) + ") disagrees with " +
+                   stored_what + " (" + std::to_string(stored_count) + " active voxels" +
+                   (stored_box ? " in " + box_text(stored_box[0], stored_box[1]) : "") + "): corrupted");
+}
+
+// OpenVDB writes each grid's active box and voxel count into its metadata (grid statistics, on
+// by default; the region read uses them): a whole read checks its tree against them.
+void check_grid_statistics(const std::string& path, const openvdb::GridBase& g, const VdbGridInfo& tree) {
+  const auto lo = g.getMetadata<openvdb::Vec3IMetadata>(openvdb::GridBase::META_FILE_BBOX_MIN);
+  const auto hi = g.getMetadata<openvdb::Vec3IMetadata>(openvdb::GridBase::META_FILE_BBOX_MAX);
+  const auto count = g.getMetadata<openvdb::Int64Metadata>(openvdb::GridBase::META_FILE_VOXEL_COUNT);
+  if (!lo || !hi || !count) return;  // written with grid statistics off
+  const glm::ivec3 box[2] = {glm::ivec3(lo->value().x(), lo->value().y(), lo->value().z()),
+                             glm::ivec3(hi->value().x(), hi->value().y(), hi->value().z())};
+  check_tree_agrees(path, tree, uint64_t(std::max<int64_t>(count->value(), 0)), box, "the grid statistics stored with it");
+}
+
 // Reads every grid's listing (trees included) and, when choose, also selects the grid to render.
+// Each tree is read through an io::File of its own: OpenVDB checks its stream neither after a
+// tree nor before the next grid, so a corrupted tree that reads past the end of the file would
+// leave the stream failed under the next grid's header, whose transform name io::readString
+// then sizes from a uint32 the failed read never wrote (whatever was on the stack: up to 4 GiB,
+// allocated twice, for the string and for the KeyError message quoting it).
 FileGrids read_vdb_file(const std::string& path, const LoadOptions& options, bool choose) {
   initialize_openvdb();
   const std::string bytes = read_whole_file(path);
   check_vdb_layout(path, bytes);
   return guarded(path, [&] {
     FileGrids out;
-    openvdb::io::File file(path);
-    file.open(/*delayLoad=*/false);
-    const openvdb::GridPtrVecPtr grids = file.getGrids();
-    file.close();
-    for (const auto& g : *grids) out.listing.push_back(describe(*g));
+    std::vector<std::string> names;  // File::getGrids()'s order; "name[N]" for a repeated name
+    {
+      openvdb::io::File file(path);
+      file.open(/*delayLoad=*/false);
+      for (auto it = file.beginName(); it != file.endName(); ++it) names.push_back(it.gridName());
+      file.close();
+    }
+    openvdb::GridPtrVec grids;
+    for (const std::string& name : names) {
+      openvdb::io::File file(path);
+      file.open(/*delayLoad=*/false);
+      grids.push_back(file.readGrid(name));
+      file.close();
+    }
+    for (const auto& g : grids) {
+      out.listing.push_back(describe(*g));
+      check_grid_statistics(path, *g, out.listing.back());
+    }
     if (choose) {
       out.chosen_index = choose_grid(path, out.listing, options.grid);
-      out.chosen = (*grids)[out.chosen_index];
+      out.chosen = grids[out.chosen_index];
     }
     return out;
   });
@@ -502,9 +553,14 @@ FileGrids read_nvdb_file(const std::string& path, const LoadOptions& options, bo
       } else {
         throw InputError(path + ": grid '" + out.listing[out.chosen_index].name + "' is not a float or double grid");
       }
-      // Its listing from the converted grid: exact box and transform, as for .vdb.
+      // Its listing from the converted grid: exact box and transform, as for .vdb. The tree
+      // header's voxel count and the root's box (within NanoVDB's default, partial checksum)
+      // must agree with the nodes, which only a full checksum covers.
       VdbGridInfo exact = describe(*out.chosen);
-      exact.name = out.listing[out.chosen_index].name;
+      const VdbGridInfo& stored = out.listing[out.chosen_index];
+      exact.name = stored.name;
+      const glm::ivec3 box[2] = {stored.box_min, stored.box_max};
+      check_tree_agrees(path, exact, stored.active_voxels, stored.empty ? nullptr : box, "its NanoVDB tree and root headers");
       out.listing[out.chosen_index] = exact;
     }
     return out;
