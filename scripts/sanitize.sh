@@ -11,7 +11,9 @@ build=${1:-$root/build-asan}
 shift || true
 # No Python module: an ASan-built extension cannot load into an uninstrumented interpreter.
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVOLRENDER_SANITIZE=ON -DVOLRENDER_PYTHON=OFF "$@" >/dev/null
-cmake --build "$build" -j"$(nproc)"
+# Only what the ctest suite runs: vr_tests and the volrender its CLI tests start. Not the rest of
+# `all`: volrender-mpi and its library (the MPI tests are Release-only, see CMakeLists.txt).
+cmake --build "$build" -j"$(nproc)" --target vr_tests volrender
 
 export POCL_CACHE_DIR=$build/pocl-cache  # its own: kernels compile once per build
 # OCL_ICD_VENDORS (ocl-icd) replaces /etc/OpenCL/vendors: only PoCL's .icd, copied from there.
