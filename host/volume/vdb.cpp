@@ -5,11 +5,13 @@
 // makes it allocate gigabytes, a bad grid offset makes it seek anywhere. So before OpenVDB sees a
 // file, check_vdb_layout() walks the header, the file's metadata, every grid descriptor and each
 // grid's own metadata and transform name with our own bounds checks, and only then is the file
-// opened with openvdb::io::File. Anything OpenVDB still throws (std::exception and all
-// openvdb::Exception types) becomes one InputError naming the file. NanoVDB files get the same
-// treatment (check_nvdb_layout(), then the grid's node tables and its checksum) before
-// nanoToOpenVDB() turns the chosen grid into an OpenVDB grid; from there both formats share one
-// path (grid choice, class, transform, dense copy).
+// opened with openvdb::io::File, one per grid tree (read_vdb_file), and a tree read in full is
+// checked against the grid statistics stored with it before its box is made dense. Anything
+// OpenVDB still throws (std::exception and all openvdb::Exception types) becomes one InputError
+// naming the file. NanoVDB files get the same treatment (check_nvdb_layout(), then the grid's
+// node tables and its checksum) before nanoToOpenVDB() turns the chosen grid into an OpenVDB
+// grid, checked against the tree header's voxel count and the root's box; from there both
+// formats share one path (grid choice, class, transform, dense copy).
 #include "volume/vdb.h"
 
 #include <algorithm>
