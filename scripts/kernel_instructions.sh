@@ -5,8 +5,12 @@
 # total of the ray-march kernel's code. With VR_ANNOTATE=FILE it also writes the ray-march
 # kernel's disassembly with each instruction's count to FILE, and prints the counts of its
 # straight-line blocks (count x instructions), the quickest way to see where a kernel's time goes.
+# With VR_CACHE_SIM=1, instead, it simulates the caches (callgrind's model: the host's L1d and
+# last-level geometry) over the ray-march kernel only and prints its data reads and read misses,
+# a repeatable measure of the memory traffic a layout causes (e.g. --storage dense vs bricks).
 #   scripts/kernel_instructions.sh [render flags...]    e.g. --width 128 --height 128 --shadows rays
 #   VR_ANNOTATE=ri.asm scripts/kernel_instructions.sh --width 128 --height 128
+#   VR_CACHE_SIM=1 scripts/kernel_instructions.sh --procedural plume:512 --width 256 --height 256 --storage bricks
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 vr=${VOLRENDER:-$root/build/volrender}
@@ -16,6 +20,26 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 # Compile (and cache) the kernels first, so callgrind sees only the run.
 "$vr" render "$@" --out "$tmp/warm.pfm" >/dev/null
+if [[ -n ${VR_CACHE_SIM:-} ]]; then
+  # Collected only inside the kernel's work-group function, so the volume build is not counted.
+  POCL_MAX_PTHREAD_COUNT=1 valgrind --tool=callgrind --cache-sim=yes --collect-atstart=no \
+    --toggle-collect=_pocl_kernel_render_image_workgroup --callgrind-out-file="$tmp/cs.out" \
+    "$vr" render "$@" --out "$tmp/run.pfm" >/dev/null 2>"$tmp/valgrind.log"
+  geometry=$(grep -o "simulated LL cache: .*" "$tmp/valgrind.log" | head -1 || true)
+  python3 - "$tmp/cs.out" "$geometry" <<'PY'
+import sys
+events = totals = None
+for line in open(sys.argv[1]):
+    if line.startswith("events:"): events = line.split()[1:]
+    if line.startswith("totals:") or line.startswith("summary:"): totals = [int(x) for x in line.split()[1:]]
+c = dict(zip(events, totals))
+print("%15d  render_image instructions" % c["Ir"])
+print("%15d  data reads" % c["Dr"])
+print("%15d  L1d read misses (lines from L2 or beyond)" % c["D1mr"])
+print("%15d  last-level read misses (%s)" % (c["DLmr"], sys.argv[2] or "callgrind's default geometry"))
+PY
+  exit 0
+fi
 POCL_MAX_PTHREAD_COUNT=1 valgrind --tool=callgrind ${VR_ANNOTATE:+--dump-instr=yes} --callgrind-out-file="$tmp/cg.out" \
   "$vr" render "$@" --out "$tmp/run.pfm" >/dev/null 2>"$tmp/valgrind.log"
 # Kernel code lives in the .so files of PoCL's cache: "<count> (<pct>) ???:<symbol> [<cache>/...so]".
