@@ -382,8 +382,11 @@ inline float3 brick_nearest_gradient(VolumeSource bricks, __constant RenderParam
   return brick_voxel_gradient(bricks, P, e, c, q.x, q.y, q.z);
 }
 
-/* Trilinear density in cell c: vol_interpolate's operations on the brick's slot. */
-inline float brick_interpolate(VolumeSource bricks, __constant RenderParams* P, VolCell c) {
+/* Trilinear density in cell c: vol_interpolate's operations on the brick's slot. static, so that
+ * PoCL inlines it into the sample loop: as an external inline function it stayed a call with the
+ * cell passed on the stack (on-the-fly bricks at plume:128: 133 -> 97 instructions a sample,
+ * 32.2 -> 26.3 ms a frame). */
+static inline float brick_interpolate(VolumeSource bricks, __constant RenderParams* P, VolCell c) {
   const uint e = brick_entry(bricks, P, c);
   if (e & VR_BRICK_CONSTANT) return brick_constant(bricks, P, e)[0];
   return lerp8(brick_voxel(bricks, P, e, c, c.i0, c.j0, c.k0), brick_strides(c), c.f);
