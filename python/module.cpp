@@ -340,6 +340,25 @@ Image from_array(const py::object& image) {
   return img;
 }
 
+// The depth of an (H, W) image: None, or an (H, W) float array (Image.depth) as float32.
+std::vector<float> depth_from_array(const py::object& depth, const Image& img) {
+  if (depth.is_none()) return {};
+  py::array a = py::module_::import("numpy").attr("asarray")(depth);
+  if (a.ndim() != 2 || a.shape(0) != img.height || a.shape(1) != img.width || a.dtype().kind() != 'f')
+    throw InputError("expected the image's depth as an (" + std::to_string(img.height) + ", " + std::to_string(img.width) +
+                     ") float array, got shape " + py::repr(py::getattr(a, "shape")).cast<std::string>() + " of " +
+                     py::str(a.dtype()).cast<std::string>());
+  py::array_t<float, py::array::c_style | py::array::forcecast> f(a);
+  return std::vector<float>(f.data(), f.data() + img.pixels.size());
+}
+
+py::object depth_to_array(const Image& img) {
+  if (img.depth.empty()) return py::none();
+  py::array_t<float> out({size_t(img.height), size_t(img.width)});
+  std::memcpy(out.mutable_data(), img.depth.data(), img.depth.size() * sizeof(float));
+  return std::move(out);
+}
+
 EncodeOptions encode_options(const py::dict& encode) { return parse(Kind::encode, encode)->render.encode_options(); }
 
 // ---- the renderer
@@ -356,8 +375,12 @@ PyRenderer make_renderer(const py::object& platform, const py::object& device, c
   return PyRenderer{std::make_unique<Session>(c->device)};
 }
 
-py::tuple render(PyRenderer& r, const PyVolume& volume, const py::object& scene, const py::dict& options) {
+py::tuple render(PyRenderer& r, const PyVolume& volume, const py::object& scene, const py::dict& options,
+                 const py::object& depth) {
   auto c = parse(Kind::render, options, scene);
+  // Set before validation, as `render` sets it for --depth or an .exr --out: the combinations
+  // depth cannot have (backward compositing, ...) are refused with the CLI's messages.
+  c->render.settings.depth = flag_value(depth, "depth");
   const app::ResolvedRender rr = app::resolve_for(*volume.v, c->render);
   const EncodeOptions enc = c->render.encode_options();
   Image img;
@@ -365,7 +388,7 @@ py::tuple render(PyRenderer& r, const PyVolume& volume, const py::object& scene,
     py::gil_scoped_release nogil;
     img = r.session->render(volume.v, rr.settings, rr.camera);
   }
-  return py::make_tuple(to_array(img), encode_dict(enc));
+  return py::make_tuple(to_array(img), encode_dict(enc), depth_to_array(img));
 }
 
 py::object bench(PyRenderer& r, const PyVolume& volume, const py::object& scene, const py::dict& options) {
@@ -482,11 +505,19 @@ PYBIND11_MODULE(_volrender, m) {
   m.def("_load", &load);
   m.def("_compare", &compare);
   m.def("devices", &devices, "Every OpenCL platform's devices, as `volrender devices` lists them.");
-  m.def("_save", [](const py::object& image, const std::string& path, const py::dict& encode) {
-    const vr::Image img = from_array(image);
+  m.def("_save", [](const py::object& image, const std::string& path, const py::dict& encode, const py::object& depth) {
+    vr::Image img = from_array(image);
+    img.depth = depth_from_array(depth, img);  // an .exr's Z channel
     const vr::EncodeOptions enc = encode_options(encode);
     py::gil_scoped_release nogil;
     vr::write_image(path, img, enc);
+  });
+  m.def("_save_depth", [](const py::object& image, const std::string& path, const py::object& depth) {
+    if (depth.is_none()) throw vr::InputError("the image has no depth: render it with depth=True");
+    vr::Image img = from_array(image);
+    img.depth = depth_from_array(depth, img);
+    py::gil_scoped_release nogil;
+    vr::write_depth_pfm(path, img);  // the file `render --depth` writes
   });
   m.def("_encode", [](const py::object& image, const py::dict& encode, const std::string& format) {
     const vr::Image img = from_array(image);

@@ -23,7 +23,7 @@ from ._volrender import (  # noqa: F401
 )
 from . import _volrender
 
-__all__ = ["devices", "load", "Volume", "Renderer", "Image", "save", "compare", "Error", "InputError",
+__all__ = ["devices", "load", "Volume", "Renderer", "Image", "save", "save_depth", "compare", "Error", "InputError",
            "NoDeviceError", "KernelBuildError", "DeviceLimitError"]
 
 _DEFAULT_ENCODE = {"gamma": 2.2, "background": (0.0, 0.0, 0.0), "alpha": False, "bit_depth": 8, "exr_type": "half"}
@@ -33,16 +33,22 @@ class Image(_np.ndarray):
     """A render: (H, W, 4) float32 premultiplied linear RGBA, row 0 at the top.
 
     ``encode`` holds the render's gamma, background and alpha options: save() and Jupyter's
-    display (``_repr_png_``) encode the image with them unless told otherwise.
+    display (``_repr_png_``) encode the image with them unless told otherwise. ``depth`` is the
+    render's (H, W) float32 depth (README "Conventions": world units along the ray, +inf where
+    nothing), row 0 at the top, when it was rendered with depth=True, else None.
     """
 
-    def __new__(cls, pixels, encode=None):
+    def __new__(cls, pixels, encode=None, depth=None):
         obj = _np.asarray(pixels).view(cls)
         obj.encode = dict(encode or _DEFAULT_ENCODE)
+        obj.depth = depth
         return obj
 
     def __array_finalize__(self, obj):
         self.encode = dict(getattr(obj, "encode", None) or _DEFAULT_ENCODE)
+        # Slices, copies and arithmetic carry no depth: a derived array need not hold the same
+        # pixels in the same places (a flip keeps the shape), so its depth could be wrong.
+        self.depth = None
 
     def _repr_png_(self):
         if self.ndim != 3 or self.shape[2] != 4:
@@ -72,12 +78,14 @@ class Renderer(_volrender.Renderer):
     backend="reference". Keeps the device, the last uploaded volume and the compiled kernels from
     call to call; ``counters`` says how often it prepared a volume or compiled a program."""
 
-    def render(self, volume, scene=None, /, **options):
+    def render(self, volume, scene=None, /, *, depth=False, **options):
         """Renders a Volume; options are render's long flags with underscores (not volume input,
-        outputs, frames, orbit or sequence). Returns an Image (H, W, 4). The GIL is released
-        while rendering; Ctrl-C raises KeyboardInterrupt between tiles."""
-        pixels, encode = self._render(volume, scene, options)
-        return Image(pixels, encode)
+        outputs, frames, orbit or sequence). Returns an Image (H, W, 4); with depth=True its
+        ``depth`` is the (H, W) depth that ``render --depth`` writes (else None: no depth is
+        computed). The GIL is released while rendering; Ctrl-C raises KeyboardInterrupt between
+        tiles."""
+        pixels, encode, z = self._render(volume, scene, options, depth)
+        return Image(pixels, encode, z)
 
     def bench(self, volume, scene=None, /, **options):
         """``volrender bench --json``'s object: render options plus runs=, warmup=,
@@ -92,11 +100,18 @@ def compare(volume, scene=None, /, **options):
 
 
 def save(image, path, gamma=None, background=None, alpha=None, bit_depth=None, exr_type=None):
-    """Writes .png, .pfm or .exr with the CLI's bytes; the options default to the render's own
-    (an Image's ``encode``), else 2.2, (0, 0, 0), False, 8 and "half"."""
+    """Writes .png, .pfm or .exr with the CLI's bytes (an .exr has a Z channel when the image
+    has ``depth``); the options default to the render's own (an Image's ``encode``), else 2.2,
+    (0, 0, 0), False, 8 and "half"."""
     encode = dict(getattr(image, "encode", None) or _DEFAULT_ENCODE)
     for key, value in (("gamma", gamma), ("background", background), ("alpha", alpha), ("bit_depth", bit_depth),
                        ("exr_type", exr_type)):
         if value is not None:
             encode[key] = value
-    _volrender._save(_np.asarray(image), _os.fspath(path), encode)
+    _volrender._save(_np.asarray(image), _os.fspath(path), encode, getattr(image, "depth", None))
+
+
+def save_depth(image, path):
+    """Writes an Image's ``depth`` (render(..., depth=True)) as the one-channel float32 .pfm that
+    ``render --depth`` writes."""
+    _volrender._save_depth(_np.asarray(image), _os.fspath(path), getattr(image, "depth", None))
