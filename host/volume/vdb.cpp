@@ -4,7 +4,8 @@
 // OpenVDB 10.0.1 trusts the lengths and offsets in a file's header: a corrupted string length
 // makes it allocate gigabytes, a bad grid offset makes it seek anywhere. So before OpenVDB sees a
 // file, check_vdb_layout() walks the header, the file's metadata, every grid descriptor and each
-// grid's own metadata and transform name with our own bounds checks, and only then is the file
+// grid's own metadata and transform name with our own bounds checks (reading those headers only:
+// the trees are skipped by the descriptors' offsets), and only then is the file
 // opened with openvdb::io::File, one per grid tree (read_vdb_file), and a tree read in full is
 // checked against the grid statistics stored with it before its box is made dense. Anything
 // OpenVDB still throws (std::exception and all openvdb::Exception types) becomes one InputError
@@ -62,11 +63,48 @@ std::string num(double v) {
 
 // ---- layout checks before the libraries parse anything ---------------------------------------
 
-// Little-endian reads over the whole file, each bounds-checked (OpenVDB writes host order;
+// Where ByteReader reads: a file itself (a .vdb: only its headers are read, each grid's tree is
+// skipped by the offsets in its descriptor, so a multi-gigabyte frame costs kilobytes here) or
+// bytes already in memory (a .nvdb, which NanoVDB reads whole anyway).
+class FileBytes {
+ public:
+  explicit FileBytes(const std::string& path) : path_(path) {
+    long long size = 0;
+    in_ = io::open_input(path, path, size);
+    size_ = size_t(size);
+  }
+  size_t size() const { return size_; }
+  void read(size_t at, size_t n, char* out) {
+    if (at != pos_) {
+      in_.clear();
+      in_.seekg(std::streamoff(at));
+    }
+    if (!in_.read(out, std::streamsize(n))) throw InputError(path_ + ": read error");
+    pos_ = at + n;
+  }
+
+ private:
+  const std::string& path_;
+  std::ifstream in_;
+  size_t size_ = 0, pos_ = 0;
+};
+
+class MemoryBytes {
+ public:
+  explicit MemoryBytes(const std::string& bytes) : bytes_(bytes) {}
+  size_t size() const { return bytes_.size(); }
+  void read(size_t at, size_t n, char* out) const { std::memcpy(out, bytes_.data() + at, n); }
+
+ private:
+  const std::string& bytes_;
+};
+
+// Little-endian reads, each bounds-checked against the file's size (OpenVDB writes host order;
 // every platform it supports is little-endian).
+template <class Bytes>
 class ByteReader {
  public:
-  ByteReader(const std::string& path, const std::string& bytes) : path_(path), bytes_(bytes) {}
+  ByteReader(const std::string& path, Bytes& bytes) : path_(path), bytes_(bytes) {}
   size_t offset() const { return pos_; }
   size_t size() const { return bytes_.size(); }
   void seek(size_t at, const char* what) {
@@ -77,18 +115,23 @@ class ByteReader {
   T get(const char* what) {
     need(sizeof(T), what);
     T v;
-    std::memcpy(&v, bytes_.data() + pos_, sizeof(T));
+    bytes_.read(pos_, sizeof(T), reinterpret_cast<char*>(&v));
     pos_ += sizeof(T);
     return v;
+  }
+  // n raw bytes.
+  std::string bytes(size_t n, const char* what) {
+    need(n, what);
+    std::string s(n, '\0');
+    if (n > 0) bytes_.read(pos_, n, &s[0]);
+    pos_ += n;
+    return s;
   }
   // OpenVDB's strings: uint32 length, then the bytes.
   std::string string(const char* what, uint32_t max_length = 1u << 20) {
     const uint32_t n = get<uint32_t>(what);
     if (n > max_length) fail(std::string(what) + " claims " + std::to_string(n) + " bytes (corrupted?)");
-    need(n, what);
-    std::string s = bytes_.substr(pos_, n);
-    pos_ += n;
-    return s;
+    return bytes(n, what);
   }
   void skip(uint64_t n, const char* what) {
     need(n, what);
@@ -101,7 +144,7 @@ class ByteReader {
     if (n > bytes_.size() - pos_) fail(std::string("truncated in ") + what);
   }
   const std::string& path_;
-  const std::string& bytes_;
+  Bytes& bytes_;
   size_t pos_ = 0;
 };
 
@@ -118,7 +161,7 @@ constexpr uint32_t kMinVdbVersion = openvdb::OPENVDB_FILE_VERSION_NODE_MASK_COMP
 constexpr uint32_t kMaxMetadataItems = 1u << 16;
 
 // A MetaMap as OpenVDB writes it: count, then per item name, type name, uint32 size and value.
-void check_metamap(ByteReader& r, size_t end, const char* what) {
+void check_metamap(ByteReader<FileBytes>& r, size_t end, const char* what) {
   const uint32_t count = r.get<uint32_t>(what);
   if (count > kMaxMetadataItems) r.fail(std::string(what) + ": " + std::to_string(count) + " metadata items (corrupted?)");
   for (uint32_t i = 0; i < count; ++i) {
@@ -149,8 +192,9 @@ bool known_map_type(const std::string& name) {
 
 // Walks a .vdb file's header, metadata and grid descriptors (io/Archive.cc, io/GridDescriptor.cc
 // of OpenVDB 10) and refuses anything OpenVDB would read out of bounds or allocate absurdly for.
-void check_vdb_layout(const std::string& path, const std::string& bytes) {
-  ByteReader r(path, bytes);
+void check_vdb_layout(const std::string& path) {
+  FileBytes bytes(path);
+  ByteReader<FileBytes> r(path, bytes);
   if (bytes.size() < 8 || r.get<int64_t>("the magic number") != kVdbMagic) r.fail("not an OpenVDB file (bad magic number)");
   const uint32_t version = r.get<uint32_t>("the header");
   if (version < kMinVdbVersion || version > openvdb::OPENVDB_FILE_VERSION)
@@ -192,8 +236,9 @@ void check_vdb_layout(const std::string& path, const std::string& bytes) {
 }
 
 // NanoVDB: every segment header and grid record (nanovdb/util/IO.h) before NanoVDB reads them.
-void check_nvdb_layout(const std::string& path, const std::string& bytes) {
-  ByteReader r(path, bytes);
+void check_nvdb_layout(const std::string& path, const std::string& file_bytes) {
+  MemoryBytes bytes(file_bytes);
+  ByteReader<MemoryBytes> r(path, bytes);
   if (bytes.size() < 8) r.fail("not a NanoVDB file (too short)");
   bool first = true;
   while (r.offset() < r.size()) {
@@ -212,9 +257,8 @@ void check_nvdb_layout(const std::string& path, const std::string& bytes) {
       const auto meta = r.get<nanovdb::io::MetaData>("a grid record");
       if (meta.nameSize > (1u << 20)) r.fail("a grid name of " + std::to_string(meta.nameSize) + " bytes (corrupted?)");
       // NanoVDB's reader takes the name as a C string (strlen): it must hold its terminator.
-      const size_t name_at = r.offset();
-      r.skip(meta.nameSize, "a grid name");
-      if (meta.nameSize == 0 || std::memchr(bytes.data() + name_at, '\0', meta.nameSize) == nullptr)
+      const std::string name = r.bytes(meta.nameSize, "a grid name");
+      if (name.find('\0') == std::string::npos)
         r.fail("a grid name without its terminating NUL (corrupted?)");
       if (meta.gridSize < sizeof(nanovdb::GridData) + sizeof(nanovdb::TreeData<>) || meta.gridSize > (uint64_t(1) << 40) ||
           (header.codec == nanovdb::io::Codec::NONE && meta.fileSize != meta.gridSize))
@@ -448,8 +492,7 @@ void check_grid_statistics(const std::string& path, const openvdb::GridBase& g, 
 // allocated twice, for the string and for the KeyError message quoting it).
 FileGrids read_vdb_file(const std::string& path, const LoadOptions& options, bool choose) {
   initialize_openvdb();
-  const std::string bytes = read_whole_file(path);
-  check_vdb_layout(path, bytes);
+  check_vdb_layout(path);
   return guarded(path, [&] {
     FileGrids out;
     std::vector<std::string> names;  // File::getGrids()'s order; "name[N]" for a repeated name
@@ -671,7 +714,7 @@ StoredGrid dense_whole(const std::string& path, const openvdb::GridBase::Ptr& g,
 // written with grid statistics off): the caller reads the whole file then.
 std::optional<StoredGrid> read_vdb_region(const std::string& path, const LoadOptions& options, uint64_t* active_read) {
   initialize_openvdb();
-  check_vdb_layout(path, read_whole_file(path));  // the guard against OpenVDB's trust (top of file)
+  check_vdb_layout(path);  // the guard against OpenVDB's trust (top of file)
   openvdb::io::File file(path);
   file.open(/*delayLoad=*/false);
   const openvdb::GridPtrVecPtr metas = file.readAllGridMetadata();
