@@ -1,9 +1,11 @@
-/* Test-only kernels, assembled after shared_types.h, common.cl and raymarch.cl (default modes):
+/* Test-only kernels, assembled after the ray-march program's files (host/render/raymarch_program.h;
+ * default modes, or a scene's modes with dense storage and the buffer fetch):
  * - a layout probe that reports sizeof/offsetof of the shared structs as the device compiler
  *   sees them (tests/test_layout.cpp compares them with the host's);
  * - stage entries, one per stage of the ray march, each calling the kernels' own function on
  *   inputs chosen by the host, so tests/test_stages.cpp compares every stage with the
- *   reference's function on its own (scripts/mutants.sh relies on them). */
+ *   reference's function on its own (scripts/mutants.sh relies on them);
+ * - the three stages of the ray march, each on rays set up as render_image sets them up. */
 
 /* A member's offset as the distance between two addresses in one object. The classic
  * &((type*)0)->member is arithmetic on a null pointer (undefined), and rusticl 22.3 gave every
@@ -84,4 +86,41 @@ __kernel void stage_ray_box(__global const float4* in, __global float4* out) {
   float t_near = 0.0f, t_far = 0.0f;
   const int hit = ray_box_intersect(in[4 * i].xyz, in[4 * i + 1].xyz, in[4 * i + 2].xyz, in[4 * i + 3].xyz, &t_near, &t_far);
   out[i] = hit ? (float4)(1.0f, t_near, t_far, 0.0f) : (float4)(0.0f);
+}
+
+/* The stages on ray i: rays[2i] = origin, rays[2i+1] = (unit direction, jitter offset), its
+ * samples laid out by ray_span as in render_image. out[2i] = (C, A) and out[2i+1] = (depth,
+ * primary samples, shadow samples, the ray's sample count); nothing where the ray misses the
+ * clipped box. march_projection follows the program's VR_MODE_BLEND (mip, minip, average). */
+#define VR_STAGE_RAY(i) ray_span(P, rays[2 * (i)].xyz, rays[2 * (i) + 1].xyz, rays[2 * (i) + 1].w)
+inline void stage_write(__global float4* out, size_t i, const RaySpan* ray, MarchResult r) {
+  out[2 * i] = (float4)(r.C, r.A);
+  out[2 * i + 1] = (float4)(r.depth, (float)r.primary_samples, (float)r.shadow_samples, (float)ray->count);
+}
+
+__kernel void stage_march_composite(__global const float* density, __global const float4* gradient_density,
+                                    __global const float4* lut, __global const uchar* leap_codes,
+                                    __global const float* light_volume, __constant RenderParams* P,
+                                    __global const float4* rays, __global float4* out) {
+  const size_t i = get_global_id(0);
+  const RaySpan ray = VR_STAGE_RAY(i);
+  stage_write(out, i, &ray,
+              ray.hit ? march_composite(density, gradient_density, lut, leap_codes, light_volume, P, &ray)
+                      : march_nothing());
+}
+
+__kernel void stage_march_projection(__global const float* density, __global const float4* lut,
+                                     __constant RenderParams* P, __global const float4* rays, __global float4* out) {
+  const size_t i = get_global_id(0);
+  const RaySpan ray = VR_STAGE_RAY(i);
+  stage_write(out, i, &ray, ray.hit ? march_projection(density, lut, P, &ray) : march_nothing());
+}
+
+__kernel void stage_march_isosurface(__global const float* density, __global const float4* gradient_density,
+                                     __global const float4* lut, __global const float* light_volume,
+                                     __constant RenderParams* P, __global const float4* rays, __global float4* out) {
+  const size_t i = get_global_id(0);
+  const RaySpan ray = VR_STAGE_RAY(i);
+  stage_write(out, i, &ray,
+              ray.hit ? march_isosurface(density, gradient_density, lut, light_volume, P, &ray) : march_nothing());
 }

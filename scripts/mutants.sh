@@ -103,44 +103,45 @@ mutant pow-int common.cl "[stage]" \
   'VR_POW_INT_STEP(1)' \
   "x^n loses bit 0 of n (odd exponents wrong)"
 
-# Classification, shading and compositing (raymarch.cl)
-mutant jet-channels raymarch.cl "[stage]" \
+# Classification, shading and compositing (ray_sample.cl), the stages (march_*.cl) and the ray
+# set-up (raymarch.cl)
+mutant jet-channels ray_sample.cl "[stage]" \
   'return clamp((float3)(1.5f - fabs(4.0f * x - 3.0f), 1.5f - fabs(4.0f * x - 2.0f), 1.5f - fabs(4.0f * x - 1.0f)),' \
   'return clamp((float3)(1.5f - fabs(4.0f * x - 1.0f), 1.5f - fabs(4.0f * x - 2.0f), 1.5f - fabs(4.0f * x - 3.0f)),' \
   "jet with red and blue swapped"
-mutant tf-entry raymarch.cl "[stage]" \
+mutant tf-entry ray_sample.cl "[stage]" \
   'return lerp4(lut[i], lut[i + 1], t - (float)i);' \
   'return lerp4(lut[max(i - 1, 0)], lut[i], t - (float)i);' \
   "TF lookup one entry low"
-mutant report-boost raymarch.cl "[stage]" \
+mutant report-boost ray_sample.cl "[stage]" \
   'const float boost = 1.0f + (g_max > 0.0f ? P->gradient_boost * g_norm / g_max : 0.0f);' \
   'const float boost = 1.0f + (g_max > 0.0f ? P->gradient_boost * g_norm : 0.0f);' \
   "gradient boost not normalised by the largest norm"
-mutant report-ambient raymarch.cl "[stage]" \
+mutant report-ambient ray_sample.cl "[stage]" \
   'float3 phong = P->ambient * base;' \
   'float3 phong = (float3)(P->ambient);' \
   "report classifier's ambient term white instead of the colormap's colour"
-mutant report-highlight raymarch.cl "[stage]" \
+mutant report-highlight ray_sample.cl "[stage]" \
   'const float specular = nl_rv.x > 0.0f ? pow_int(fmax(nl_rv.y, 0.0f), VR_SHININESS) : 0.0f;' \
   'const float specular = pow_int(fmax(nl_rv.y, 0.0f), VR_SHININESS);' \
   "report classifier's highlight on surfaces lit from behind"
-mutant report-shadow raymarch.cl "[aniso]" \
+mutant report-shadow ray_sample.cl "[aniso]" \
   'phong += T * P->light_color.xyz * (diffuse * base + (float3)(specular));' \
   'phong += P->light_color.xyz * (diffuse * base + (float3)(specular));' \
   "report classifier ignores the transmittance (shadows dropped)"
-mutant phong-light-dir raymarch.cl "[stage]" \
+mutant phong-light-dir ray_sample.cl "[stage]" \
   'return (float2)(n_dot_l, dot(2.0f * n_dot_l * N - L, -view_dir));' \
   'return (float2)(n_dot_l, dot(2.0f * n_dot_l * N + L, -view_dir));' \
   "reflection vector R = 2(N.L)N + L"
-mutant two-sided raymarch.cl "[tf]" \
+mutant two-sided ray_sample.cl "[tf]" \
   'if ((P->shading_flags & VR_SHADE_TWO_SIDED) && dot(N, V) < 0.0f) N = -N;' \
   'if ((P->shading_flags & VR_SHADE_TWO_SIDED) && dot(N, V) > 0.0f) N = -N;' \
   "two-sided lighting flips the normals that face the viewer"
-mutant surface-normal raymarch.cl "[tf]" \
+mutant surface-normal ray_sample.cl "[tf]" \
   'float3 N = -g / g_norm;' \
   'float3 N = g / g_norm;' \
   "surface normal along +gradient"
-mutant gradient-opacity raymarch.cl "[tf]" \
+mutant gradient-opacity march_composite.cl "[tf]" \
   'a *= g_max > 0.0f ? fmin(fast_norm(g) / g_max, 1.0f) : 0.0f;' \
   'a *= g_max > 0.0f ? fmin(fast_norm(g) / g_max, 0.5f) : 0.0f;' \
   "gradient opacity capped at 0.5"
@@ -149,55 +150,55 @@ mutant ray-aspect raymarch.cl "[aniso]" \
   'const float x = (2.0f * ((float)px + 0.5f) / (float)W - 1.0f);' \
   "primary rays ignore the aspect ratio"
 mutant ortho-offset raymarch.cl "[tf]" \
-  'const float3 o = P->camera.position.xyz + P->ortho_half_height * (x * P->camera.right.xyz + y * P->camera.up.xyz);' \
-  'const float3 o = P->camera.position.xyz + P->ortho_half_height * (x * P->camera.right.xyz + y * P->camera.forward.xyz);' \
+  '*o = P->camera.position.xyz + P->ortho_half_height * (x * P->camera.right.xyz + y * P->camera.up.xyz);' \
+  '*o = P->camera.position.xyz + P->ortho_half_height * (x * P->camera.right.xyz + y * P->camera.forward.xyz);' \
   "orthographic rays offset along the view direction instead of up"
 mutant sample-count raymarch.cl "[mip]" \
-  'const int count = span >= 0.0f ? (int)span + 1 : 0;' \
-  'const int count = span >= 0.0f ? (int)span : 0;' \
+  'ray.count = span >= 0.0f ? (int)span + 1 : 0;' \
+  'ray.count = span >= 0.0f ? (int)span : 0;' \
   "the last sample of every ray dropped"
 mutant jitter-dropped raymarch.cl "[tf]" \
   'const float j = jitter_offset((uint)px, (uint)py, (uint)P->frame_index);' \
   'const float j = 0.0f * jitter_offset((uint)px, (uint)py, (uint)P->frame_index);' \
   "jitter dropped"
-mutant early-termination-backward raymarch.cl "[composite]" \
+mutant early-termination-backward march_composite.cl "[composite]" \
   'A = src.w + (1.0f - src.w) * A;' \
   'A = src.w + (1.0f - src.w) * A;
         if (A >= P->early_termination) { terminated = 1; break; }' \
   "backward compositing stops early (its first samples are the farthest)"
-mutant early-termination-forward raymarch.cl "early ray termination changes a premultiplied image by at most 1 - threshold" \
+mutant early-termination-forward march_composite.cl "early ray termination changes a premultiplied image by at most 1 - threshold" \
   'if (A >= P->early_termination) {' \
   'if (A >= 0.5f * P->early_termination) {' \
   "forward compositing stops at half the threshold"
-mutant forward-over raymarch.cl "[aniso]" \
+mutant forward-over march_composite.cl "[aniso]" \
   'C += (1.0f - A) * src.xyz;' \
   'C += src.xyz;' \
   "forward compositing without the (1 - A) factor"
-mutant mip-first raymarch.cl "[mip]" \
+mutant mip-first march_projection.cl "[mip]" \
   'v = fmax(v, rho);' \
   'v = k == 0 ? rho : v;' \
   "MIP keeps the first sample"
-mutant minip-max raymarch.cl "[mip]" \
+mutant minip-max march_projection.cl "[mip]" \
   'v = fmin(v, rho);' \
   'v = fmax(v == INFINITY ? rho : v, rho);' \
   "MinIP takes the maximum"
-mutant average-count raymarch.cl "[mip]" \
+mutant average-count ray_sample.cl "[mip]" \
   'v /= (float)n;' \
   'v /= (float)(n + 1);' \
   "average divides by one sample too many"
-mutant iso-refine raymarch.cl "[tf]" \
+mutant iso-refine march_isosurface.cl "[tf]" \
   'if (rho_mid >= P->iso_value) {' \
   'if (rho_mid < P->iso_value) {' \
   "isosurface bisection keeps the wrong half"
-mutant light-volume-shift raymarch.cl "[aniso],[shadow]" \
+mutant light-volume-shift ray_sample.cl "[aniso],[shadow]" \
   'return vol_sample_trilinear(light_volume, &P->light_grid, p);' \
   'return vol_sample_trilinear(light_volume, &P->light_grid, p + P->light_grid.spacing.xyz);' \
   "light volume sampled one cell off"
-mutant leap-radius raymarch.cl "empty-space skipping leaves the image unchanged to the bit" \
+mutant leap-radius march_composite.cl "empty-space skipping leaves the image unchanged to the bit" \
   'const float r = (float)(code < 128 ? code - 1 : code - 128);' \
   'const float r = (float)(code < 128 ? code : code - 128);' \
   "empty-space leap one cube too large"
-mutant report-extinction raymarch.cl "[stage]" \
+mutant report-extinction ray_sample.cl "[stage]" \
   'return lerp(lut[i].x, lut[i + 1].x, t - (float)i);' \
   'return lut[i].x;' \
   "report extinction from the table without interpolation"

@@ -7,8 +7,15 @@
 
 #include "reference/backend.h"
 #include "render/device_backend.h"
+#include "render/raymarch_program.h"
 
 namespace vr::test {
+
+std::vector<std::string> test_entry_files() {
+  std::vector<std::string> files = raymarch_program_files();
+  files.push_back("test_entry.cl");
+  return files;
+}
 
 const cl::Context& device_context() {
   static std::unique_ptr<cl::Context> ctx;

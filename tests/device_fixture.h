@@ -2,6 +2,9 @@
 // (VOLRENDER_PLATFORM / VOLRENDER_DEVICE, else first GPU, else first CPU). Without a device the
 // device tests FAIL with a message: opt out explicitly with `ctest -LE device`.
 #pragma once
+#include <string>
+#include <vector>
+
 #include "cl/runtime.h"
 #include "image/image.h"
 #include "scene/settings.h"
@@ -10,6 +13,10 @@
 namespace vr::test {
 
 const cl::Context& device_context();
+
+// The ray-march program's files (render/raymarch_program.h) and then kernels/test_entry.cl: the
+// test-entry kernels reach every function of the ray march.
+std::vector<std::string> test_entry_files();
 
 // Default settings, but densities always from the buffer, interpolated in code as the reference
 // does: the device-vs-reference tests check the mathematics on every device. (`automatic` picks a

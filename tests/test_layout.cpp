@@ -12,7 +12,7 @@ using vr::gpu::VolumeDesc;
 
 TEST_CASE("shared struct layout matches on host and device", "[device][layout]") {
   const auto& ctx = vr::test::device_context();
-  const vr::cl::Program program(ctx, {"shared_types.h", "common.cl", "raymarch.cl", "test_entry.cl"});
+  const vr::cl::Program program(ctx, vr::test::test_entry_files());
   vr::cl::Kernel probe(program, "layout_probe");
   vr::cl::Buffer out(ctx, 32 * sizeof(cl_int));
   probe.set_arg(0, out);

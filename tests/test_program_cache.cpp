@@ -347,15 +347,15 @@ TEST_CASE("VOLRENDER_CACHE_DIR=off writes nothing; otherwise programs use the en
   {
     ScopedEnv off("VOLRENDER_CACHE_DIR", std::string("off"));
     for (int run = 0; run < 2; ++run) {
-      const Program p(ctx, {"shared_types.h", "common.cl", "raymarch.cl", "test_entry.cl"});
+      const Program p(ctx, vr::test::test_entry_files());
       CHECK_FALSE(p.from_cache());
     }
     CHECK(files_in(home.path).empty());
     CHECK(files_in(xdg.path).empty());
   }
   ScopedEnv unset("VOLRENDER_CACHE_DIR", std::nullopt);
-  CHECK_FALSE(Program(ctx, {"shared_types.h", "common.cl", "raymarch.cl", "test_entry.cl"}).from_cache());
-  CHECK(Program(ctx, {"shared_types.h", "common.cl", "raymarch.cl", "test_entry.cl"}).from_cache());
+  CHECK_FALSE(Program(ctx, vr::test::test_entry_files()).from_cache());
+  CHECK(Program(ctx, vr::test::test_entry_files()).from_cache());
   CHECK(files_in(xdg.path / "volrender" / "kernels").size() == 1);
   CHECK(files_in(home.path).empty());
 }

@@ -181,7 +181,7 @@ TEST_CASE("Beer-Lambert shadow through a constant slab equals its closed form on
   for (int i = 0; i < 64; ++i) pts.push_back(lo + glm::vec3(u(rng), u(rng), u(rng)) * (hi - lo));
   const glm::vec3 lights[] = {glm::vec3(30.0f, 0.3f, 0.2f), glm::vec3(0.2f, 0.3f, -25.0f), glm::vec3(-8.0f, 9.0f, 7.0f),
                               0.5f * (lo + hi) + glm::vec3(0.05f, 0.0f, 0.0f)};
-  const cl::Program program(test::device_context(), {"shared_types.h", "common.cl", "raymarch.cl", "test_entry.cl"});
+  const cl::Program program(test::device_context(), vr::test::test_entry_files());
   for (const glm::vec3& light : lights) {
     s.light_position = light;
     std::vector<float> want;

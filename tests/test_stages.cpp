@@ -2,9 +2,11 @@
 // (kernels/test_entry.cl) and compared with the reference's function on chosen inputs, on an
 // anisotropic volume with a non-zero origin: trilinear and nearest sampling, stored and
 // on-the-fly gradients, the TF table lookup, shadow transmittance (also through an empty clip
-// box), the report's classifier and the ray-box intersection with axis-parallel rays.
+// box), the report's classifier and the ray-box intersection with axis-parallel rays; and the ray
+// march's three stages (march_composite, march_projection, march_isosurface) on single rays.
 #include <cmath>
 #include <random>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -17,6 +19,7 @@
 #include "render/device_volume.h"
 #include "render/lut.h"
 #include "render/params.h"
+#include "render/raymarch_program.h"
 #include "scene/transfer_function.h"
 
 using namespace vr;
@@ -38,11 +41,11 @@ Volume anisotropic_volume() {
   return v;
 }
 
-// The Phong exponents are program defines (raymarch.cl): the classifier test uses these.
+// The Phong exponents are program defines (render/params.h mode_defines): the classifier test uses these.
 constexpr int kShininess = 7;  // odd, so every bit of the repeated squaring counts
 
 const cl::Program& stage_program() {
-  static const cl::Program p(test::device_context(), {"shared_types.h", "common.cl", "raymarch.cl", "test_entry.cl"},
+  static const cl::Program p(test::device_context(), test::test_entry_files(),
                              {{"VR_SHININESS", std::to_string(kShininess)}});
   return p;
 }
@@ -306,4 +309,155 @@ TEST_CASE("stage: ray-box intersection with axis-parallel rays matches closed fo
       CHECK(out[i].z == Approx(tf).margin(1e-6));
     }
   }
+}
+
+namespace {
+
+// The stage program for a scene's modes (render_image's defines, dense buffer storage), so each
+// stage runs as compiled for that scene.
+cl::Program march_program(const RenderSettings& s, const Camera& cam) {
+  std::vector<std::string> files = raymarch_program_files();
+  files.push_back("test_entry.cl");
+  return cl::Program(test::device_context(), files,
+                     mode_defines(s, cam, GradientStorage::stored, DensityFetch::buffer, Storage::dense));
+}
+
+// Rays from a sphere around the box towards points in it and up to 20 % beyond it (some miss),
+// as (origin, 0), (unit direction, jitter offset) pairs.
+std::vector<glm::vec4> stage_rays(const Volume& v, int n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f), in(-0.2f, 1.2f), jitter(0.0f, 1.0f);
+  const glm::vec3 centre = 0.5f * (v.box_min() + v.box_max());
+  const float radius = glm::length(v.box_size());
+  std::vector<glm::vec4> rays;
+  for (int i = 0; i < n; ++i) {
+    glm::vec3 from(u(rng), u(rng), u(rng));
+    from = centre + radius * glm::normalize(from + glm::vec3(1e-3f));
+    const glm::vec3 to = v.box_min() + glm::vec3(in(rng), in(rng), in(rng)) * v.box_size();
+    rays.emplace_back(from, 0.0f);
+    rays.emplace_back(glm::normalize(to - from), i % 3 == 0 ? 0.0f : jitter(rng));
+  }
+  return rays;
+}
+
+enum class Stage { composite, projection, isosurface };
+
+// Runs `stage` on the rays on the device and through the reference's stage of the same name;
+// counts the rays whose colour, opacity, depth or sample counts disagree beyond the tolerances.
+size_t stage_mismatches(const Fixture& f, const RenderSettings& s, Stage stage, const std::vector<glm::vec4>& rays,
+                        size_t* hits) {  // hits: rays the reference gives some opacity
+  const Camera cam = make_camera(s.camera, f.volume, 8, 8);
+  gpu::RenderParams p = make_render_params(s, cam, f.device.desc());
+  const std::vector<glm::vec4> lut = make_device_lut(s);
+  if (s.classifier == Classifier::tf) p.tf_zero_below = tf_zero_below(lut);
+  const cl::Buffer params = upload(std::vector<gpu::RenderParams>{p}), table = upload(lut), in = upload(rays);
+  const cl::Buffer leap_codes = upload(std::vector<cl_uchar>{0}), light = upload(std::vector<float>{1.0f});
+  const cl::Program program = march_program(s, cam);
+  const char* name = stage == Stage::composite    ? "stage_march_composite"
+                     : stage == Stage::projection ? "stage_march_projection"
+                                                  : "stage_march_isosurface";
+  cl::Kernel k(program, name);
+  cl_uint arg = 0;
+  k.set_arg(arg++, f.device.density());
+  if (stage != Stage::projection) k.set_arg(arg++, f.device.gradient_density());
+  k.set_arg(arg++, table);
+  if (stage == Stage::composite) k.set_arg(arg++, leap_codes);
+  if (stage != Stage::projection) k.set_arg(arg++, light);
+  k.set_arg(arg++, params);
+  k.set_arg(arg++, in);
+  const size_t n = rays.size() / 2;
+  const auto out = run<glm::vec4>(k, n, arg, 2);
+
+  const glm::vec3 light_at = reference::light_position(s, cam);
+  size_t bad = 0;
+  *hits = 0;
+  for (size_t i = 0; i < n; ++i) {
+    reference::SampleCounts counts;
+    reference::SampledVolume v = f.sampled;
+    v.counts = &counts;
+    reference::RaySamples ray;
+    reference::MarchResult want;
+    const bool hit = reference::ray_samples(v, s, glm::vec3(rays[2 * i]), glm::vec3(rays[2 * i + 1]), rays[2 * i + 1].w, ray);
+    if (hit) {
+      want = stage == Stage::composite    ? reference::march_composite(v, s, ray, light_at)
+             : stage == Stage::projection ? reference::march_projection(v, s, ray)
+                                          : reference::march_isosurface(v, s, ray, light_at);
+      *hits += want.rgba.w > 0.0f ? 1 : 0;
+    }
+    const glm::vec4 c = out[2 * i], extra = out[2 * i + 1];
+    std::ostringstream why;
+    for (int ch = 0; ch < 4; ++ch)
+      if (!test::near(want.rgba[ch], c[ch], 2e-5, 2e-4)) why << " channel " << ch << ": " << want.rgba[ch] << " vs " << c[ch] << ";";
+    // The depth: the reference's distance from the origin, the kernel's ray parameter (equal for a
+    // unit direction up to rounding); +inf on both sides where nothing is picked.
+    if (std::isinf(want.depth) != std::isinf(extra.x) || (!std::isinf(want.depth) && !test::near(want.depth, extra.x, 1e-4, 1e-4)))
+      why << " depth " << want.depth << " vs " << extra.x << ";";
+    if (hit && int(extra.w) != ray.count) why << " samples on the ray " << ray.count << " vs " << extra.w << ";";
+    // One sample of slack: early termination or an isosurface hit exactly at a threshold may fall
+    // on the next sample after rounding.
+    if (std::fabs(double(counts.primary) - double(extra.y)) > 1.0)
+      why << " primary samples " << counts.primary << " vs " << extra.y << ";";
+    if (!why.str().empty() && bad++ < 8) UNSCOPED_INFO("ray " << i << ":" << why.str());
+  }
+  return bad;
+}
+
+}  // namespace
+
+TEST_CASE("stage: march_composite matches the reference's on single rays, both orders and both classifiers", "[device][stage][composite]") {
+  Fixture f;
+  const std::vector<glm::vec4> rays = stage_rays(f.volume, 300, 21);
+  for (int variant = 0; variant < 4; ++variant) {
+    RenderSettings s;
+    s.dt = 0.04f;
+    s.depth = true;
+    s.light_position = glm::vec3(4.0f, 6.0f, -3.0f);  // not at a camera: the rays start elsewhere
+    s.shininess = kShininess;
+    s.gain = 4.0f;
+    if (variant == 1) s.composite = Composite::backward;
+    if (variant >= 2) {
+      s.classifier = Classifier::tf;
+      s.tf = std::make_shared<TransferFunction>(
+          make_preset_transfer_function("viridis", std::string_view("0:0,0.3:0,0.6:0.4,1:0.9")));
+      s.gradient_opacity = variant == 3;
+      s.composite = variant == 3 ? Composite::backward : Composite::forward;
+      s.early_termination = 0.9f;
+    }
+    INFO("variant " << variant);
+    size_t hits = 0;
+    CHECK(stage_mismatches(f, s, Stage::composite, rays, &hits) == 0);
+    CHECK(hits > rays.size() / 4);
+  }
+}
+
+TEST_CASE("stage: march_projection matches the reference's for MIP, MinIP and average, depth included", "[device][stage][mip]") {
+  Fixture f;
+  const std::vector<glm::vec4> rays = stage_rays(f.volume, 300, 22);
+  for (Blend blend : {Blend::mip, Blend::minip, Blend::average}) {
+    RenderSettings s;
+    s.dt = 0.03f;
+    s.depth = true;
+    s.blend = blend;
+    s.classifier = Classifier::tf;
+    s.tf = std::make_shared<TransferFunction>(make_preset_transfer_function("magma", std::string_view("0:0.1,1:1")));
+    INFO(mode_name(blend));
+    size_t hits = 0;
+    CHECK(stage_mismatches(f, s, Stage::projection, rays, &hits) == 0);
+    CHECK(hits > rays.size() / 4);
+  }
+}
+
+TEST_CASE("stage: march_isosurface matches the reference's hit, depth and shading", "[device][stage][iso]") {
+  Fixture f;
+  const std::vector<glm::vec4> rays = stage_rays(f.volume, 300, 23);
+  RenderSettings s;
+  s.dt = 0.05f;
+  s.blend = Blend::isosurface;
+  s.iso_value = 0.6f;
+  s.light_position = glm::vec3(-3.0f, 5.0f, 2.0f);
+  s.classifier = Classifier::tf;
+  s.tf = std::make_shared<TransferFunction>(make_preset_transfer_function("viridis", std::string_view("0:1,1:1")));
+  size_t hits = 0;
+  CHECK(stage_mismatches(f, s, Stage::isosurface, rays, &hits) == 0);
+  CHECK(hits > rays.size() / 4);
 }

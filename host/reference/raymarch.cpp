@@ -366,133 +366,151 @@ glm::vec4 classify_tf(const SampledVolume& v, const RenderSettings& s, glm::vec3
   return c;
 }
 
-glm::vec4 march_ray(const SampledVolume& v, const RenderSettings& s, glm::vec3 o, glm::vec3 d, glm::vec3 light,
-                    float jitter, float* depth) {
-  // The depth of a picked point: its distance from the ray's origin (the camera, or for the
-  // orthographic camera the ray's point on the image plane).
-  float picked = std::numeric_limits<float>::infinity();
-  auto pick = [&](glm::vec3 p) { picked = glm::distance(o, p); };
-  struct Report {  // hands `picked` to *depth on every return below
-    float* out;
-    const float* value;
-    ~Report() {
-      if (out) *out = *value;
-    }
-  } report{depth, &picked};
+bool ray_samples(const SampledVolume& v, const RenderSettings& s, glm::vec3 o, glm::vec3 d, float jitter,
+                 RaySamples& ray) {
+  ray = RaySamples{o, d, 0.0f, jitter, s.dt, 0};
   glm::vec3 lo, hi;
   clipped(v, s, lo, hi);
   float t_near, t_far;
-  if (!ray_box_intersect(o, d, lo, hi, t_near, t_far)) return glm::vec4(0.0f);
-  const float t_start = std::max(t_near, 0.0f);
-  const float span = (t_far - t_start) / s.dt - jitter;
-  const int count = span >= 0.0f ? int(std::floor(span)) + 1 : 0;
-  auto position = [&](float k) { return o + (t_start + (k + jitter) * s.dt) * d; };
-  auto count_primary = [&](unsigned long long n) {
-    if (v.counts) v.counts->primary += n;
-  };
+  if (!ray_box_intersect(o, d, lo, hi, t_near, t_far)) return false;
+  ray.t_start = std::max(t_near, 0.0f);
+  const float span = (t_far - ray.t_start) / s.dt - jitter;
+  ray.count = span >= 0.0f ? int(std::floor(span)) + 1 : 0;
+  return true;
+}
 
-  switch (s.blend) {
-    case Blend::mip:
-    case Blend::minip:
-    case Blend::average: {
-      if (count == 0) return glm::vec4(0.0f);
-      double acc = s.blend == Blend::mip ? -INFINITY : s.blend == Blend::minip ? INFINITY : 0.0;
-      bool nonempty = false;
-      for (int k = 0; k < count; ++k) {
-        const glm::vec3 p = position(float(k));
-        const double rho = sample_density(v, s, p);
-        // The depth: the first sample at the extremum, or of the average the first non-empty one.
-        if ((s.blend == Blend::mip && rho > acc) || (s.blend == Blend::minip && rho < acc)) pick(p);
-        if (s.blend == Blend::average && rho > 0.0 && !nonempty) {
-          nonempty = true;
-          pick(p);
-        }
-        acc = s.blend == Blend::mip ? std::max(acc, rho) : s.blend == Blend::minip ? std::min(acc, rho) : acc + rho;
-      }
-      count_primary((unsigned long long)count);
-      if (s.blend == Blend::average) acc /= count;
-      const glm::vec4 c = classify_value(s, float(acc));
-      return {glm::vec3(c) * c.w, c.w};
+namespace {
+void count_primary(const SampledVolume& v, unsigned long long n) {
+  if (v.counts) v.counts->primary += n;
+}
+}  // namespace
+
+MarchResult march_projection(const SampledVolume& v, const RenderSettings& s, const RaySamples& ray) {
+  MarchResult r;
+  if (ray.count == 0) return r;
+  double acc = s.blend == Blend::mip ? -INFINITY : s.blend == Blend::minip ? INFINITY : 0.0;
+  bool nonempty = false;
+  for (int k = 0; k < ray.count; ++k) {
+    const glm::vec3 p = ray.position(float(k));
+    const double rho = sample_density(v, s, p);
+    // The depth: the first sample at the extremum, or of the average the first non-empty one.
+    if ((s.blend == Blend::mip && rho > acc) || (s.blend == Blend::minip && rho < acc)) r.depth = ray.distance(p);
+    if (s.blend == Blend::average && rho > 0.0 && !nonempty) {
+      nonempty = true;
+      r.depth = ray.distance(p);
     }
-    case Blend::isosurface: {
-      float prev_t = t_start, prev_rho = 0.0f;
-      for (int k = 0; k < count; ++k) {
-        const float t = t_start + (float(k) + jitter) * s.dt;
-        const float rho = sample_density(v, s, o + t * d);
-        count_primary(1);
-        if (rho < s.iso_value) {
-          prev_t = t;
-          prev_rho = rho;
-          continue;
-        }
-        float t_hit = t;
-        if (k > 0) {
-          // Bisection keeps a bracket [lo, hi] with rho(lo) < iso <= rho(hi), then a secant step.
-          float a = prev_t, b = t, ra = prev_rho, rb = rho;
-          for (int r = 0; r < VR_ISO_REFINE_STEPS; ++r) {
-            const float m = 0.5f * (a + b), rm = sample_density(v, s, o + m * d);
-            if (rm >= s.iso_value) {
-              b = m;
-              rb = rm;
-            } else {
-              a = m;
-              ra = rm;
-            }
-          }
-          t_hit = rb > ra ? a + (b - a) * (s.iso_value - ra) / (rb - ra) : b;
-        }
-        const glm::vec3 p = o + t_hit * d;
-        pick(p);
-        const float T = light_transmittance(v, s, p, light);
-        const glm::vec4 base = classify_value(s, s.iso_value);
-        return {shade_surface(s, p, d, light, glm::vec3(base), sample_gradient(v, s, p), T), 1.0f};
-      }
-      return glm::vec4(0.0f);
-    }
-    case Blend::composite:
-      break;
+    acc = s.blend == Blend::mip ? std::max(acc, rho) : s.blend == Blend::minip ? std::min(acc, rho) : acc + rho;
   }
+  count_primary(v, (unsigned long long)ray.count);
+  if (s.blend == Blend::average) acc /= ray.count;
+  const glm::vec4 c = classify_value(s, float(acc));
+  r.rgba = {glm::vec3(c) * c.w, c.w};
+  return r;
+}
 
-  // One sample: false when it contributes nothing (zero density / zero TF opacity), else its
-  // premultiplied colour and opacity.
-  auto sample = [&](int k, glm::vec4& out) {
-    const glm::vec3 p = position(float(k));
-    if (v.empty_cells && (*v.empty_cells)[macrocell_index(v.volume, p)]) return false;  // empty-space skipping
-    count_primary(1);
-    const glm::vec4 gd = s.interp == Interp::nearest ? sample_nearest(v, p) : sample_trilinear_gradient(v, p);
-    const float density = gd.w;
-    if (s.classifier == Classifier::tf) {
-      if (!(tf_alpha(*s.tf, density) > 0.0f)) return false;
-      const glm::vec4 c = classify_tf(v, s, p, d, light, density, glm::vec3(gd));
-      out = {glm::vec3(c) * c.w, c.w};
-      return true;
+MarchResult march_isosurface(const SampledVolume& v, const RenderSettings& s, const RaySamples& ray, glm::vec3 light) {
+  MarchResult r;
+  const glm::vec3 o = ray.origin, d = ray.dir;
+  float prev_t = ray.t_start, prev_rho = 0.0f;
+  for (int k = 0; k < ray.count; ++k) {
+    const float t = ray.t_start + (float(k) + ray.jitter) * s.dt;
+    const float rho = sample_density(v, s, o + t * d);
+    count_primary(v, 1);
+    if (rho < s.iso_value) {
+      prev_t = t;
+      prev_rho = rho;
+      continue;
     }
-    if (!(density > 0.0f)) return false;  // no density: no colour, no opacity
-    out = classify_report(v, s, p, d, light, density, glm::vec3(gd));
+    float t_hit = t;
+    if (k > 0) {
+      // Bisection keeps a bracket [lo, hi] with rho(lo) < iso <= rho(hi), then a secant step.
+      float a = prev_t, b = t, ra = prev_rho, rb = rho;
+      for (int i = 0; i < VR_ISO_REFINE_STEPS; ++i) {
+        const float m = 0.5f * (a + b), rm = sample_density(v, s, o + m * d);
+        if (rm >= s.iso_value) {
+          b = m;
+          rb = rm;
+        } else {
+          a = m;
+          ra = rm;
+        }
+      }
+      t_hit = rb > ra ? a + (b - a) * (s.iso_value - ra) / (rb - ra) : b;
+    }
+    const glm::vec3 p = o + t_hit * d;
+    r.depth = ray.distance(p);
+    const float T = light_transmittance(v, s, p, light);
+    const glm::vec4 base = classify_value(s, s.iso_value);
+    r.rgba = {shade_surface(s, p, d, light, glm::vec3(base), sample_gradient(v, s, p), T), 1.0f};
+    return r;
+  }
+  return r;
+}
+
+namespace {
+// One sample of a composite: false when it contributes nothing (zero density / zero TF opacity,
+// or a macrocell that empty-space skipping leaps over), else its premultiplied colour and opacity.
+bool composite_sample(const SampledVolume& v, const RenderSettings& s, const RaySamples& ray, glm::vec3 light, int k,
+                      glm::vec4& out) {
+  const glm::vec3 p = ray.position(float(k));
+  if (v.empty_cells && (*v.empty_cells)[macrocell_index(v.volume, p)]) return false;  // empty-space skipping
+  count_primary(v, 1);
+  const glm::vec4 gd = s.interp == Interp::nearest ? sample_nearest(v, p) : sample_trilinear_gradient(v, p);
+  const float density = gd.w;
+  if (s.classifier == Classifier::tf) {
+    if (!(tf_alpha(*s.tf, density) > 0.0f)) return false;
+    const glm::vec4 c = classify_tf(v, s, p, ray.dir, light, density, glm::vec3(gd));
+    out = {glm::vec3(c) * c.w, c.w};
     return true;
-  };
+  }
+  if (!(density > 0.0f)) return false;  // no density: no colour, no opacity
+  out = classify_report(v, s, p, ray.dir, light, density, glm::vec3(gd));
+  return true;
+}
+}  // namespace
+
+MarchResult march_composite(const SampledVolume& v, const RenderSettings& s, const RaySamples& ray, glm::vec3 light) {
+  MarchResult r;
   glm::vec3 C(0.0f);
   float A = 0.0f;
   glm::vec4 src;
   if (s.composite == Composite::forward) {
     // composite_front_to_back: C += (1-A) Csrc, A += (1-A) a
-    for (int k = 0; k < count; ++k) {
-      if (!sample(k, src)) continue;
+    for (int k = 0; k < ray.count; ++k) {
+      if (!composite_sample(v, s, ray, light, k, src)) continue;
       C += (1.0f - A) * glm::vec3(src);
       const bool below = A < s.depth_threshold;
       A += (1.0f - A) * src.w;
-      if (below && A >= s.depth_threshold) pick(position(float(k)));
+      if (below && A >= s.depth_threshold) r.depth = ray.distance(ray.position(float(k)));
       if (A >= s.early_termination) break;
     }
   } else {
     // composite_back_to_front: C = Csrc + (1-a) C
-    for (int k = count - 1; k >= 0; --k) {
-      if (!sample(k, src)) continue;
+    for (int k = ray.count - 1; k >= 0; --k) {
+      if (!composite_sample(v, s, ray, light, k, src)) continue;
       C = glm::vec3(src) + (1.0f - src.w) * C;
       A = src.w + (1.0f - src.w) * A;
     }
   }
-  return {C, A};
+  r.rgba = {C, A};
+  return r;
+}
+
+glm::vec4 march_ray(const SampledVolume& v, const RenderSettings& s, glm::vec3 o, glm::vec3 d, glm::vec3 light,
+                    float jitter, float* depth) {
+  RaySamples ray;
+  MarchResult r;
+  if (ray_samples(v, s, o, d, jitter, ray)) {
+    switch (s.blend) {
+      case Blend::mip:
+      case Blend::minip:
+      case Blend::average: r = march_projection(v, s, ray); break;
+      case Blend::isosurface: r = march_isosurface(v, s, ray, light); break;
+      case Blend::composite: r = march_composite(v, s, ray, light); break;
+    }
+  }
+  if (depth) *depth = r.depth;
+  return r.rgba;
 }
 
 Image render(const SampledVolume& sampled, const RenderSettings& s, const Camera& camera) {

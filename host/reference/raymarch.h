@@ -1,5 +1,5 @@
 // Scalar C++ reference of the report's renderer (sections 2.2-2.6), one ray at a time on one
-// thread. Written independently of kernels/raymarch.cl and kernels/common.cl (same function
+// thread. Written independently of kernels/ (raymarch.cl, its stages, ray_sample.cl, common.cl) (same function
 // names, same conventions, different code), so comparing the two catches real bugs.
 //
 // What it shares with the device path, and why: the scene (scene/: settings, camera placement,
@@ -13,6 +13,7 @@
 // host code (render/params.cpp, render/lut.cpp) cannot hide in code both sides call.
 #pragma once
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -91,10 +92,39 @@ glm::vec4 classify_tf(const SampledVolume& v, const RenderSettings& s, glm::vec3
 glm::vec4 classify_report(const SampledVolume& v, const RenderSettings& s, glm::vec3 p, glm::vec3 view_dir,
                           glm::vec3 light, float density, glm::vec3 gradient);
 
-// Accumulated (C, A) of one ray. With `depth`, also the distance from `origin` to the sample the
-// blend mode picks (README "Conventions": compositing, where the opacity from the front reaches
-// s.depth_threshold; isosurface, the refined hit; MIP/MinIP, the first extremum; average, the
-// first sample with density > 0), +inf where none.
+// The samples of one ray: o + (t_start + (k + jitter) dt) d for k = 0 .. count-1, from where it
+// enters the clipped box (0 from inside) to where it leaves it (docs/conventions.md).
+struct RaySamples {
+  glm::vec3 origin{0.0f}, dir{0.0f};
+  float t_start = 0.0f, jitter = 0.0f, dt = 0.0f;
+  int count = 0;
+  glm::vec3 position(float k) const { return origin + (t_start + (k + jitter) * dt) * dir; }
+  // A depth: the distance from the ray's origin (the camera, or for the orthographic camera the
+  // ray's point on the image plane).
+  float distance(glm::vec3 p) const { return glm::distance(origin, p); }
+};
+// False when the ray misses the clipped box (no samples).
+bool ray_samples(const SampledVolume& v, const RenderSettings& s, glm::vec3 origin, glm::vec3 dir, float jitter,
+                 RaySamples& ray);
+
+// What a stage of the march gives a pixel: premultiplied colour and opacity, and the depth of the
+// sample the blend mode picks, +inf where none.
+struct MarchResult {
+  glm::vec4 rgba{0.0f};
+  float depth = std::numeric_limits<float>::infinity();
+};
+// The three stages, named as the kernel's (kernels/march_*.cl), written independently of them.
+// Compositing (forward or backward, the report classifier or a TF; the depth is where the
+// opacity from the front reaches s.depth_threshold).
+MarchResult march_composite(const SampledVolume& v, const RenderSettings& s, const RaySamples& ray, glm::vec3 light);
+// MIP, MinIP and average (the depth: the first sample at the extremum, or of the average the
+// first sample with density > 0).
+MarchResult march_projection(const SampledVolume& v, const RenderSettings& s, const RaySamples& ray);
+// The first isosurface hit, refined (the depth: the refined hit).
+MarchResult march_isosurface(const SampledVolume& v, const RenderSettings& s, const RaySamples& ray, glm::vec3 light);
+
+// Accumulated (C, A) of one ray through the stage of its blend mode; with `depth`, also the
+// stage's depth.
 glm::vec4 march_ray(const SampledVolume& v, const RenderSettings& s, glm::vec3 origin, glm::vec3 dir, glm::vec3 light,
                     float jitter, float* depth = nullptr);
 

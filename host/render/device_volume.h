@@ -1,5 +1,7 @@
-// A volume resident on an OpenCL device: the density buffer, the packed gradient+density
-// buffer built by the gradient kernel, and the max gradient norm from the device reduction.
+// A volume resident on an OpenCL device: the density buffer (or the brick buffer), the packed
+// gradient+density buffer built by the gradient kernel, the max gradient norm from the device
+// reduction and the macrocells' density ranges. Its layout is planned first
+// (render/volume_plan.h), then carried out one preprocessing kernel at a time.
 #pragma once
 #include <memory>
 #include <vector>
@@ -7,6 +9,7 @@
 #include "cl/runtime.h"
 #include "kernels/shared_types.h"
 #include "render/bricks.h"
+#include "render/volume_plan.h"
 #include "scene/settings.h"
 #include "volume/volume.h"
 
@@ -19,16 +22,6 @@ gpu::VolumeDesc make_volume_desc(const Volume& volume);
 struct PreprocessTimes {
   double upload_ms = 0, gradient_ms = 0, norm_ms = 0, macrocell_ms = 0;
 };
-
-// `automatic` resolved for a volume on a device: stored when the packed gradient buffer fits the
-// device's largest allocation and density plus gradients take at most half its global memory.
-// `other_bytes_per_voxel`: what else the volume keeps on the device (a density image: 4).
-GradientStorage resolve_gradient_storage(GradientStorage requested, const cl::DeviceInfo& device, size_t voxels,
-                                         size_t other_bytes_per_voxel = 0);
-
-// `automatic` resolved: an image on GPU devices with 3-D image support whose limits the volume
-// fits, the buffer elsewhere (the format itself is checked when the image is made).
-DensityFetch resolve_density_fetch(DensityFetch requested, const cl::DeviceInfo& device, glm::ivec3 dims);
 
 class DeviceVolume {
  public:
@@ -95,8 +88,18 @@ class DeviceVolume {
   size_t occupied_bricks_ = 0, dense_bytes_ = 0, planned_brick_bytes_ = 0;
   cl::Buffer bricks_;
   std::vector<cl::Buffer> brick_pages_;
-  // Builds the brick buffer from `plan` a slab at a time (kernels/bricks.cl); sets the max norm.
-  void build_bricks(const Volume& volume, const BrickPlan& plan);
+  // The steps of the constructor: dense upload and the preprocessing kernels, one function a
+  // kernel (kernels/gradient.cl, macrocell.cl), or the brick buffer from `plan` a slab at a
+  // time (kernels/bricks.cl), which also sets the max norm.
+  void upload_dense(const Volume& volume, bool image_falls_back);
+  void compute_gradients(const cl::Program& program, glm::ivec3 dims);
+  void reduce_max_gradient_norm(const cl::Program& program, size_t voxels, size_t local_size);
+  void build_macrocells(glm::ivec3 dims);
+  void build_bricks(const Volume& volume, BrickPlan plan);
+  struct BrickSlabs;  // the device buffers of one layer's build (device_volume.cpp)
+  void allocate_bricks(const BrickPlan& plan);
+  void fill_brick_slab(BrickSlabs& slabs, const BrickPlan& plan, int bz);
+  float brick_slab_norms(BrickSlabs& slabs, const BrickPlan& plan, int bz);
   cl::Image3D density_image_;
   cl::Buffer density_, gradient_density_, desc_buffer_;
   PreprocessTimes times_;

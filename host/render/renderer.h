@@ -1,5 +1,6 @@
 // The OpenCL renderer: builds one ray-march program per combination of modes (compiled in as
-// VR_MODE_* defines, cached for the renderer's lifetime), and renders a DeviceVolume in tiles
+// VR_MODE_* defines, render/raymarch_program.h; cached for the renderer's lifetime), and renders
+// a DeviceVolume in tiles
 // (so one launch never runs for long enough to trip a GPU watchdog, and Ctrl-C stops between
 // tiles), reading back premultiplied colour + opacity per pixel.
 #pragma once
@@ -12,6 +13,8 @@
 #include "cl/runtime.h"
 #include "image/image.h"
 #include "render/device_volume.h"
+#include "render/leap_code_cache.h"
+#include "render/raymarch_program.h"
 #include "scene/settings.h"
 #include "util/progress.h"
 
@@ -64,24 +67,32 @@ class DeviceRenderer {
     cl::Kernel kernel;
     std::unique_ptr<cl::Kernel> classify;  // classify_projection (bricks), made when first used
   };
+  // What a frame computes on the host before anything reaches the device.
+  struct FrameInputs {
+    gpu::RenderParams params;
+    std::vector<glm::vec4> lut;  // the device TF table (render/lut.h)
+    bool skipping = false;       // empty-space skipping (composite only: projections need every sample)
+  };
   CompiledModes& program_for(const RenderSettings& settings, const Camera& camera, const DeviceVolume& volume);
-  cl::Kernel& kernel_for(const RenderSettings& settings, const Camera& camera, const DeviceVolume& volume);
+  // The steps of render(), in order.
+  FrameInputs frame_inputs(const DeviceVolume& volume, const RenderSettings& settings, const Camera& camera) const;
+  RenderImageArgs upload_frame(const DeviceVolume& volume, const RenderSettings& settings, const FrameInputs& in,
+                               size_t pixels);
+  void launch_tiles(const cl::Kernel& kernel, int width, int height);
+  Image read_back(int width, int height, bool depth);
   // The light transmittance grid for --shadows volume, rebuilt only when its inputs change.
   const cl::Buffer& light_volume(const DeviceVolume& volume, const gpu::RenderParams& params);
+  // `buffer` when it has `bytes` already, else a new one (per-frame buffers are kept from frame
+  // to frame: fresh allocations each frame cost page faults in the kernel and the readback).
+  cl::Buffer& reuse(cl::Buffer& buffer, size_t bytes, cl_mem_flags flags, const char* what);
 
   const cl::Context& ctx_;
-  std::map<std::string, std::unique_ptr<CompiledModes>> programs_;
+  std::map<std::string, std::unique_ptr<CompiledModes>> programs_;  // by ProgramDefines::key()
   std::unique_ptr<CompiledModes> light_builder_;
   std::string light_builder_key_;
   cl::Buffer light_volume_;
   std::string light_volume_key_;
-  // Macrocell leap codes of the last render and what they were made from.
-  cl::Buffer leap_code_buffer_;
-  unsigned long long leap_codes_volume_ = 0;
-  bool leap_codes_skipping_ = false, leap_codes_tf_ = false;
-  std::vector<glm::vec4> leap_codes_lut_;
-  // Per-frame buffers, kept from frame to frame (reallocated when their size changes): fresh
-  // allocations each frame cost page faults in the kernel and the readback.
+  LeapCodeCache leap_codes_;
   cl::Buffer params_buffer_, image_buffer_, count_buffer_, lut_buffer_, dummy_light_buffer_, depth_buffer_;
   std::vector<cl_uint2> counts_;
   int tile_ = 256;

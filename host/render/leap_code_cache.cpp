@@ -1,0 +1,50 @@
+// Leap codes rebuilt only when what they are made of changes (leap_code_cache.h).
+#include "render/leap_code_cache.h"
+
+#include <chrono>
+
+#include "render/lut.h"
+#include "render/macrocells.h"
+
+namespace vr {
+namespace {
+
+// Occupancy flag per macrocell for the current classifier: 0 = no sample inside can contribute.
+std::vector<cl_uchar> macrocell_occupancy(const DeviceVolume& volume, const RenderSettings& s,
+                                          const std::vector<glm::vec4>& lut) {
+  const auto& mm = volume.macrocell_min_max();
+  std::vector<cl_uchar> occ(mm.size());
+  for (size_t i = 0; i < mm.size(); ++i) {
+    // Every sample in a cell (trilinear or nearest) takes a value within the cell's [min, max].
+    const bool contributes = s.classifier == Classifier::tf ? lut_max_alpha(lut, mm[i].x, mm[i].y) > 0.0f
+                                                            : mm[i].y > 0.0f;  // report: density > 0
+    occ[i] = contributes ? 1 : 0;
+  }
+  return occ;
+}
+
+}  // namespace
+
+const cl::Buffer& LeapCodeCache::codes(const cl::Context& ctx, const DeviceVolume& volume,
+                                       const RenderSettings& settings, bool skipping,
+                                       const std::vector<glm::vec4>& lut, Cost* cost) {
+  const bool tf = settings.classifier == Classifier::tf;
+  if (buffer_.get() && skipping_ == skipping && volume_ == volume.serial() && tf_ == tf && (!tf || lut_ == lut))
+    return buffer_;
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<cl_uchar> codes =
+      skipping ? macrocell_leap_codes(macrocell_occupancy(volume, settings, lut), volume.macrocell_grid())
+               : std::vector<cl_uchar>(1, 0);
+  if (cost) cost->host_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  buffer_ = cl::Buffer(ctx, codes.size(), CL_MEM_READ_ONLY, "macrocell leap codes");
+  cl_event ev = nullptr;
+  buffer_.write(ctx, codes.data(), codes.size(), &ev);
+  if (cost) cost->upload_ms = cl::event_milliseconds(ev);
+  skipping_ = skipping;
+  volume_ = volume.serial();
+  tf_ = tf;
+  lut_ = tf ? lut : std::vector<glm::vec4>{};
+  return buffer_;
+}
+
+}  // namespace vr
