@@ -203,6 +203,15 @@ mutant report-extinction ray_sample.cl "[stage]" \
   'return lut[i].x;' \
   "report extinction from the table without interpolation"
 
+mutant iso-bracket march_isosurface.cl "[stage]" \
+  'prev_rho = rho;' \
+  'prev_rho = 0.0f;' \
+  "isosurface secant step from density 0 instead of the previous sample's"
+mutant kernel-arg-order raymarch.cl "[args]" \
+  '__global const float4* lut, __global const uchar* macro_leap_codes,' \
+  '__global const uchar* macro_leap_codes, __global const float4* lut,' \
+  "render_image's signature reordered without its host table"
+
 # Preprocessing (gradient.cl, macrocell.cl)
 mutant macrocell-apron macrocell.cl "empty-space skipping leaves the image unchanged to the bit" \
   'const int x0 = max(cx * B - 1, 0), y0 = max(cy * B - 1, 0), z0 = max(cz * B - 1, 0);' \
@@ -236,7 +245,8 @@ mutant brick-page common.cl "[bricks]" \
 
 # Host code that derives data for the device path only (render/params.cpp, render/lut.cpp and the
 # TF model's evaluate(), which only the device's table bakes; the reference derives its rays,
-# light, clip box, grids and TF values itself). --full only: each needs a rebuild of BUILD_DIR.
+# light, clip box, grids and TF values itself), render_image's parameter table and the device
+# volume's plan. --full only: each needs a rebuild of BUILD_DIR.
 host_ids=() host_files=() host_tags=() host_froms=() host_tos=() host_whats=()
 host_mutant() { host_ids+=("$1"); host_files+=("$2"); host_tags+=("$3"); host_froms+=("$4"); host_tos+=("$5"); host_whats+=("$6"); }
 host_mutant camera-right host/render/params.cpp "[aniso]" \
@@ -276,7 +286,21 @@ host_mutant tf-evaluate host/scene/transfer_function.cpp "[stage]" \
   'const glm::vec3 rgb = colors.empty() ? glm::vec3(0.0f) : interpolate(colors, std::sqrt(x), &ColorPoint::rgb);' \
   "TF model's colour evaluated at sqrt(density) (only the device table bakes it)"
 
-# The three canaries of test.sh's release pass: one per kernel file the render path loads.
+host_mutant arg-name host/render/raymarch_program.cpp "[args]" \
+  '{"macro_leap_codes", In::every_build, [](A a) { return a.macro_leap_codes; }},' \
+  '{"leap_codes", In::every_build, [](A a) { return a.macro_leap_codes; }},' \
+  "render_image's host table names a parameter the kernel does not have"
+host_mutant plan-brick-fetch host/render/volume_plan.cpp "[plan]" \
+  'p.fetch = DensityFetch::buffer;' \
+  '(void)0;' \
+  "bricks chosen on a GPU keep the dense layout's image fetch"
+host_mutant plan-auto-gradients host/render/volume_plan.cpp "[plan]" \
+  'p.gradients = GradientStorage::stored;' \
+  'p.gradients = GradientStorage::on_the_fly;' \
+  "automatic gradients with bricks never stored"
+
+# The three canaries of test.sh's release pass: sampling (common.cl), a stage of the ray march
+# (march_projection.cl) and preprocessing (macrocell.cl).
 canaries=(lerp-weights mip-first macrocell-apron)
 
 if [[ $mode == list ]]; then
