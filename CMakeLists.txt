@@ -184,11 +184,20 @@ if(VOLRENDER_TESTS AND MPI_CXX_FOUND AND CMAKE_BUILD_TYPE STREQUAL "Release" AND
   add_test(NAME "mpi: render --distribute"
            COMMAND bash ${CMAKE_SOURCE_DIR}/tests/mpi/test_render.sh ${MPIEXEC_EXECUTABLE}
                    $<TARGET_FILE:volrender-mpi> $<TARGET_FILE:volrender> ${CMAKE_BINARY_DIR}/mpi-test)
-  add_test(NAME "mpi: render --distribute bricks"
-           COMMAND bash ${CMAKE_SOURCE_DIR}/tests/mpi/test_bricks.sh ${MPIEXEC_EXECUTABLE}
-                   $<TARGET_FILE:volrender-mpi> $<TARGET_FILE:volrender> ${CMAKE_BINARY_DIR}/mpi-bricks-test)
-  set_tests_properties("mpi: compositor P=1" "mpi: compositor P=2" "mpi: compositor P=3" "mpi: compositor P=4"
-                       "mpi: compositor P=5" "mpi: render --distribute" "mpi: render --distribute bricks"
+  set(VR_MPI_TESTS "mpi: render --distribute")
+  foreach(P 1 2 3 4 5)
+    list(APPEND VR_MPI_TESTS "mpi: compositor P=${P}")
+  endforeach()
+  # test_bricks.sh in groups, each a ctest of its own with its own folder, so that each stays well
+  # inside its timeout on a busy machine (docs/tests.md: the groups' times and their timeouts).
+  foreach(GROUP composite modes files planes bench failures late-failures)
+    add_test(NAME "mpi: render --distribute bricks: ${GROUP}"
+             COMMAND bash ${CMAKE_SOURCE_DIR}/tests/mpi/test_bricks.sh ${MPIEXEC_EXECUTABLE}
+                     $<TARGET_FILE:volrender-mpi> $<TARGET_FILE:volrender>
+                     ${CMAKE_BINARY_DIR}/mpi-bricks-test-${GROUP} ${GROUP})
+    list(APPEND VR_MPI_TESTS "mpi: render --distribute bricks: ${GROUP}")
+  endforeach()
+  set_tests_properties(${VR_MPI_TESTS}
                        PROPERTIES LABELS mpi RESOURCE_LOCK mpi TIMEOUT 120 ENVIRONMENT "${VR_MPI_ENVIRONMENT}")
 endif()
 
