@@ -6,7 +6,7 @@
 // first word of the platform name, lowercased: rusticl) and lists every one in its summary, so
 // nothing is skipped silently; every other failure fails the run. Each entry: driver and the
 // version it was seen with, what happens, why it cannot be worked around in the test, and what
-// still covers the path. Keep README.md's "Quirks" table in step with this file.
+// still covers the path. Keep docs/portability.md's "Quirks met" table in step with this file.
 #pragma once
 
 // rusticl (Mesa 22.3.6, llvmpipe): clCreateProgramWithBinary on a binary it cannot parse panics
