@@ -59,7 +59,7 @@ add_custom_command(
   COMMENT "Embedding the default scene"
   VERBATIM)
 
-# Libraries, each depending only on those below it (README "Code map"):
+# Libraries, each depending only on those below it (docs/code-map.md):
 #   vr_app (app/) -> vr_device (cl/, render/, sim/, embedded kernels) and vr_reference (reference/)
 #   -> vr_scene (scene/) -> vr_base (volume/, image/, util/, the embedded default scene).
 # vr_scene and vr_reference find a poisoned CL/ folder first on their include path, so a stray
@@ -125,7 +125,7 @@ add_executable(volrender host/main.cpp)
 target_link_libraries(volrender PRIVATE vr_core)
 target_compile_options(volrender PRIVATE ${VR_WARNINGS})
 
-# volrender-mpi (README "MPI"): built where MPI is found; a build without MPI has the rest.
+# volrender-mpi (docs/mpi.md): built where MPI is found; a build without MPI has the rest.
 # host/mpi/ is the only code that includes mpi.h.
 find_package(MPI COMPONENTS CXX)
 if(MPI_CXX_FOUND)

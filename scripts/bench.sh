@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The standard benchmark set, side by side in one run on one machine (compare ratios, not
 # absolute times, on shared machines): the procedural plume:128 (64x128x64, the default scene
-# until the simulated plume replaced it; README's table was measured on it) at 512x512 without shadows, with shadow
+# until the simulated plume replaced it; docs/performance.md's table was measured on it) at 512x512 without shadows, with shadow
 # rays and with the light volume, nearest and trilinear, gradients on the fly, densities from a
 # 3-D image; scaling with image size, volume size and
 # step. Writes bench.csv, one JSON per run and PNG plots (gnuplot, installed if missing: a
@@ -37,7 +37,7 @@ PY
   tail -n 1 "$csv"
 }
 
-# README's bench table means the procedural plume: name it, whatever the default scene is.
+# docs/performance.md's bench table means the procedural plume: name it, whatever the default scene is.
 plume=(--procedural plume:128)
 echo "== standard set: procedural plume:128, 512x512"
 run standard trilinear 0 "${plume[@]}" --interp trilinear

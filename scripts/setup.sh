@@ -11,7 +11,7 @@ packages=(g++ make cmake pkg-config ocl-icd-opencl-dev opencl-headers pocl-openc
           libglm-dev libstb-dev catch2 libcli11-dev nlohmann-json3-dev zlib1g-dev nettle-dev
           libpng-dev libopenexr-dev ffmpeg python3-dev pybind11-dev python3-numpy
           libopenvdb-dev libnanovdb-dev libboost-iostreams-dev
-          openmpi-bin libopenmpi-dev)  # OpenMPI: volrender-mpi and its tests (README "MPI")
+          openmpi-bin libopenmpi-dev)  # OpenMPI: volrender-mpi and its tests (docs/mpi.md)
 if [[ "${1:-}" == "--test" ]]; then
   packages+=(oclgrind clang libclang-rt-14-dev openexr python3-pytest mesa-opencl-icd)
 fi

@@ -140,7 +140,7 @@ TEST_CASE("brick layout: sizes from the formula, within 1.5x of occupied bricks 
   // few constants). Stored: 9^3 x 16 = 11664 bytes a brick against 1.5 x 10240.
   const double index_bytes = double(stored.atlas_offset) * sizeof(float);
   CHECK(double(stored.bytes()) <= 1.5 * double(p.occupied) * 512.0 * 20.0 + index_bytes);
-  // On the fly: 11^3 x 4 = 5324 bytes a brick, 2.6x its 8^3 x 4 bytes (stated in README).
+  // On the fly: 11^3 x 4 = 5324 bytes a brick, 2.6x its 8^3 x 4 bytes (stated in docs/performance.md).
   CHECK(double(fly.bytes()) == double(p.occupied) * 5324.0 + double(fly.atlas_offset) * sizeof(float));
   CHECK(dense_device_bytes(v.voxel_count(), GradientStorage::stored, DensityFetch::buffer) == v.voxel_count() * 20);
   CHECK(dense_device_bytes(v.voxel_count(), GradientStorage::on_the_fly, DensityFetch::image) == v.voxel_count() * 8);

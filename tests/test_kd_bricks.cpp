@@ -71,7 +71,7 @@ TEST_CASE("k-d split: every voxel and every cell owned once, reads within 2 ghos
   CHECK_THROWS_AS(kd_split(glm::ivec3(3, 2, 1), glm::dvec3(1.0), 3), InputError);
 }
 
-TEST_CASE("k-d split: README's figure (P = 5 on 60 x 40 voxel steps) and its visibility order", "[bricks]") {
+TEST_CASE("k-d split: docs/mpi.md's figure (P = 5 on 60 x 40 voxel steps) and its visibility order", "[bricks]") {
   const KdBricks b = kd_split(glm::ivec3(61, 41, 1), glm::dvec3(1.0), 5);
   REQUIRE(b.splits.size() == 4);
   const int want[4][2] = {{0, 24}, {1, 20}, {1, 13}, {0, 42}};  // (axis, plane) in split order

@@ -226,7 +226,7 @@ TEST_CASE("Beer-Lambert shadow through a constant slab equals its closed form on
 TEST_CASE("MIP, MinIP and average of a linear ramp along the rays equal their closed forms", "[device][render][mip]") {
   // Density z / Lz, viewed orthographically along +z: every ray samples z_k = k dt, k = 0..K,
   // K = floor(1/dt), so MIP = K dt, MinIP = 0 and average = K dt / 2; the report classifier
-  // shows the value v as jet(v) (the README's formula, written out here) with alpha 1.
+  // shows the value v as jet(v) (docs/conventions.md's formula, written out here) with alpha 1.
   Volume v;
   v.dims = {6, 6, 33};
   v.density.resize(v.voxel_count());

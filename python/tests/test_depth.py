@@ -8,7 +8,7 @@ from conftest import field
 
 SIZE = ["--width", "64", "--height", "64"]
 # One scene per blend mode the CLI writes depth for; compositing with a TF, so rays reach the
-# threshold (the report's classifier is nearly transparent, README "Conventions").
+# threshold (the report's classifier is nearly transparent, docs/conventions.md "Depth").
 MODES = {
     "composite": (dict(colormap="magma", opacity_points=[(0, 0), (1, 0.9)], depth_threshold=0.3),
                   ["--colormap", "magma", "--opacity-points", "0:0,1:0.9", "--depth-threshold", "0.3"]),
@@ -70,7 +70,7 @@ def test_depth_is_the_clis(backend, mode, scene, device, reference, cli, tmp_pat
 @pytest.mark.parametrize("backend", ["opencl", "reference"])
 def test_depth_inf_exactly_where_rays_miss(backend, scene, device, reference):
     """MIP's depth is +inf exactly where the ray misses the box: an orthographic view along +z
-    (world +x on the image's left, README "Camera") of view height 2 sees the box's x-y
+    (world +x on the image's left, docs/conventions.md "Camera") of view height 2 sees the box's x-y
     rectangle centred, pixel (px, py) at offset (-x, y) with x, y the pixel's image coordinates."""
     r = device if backend == "opencl" else reference
     volume = scene[0]

@@ -71,7 +71,7 @@ def test_every_dtype_and_order_same_image(device):
 
 def test_axis_order(device):
     """[z, y, x]: dims and spacing are (x, y, z); a blob at high x shows on the image's left (the
-    default view looks along +z, README "Camera"), one at high y at the top."""
+    default view looks along +z, docs/conventions.md "Camera"), one at high y at the top."""
     a = np.zeros((6, 10, 16), np.float32)
     v = volrender.Volume(a + 1, spacing=(1, 1, 4))
     assert v.dims == (16, 10, 6) and v.shape == (6, 10, 16)

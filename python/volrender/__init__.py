@@ -4,8 +4,8 @@ Keyword arguments are the CLI's long flags with underscores (``blend="mip"``,
 ``light_offset=(5, 0, 0)``, ``opacity_points=[(0, 0), (1, 0.8)]``); a ``scene`` is a dict or a
 JSON path with the keys of ``volrender render --scene``. Arrays are indexed ``[z, y, x]`` (C order:
 x fastest, the volume's own storage order); spacing and origin are (x, y, z) as on the command
-line. Errors raise volrender.Error subclasses carrying the CLI's one-line messages. See README.md
-"Python".
+line. Errors raise volrender.Error subclasses carrying the CLI's one-line messages. See
+docs/python.md.
 """
 import os as _os
 
@@ -34,7 +34,7 @@ class Image(_np.ndarray):
 
     ``encode`` holds the render's gamma, background and alpha options: save() and Jupyter's
     display (``_repr_png_``) encode the image with them unless told otherwise. ``depth`` is the
-    render's (H, W) float32 depth (README "Conventions": world units along the ray, +inf where
+    render's (H, W) float32 depth (docs/conventions.md "Depth": world units along the ray, +inf where
     nothing), row 0 at the top, when it was rendered with depth=True, else None.
     """
 
