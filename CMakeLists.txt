@@ -188,17 +188,24 @@ if(VOLRENDER_TESTS AND MPI_CXX_FOUND AND CMAKE_BUILD_TYPE STREQUAL "Release" AND
   foreach(P 1 2 3 4 5)
     list(APPEND VR_MPI_TESTS "mpi: compositor P=${P}")
   endforeach()
-  # test_bricks.sh in groups, each a ctest of its own with its own folder, so that each stays well
-  # inside its timeout on a busy machine (docs/tests.md: the groups' times and their timeouts).
-  foreach(GROUP composite modes files planes bench failures late-failures)
+  set_tests_properties(${VR_MPI_TESTS}
+                       PROPERTIES LABELS mpi RESOURCE_LOCK mpi TIMEOUT 120 ENVIRONMENT "${VR_MPI_ENVIRONMENT}")
+  # test_bricks.sh in groups (GROUP:TIMEOUT in seconds), each a ctest with its own folder, so
+  # that each stays well inside its timeout on a busy machine: the timeouts are at least 4x each
+  # group's time measured on a loaded machine with empty kernel caches (docs/tests.md).
+  foreach(GROUP_TIMEOUT composite:120 compositing:120 mip-minip:240 average-isosurface:240 files:120
+                        planes:240 bench:120 failures:120 late-failures:120)
+    string(REPLACE ":" ";" GROUP_TIMEOUT "${GROUP_TIMEOUT}")
+    list(GET GROUP_TIMEOUT 0 GROUP)
+    list(GET GROUP_TIMEOUT 1 TIMEOUT)
     add_test(NAME "mpi: render --distribute bricks: ${GROUP}"
              COMMAND bash ${CMAKE_SOURCE_DIR}/tests/mpi/test_bricks.sh ${MPIEXEC_EXECUTABLE}
                      $<TARGET_FILE:volrender-mpi> $<TARGET_FILE:volrender>
                      ${CMAKE_BINARY_DIR}/mpi-bricks-test-${GROUP} ${GROUP})
-    list(APPEND VR_MPI_TESTS "mpi: render --distribute bricks: ${GROUP}")
+    set_tests_properties("mpi: render --distribute bricks: ${GROUP}"
+                         PROPERTIES LABELS mpi RESOURCE_LOCK mpi TIMEOUT ${TIMEOUT}
+                                    ENVIRONMENT "${VR_MPI_ENVIRONMENT}")
   endforeach()
-  set_tests_properties(${VR_MPI_TESTS}
-                       PROPERTIES LABELS mpi RESOURCE_LOCK mpi TIMEOUT 120 ENVIRONMENT "${VR_MPI_ENVIRONMENT}")
 endif()
 
 if(VOLRENDER_FUZZ)

@@ -11,9 +11,10 @@
 # so does a rank that fails on its own after the inputs were agreed (no device, kernels that do not
 # build).
 #   test_bricks.sh MPIEXEC VOLRENDER_MPI VOLRENDER WORKDIR [GROUP...]
-# GROUP: composite (P = 1..5), modes (early termination, blend modes, backward), files (gzip
-# NRRD, .vdb, raw), planes (samples on voxel planes, a turntable), bench (device bytes),
-# failures (exit 2 before any output), late-failures (one rank failing on its own); none: all.
+# GROUP: composite (P = 1..5), compositing (early termination, backward with a TF), mip-minip,
+# average-isosurface, files (gzip NRRD, .vdb, raw), planes (samples on voxel planes, a
+# turntable), bench (device bytes), failures (exit 2 before any output), late-failures (one rank
+# failing on its own); none: all of them, in this order.
 set -uo pipefail
 # shellcheck source=tests/mpi/common.sh
 source "$(dirname "$0")/common.sh"
@@ -50,14 +51,18 @@ group_composite() {
   done
 }
 
-group_modes() {
+group_compositing() {
   case_ "early-termination-P3" 3 0.0039216 --volume "$iron" --early-termination 0.95
-  for blend in mip minip average isosurface; do
-    case_ "$blend-P3" 3 1e-5 --volume "$iron" --blend "$blend" --iso 0.3 --colormap viridis --opacity-points 0:0,1:1
-  done
   case_ "backward-tf-P3" 3 1e-5 --volume "$iron" --composite backward --colormap inferno \
     --opacity-points 0:0,0.2:0,0.5:0.05,1:0.6 --gradients on-the-fly
 }
+
+# blend_case BLEND: one blend mode at P = 3 (each compiles its own kernels on every rank).
+blend_case() {
+  case_ "$1-P3" 3 1e-5 --volume "$iron" --blend "$1" --iso 0.3 --colormap viridis --opacity-points 0:0,1:1
+}
+group_mip_minip() { blend_case mip && blend_case minip; }
+group_average_isosurface() { blend_case average && blend_case isosurface; }
 
 group_files() {
   # Odd-sized, from gzip NRRD (values mapped by the file's min..max: the ranks reduce it).
@@ -157,12 +162,10 @@ group_late_failures() {
 }
 
 groups=("${@:5}")
-((${#groups[@]})) || groups=(composite modes files planes bench failures late-failures)
+all=(composite compositing mip-minip average-isosurface files planes bench failures late-failures)
+((${#groups[@]})) || groups=("${all[@]}")
 for g in "${groups[@]}"; do
-  case $g in
-    composite | modes | files | planes | bench | failures | late-failures) "group_${g//-/_}" ;;
-    *) fail "unknown group '$g'" ;;
-  esac
+  if [[ " ${all[*]} " == *" $g "* ]]; then "group_${g//-/_}"; else fail "unknown group '$g'"; fi
 done
 
 if ((failures)); then exit 1; fi
