@@ -59,7 +59,7 @@ add_custom_command(
   COMMENT "Embedding the default scene"
   VERBATIM)
 
-# Libraries, each depending only on those below it (README "Code map"):
+# Libraries, each depending only on those below it (docs/code-map.md):
 #   vr_app (app/) -> vr_device (cl/, render/, sim/, embedded kernels) and vr_reference (reference/)
 #   -> vr_scene (scene/) -> vr_base (volume/, image/, util/, the embedded default scene).
 # vr_scene and vr_reference find a poisoned CL/ folder first on their include path, so a stray
@@ -125,7 +125,7 @@ add_executable(volrender host/main.cpp)
 target_link_libraries(volrender PRIVATE vr_core)
 target_compile_options(volrender PRIVATE ${VR_WARNINGS})
 
-# volrender-mpi (README "MPI"): built where MPI is found; a build without MPI has the rest.
+# volrender-mpi (docs/mpi.md): built where MPI is found; a build without MPI has the rest.
 # host/mpi/ is the only code that includes mpi.h.
 find_package(MPI COMPONENTS CXX)
 if(MPI_CXX_FOUND)
@@ -184,12 +184,28 @@ if(VOLRENDER_TESTS AND MPI_CXX_FOUND AND CMAKE_BUILD_TYPE STREQUAL "Release" AND
   add_test(NAME "mpi: render --distribute"
            COMMAND bash ${CMAKE_SOURCE_DIR}/tests/mpi/test_render.sh ${MPIEXEC_EXECUTABLE}
                    $<TARGET_FILE:volrender-mpi> $<TARGET_FILE:volrender> ${CMAKE_BINARY_DIR}/mpi-test)
-  add_test(NAME "mpi: render --distribute bricks"
-           COMMAND bash ${CMAKE_SOURCE_DIR}/tests/mpi/test_bricks.sh ${MPIEXEC_EXECUTABLE}
-                   $<TARGET_FILE:volrender-mpi> $<TARGET_FILE:volrender> ${CMAKE_BINARY_DIR}/mpi-bricks-test)
-  set_tests_properties("mpi: compositor P=1" "mpi: compositor P=2" "mpi: compositor P=3" "mpi: compositor P=4"
-                       "mpi: compositor P=5" "mpi: render --distribute" "mpi: render --distribute bricks"
+  set(VR_MPI_TESTS "mpi: render --distribute")
+  foreach(P 1 2 3 4 5)
+    list(APPEND VR_MPI_TESTS "mpi: compositor P=${P}")
+  endforeach()
+  set_tests_properties(${VR_MPI_TESTS}
                        PROPERTIES LABELS mpi RESOURCE_LOCK mpi TIMEOUT 120 ENVIRONMENT "${VR_MPI_ENVIRONMENT}")
+  # test_bricks.sh in groups (GROUP:TIMEOUT in seconds), each a ctest with its own folder, so
+  # that each stays well inside its timeout on a busy machine: the timeouts are at least 4x each
+  # group's time measured on a loaded machine with empty kernel caches (docs/tests.md).
+  foreach(GROUP_TIMEOUT composite:120 compositing:120 mip-minip:240 average-isosurface:240 files:120
+                        planes:240 bench:120 failures:120 late-failures:120)
+    string(REPLACE ":" ";" GROUP_TIMEOUT "${GROUP_TIMEOUT}")
+    list(GET GROUP_TIMEOUT 0 GROUP)
+    list(GET GROUP_TIMEOUT 1 TIMEOUT)
+    add_test(NAME "mpi: render --distribute bricks: ${GROUP}"
+             COMMAND bash ${CMAKE_SOURCE_DIR}/tests/mpi/test_bricks.sh ${MPIEXEC_EXECUTABLE}
+                     $<TARGET_FILE:volrender-mpi> $<TARGET_FILE:volrender>
+                     ${CMAKE_BINARY_DIR}/mpi-bricks-test-${GROUP} ${GROUP})
+    set_tests_properties("mpi: render --distribute bricks: ${GROUP}"
+                         PROPERTIES LABELS mpi RESOURCE_LOCK mpi TIMEOUT ${TIMEOUT}
+                                    ENVIRONMENT "${VR_MPI_ENVIRONMENT}")
+  endforeach()
 endif()
 
 if(VOLRENDER_FUZZ)
