@@ -203,10 +203,10 @@ mutant report-extinction ray_sample.cl "[stage]" \
   'return lut[i].x;' \
   "report extinction from the table without interpolation"
 
-mutant iso-bracket march_isosurface.cl "[stage]" \
-  'prev_rho = rho;' \
-  'prev_rho = 0.0f;' \
-  "isosurface secant step from density 0 instead of the previous sample's"
+mutant iso-sample-count march_isosurface.cl "[stage]" \
+  '++r.primary_samples;' \
+  '(void)0;' \
+  "the isosurface stage counts no samples (bench's samples/s)"
 mutant kernel-arg-order raymarch.cl "[args]" \
   '__global const float4* lut, __global const uchar* macro_leap_codes,' \
   '__global const uchar* macro_leap_codes, __global const float4* lut,' \
