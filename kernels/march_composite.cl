@@ -59,17 +59,59 @@ inline int ceil_to_int(float x) {
   return (float)i < x ? i + 1 : i;
 }
 
+#if VR_MODE_PREINTEGRATE
+/* --preintegrate: the premultiplied contribution of the segment from the point visited before
+ * (t_a, density rho_a) to the current one (t_b, rho_b), of length ratio x dt: classified from the
+ * table (its front is the end nearer the eye: a going forward, b going backward), then shaded as
+ * a sample at the segment's midpoint, with the gradient there: the point whose colour the segment
+ * carries (the ends' gradients would light it as if it lay at either end; one fetch a segment, as
+ * one a sample after post-classification). Gradient opacity scales the segment's opacity. */
+static inline float4 composite_segment(VolumeSource density, __global const float4* gradient_density,
+                                       __global const float4* lut, __global const float* light_volume,
+                                       __constant RenderParams* P,
+                                       __global const float4* preint_table, float3 o, float3 d, float t_a,
+                                       float rho_a, float t_b, float rho_b, float ratio, uint* shadow_samples) {
+  if (fmax(rho_a, rho_b) < P->tf_zero_below) return (float4)(0.0f); /* every density between: zero opacity */
+#if VR_MODE_COMPOSITE == VR_COMPOSITE_FORWARD
+  const float4 seg = preintegrated_segment(preint_table, lut, P->tf_size, rho_a, rho_b, ratio);
+#else
+  const float4 seg = preintegrated_segment(preint_table, lut, P->tf_size, rho_b, rho_a, ratio);
+#endif
+  if (!(seg.w > 0.0f)) return (float4)(0.0f);
+  float a = seg.w;
+  float3 rgb = seg.xyz / seg.w; /* straight, as the TF's colour of a sample */
+  if (P->shading_flags & (VR_SHADE_LIGHTING | VR_SHADE_GRADIENT_OPACITY)) {
+    const float3 p = o + (0.5f * (t_a + t_b)) * d;
+    const float3 g = sample_gradient(density, gradient_density, P, p);
+    if (P->shading_flags & VR_SHADE_GRADIENT_OPACITY) {
+      const float g_max = P->volume.max_gradient_norm;
+      a *= g_max > 0.0f ? fmin(fast_norm(g) / g_max, 1.0f) : 0.0f;
+    }
+    if (P->shading_flags & VR_SHADE_LIGHTING)
+      rgb = shade_surface(P, p, d, rgb, g, light_transmittance(density, light_volume, P, p, shadow_samples));
+  }
+  return (float4)(rgb * a, a);
+}
+#endif
+
 /* Samples are visited in compositing order by their rank m: forward k = m, backward
  * k = count-1-m, sample m at distance m dt from the first one. With skipping, the ray leaps
  * cell by cell (or empty cube by empty cube) in the same order, each step taking the samples
  * before its exit; those of empty cubes are jumped over. A sample that rounding places in a
  * neighbouring cell lies within far less than a voxel of it, and each cell's min/max covers
  * one voxel beyond its faces, so skipping stays conservative. Positions are always
- * t_start + (k + j) dt, so the image is the same with or without skipping. */
+ * t_start + (k + j) dt, so the image is the same with or without skipping.
+ * With --preintegrate sample m stands for the segment that ends at it, from the sample before it
+ * in visiting order (m = 0: from the ray's end in that direction, a partial segment), and one
+ * more partial segment runs from the last sample to the ray's other end: the ray's whole length
+ * in the clipped box is integrated. Segments between two samples of an empty cube are empty (the
+ * ray's density between them takes values of the cube's cells only), so a leap still skips them,
+ * but it takes the cube's first sample, whose segment enters the cube; after a leap the sample
+ * before the next one is fetched again. */
 static inline MarchResult march_composite(VolumeSource density, __global const float4* gradient_density,
                                           __global const float4* lut, __global const uchar* leap_codes,
                                           __global const float* light_volume, __constant RenderParams* P,
-                                          const RaySpan* ray VR_IMAGE_PARAM) {
+                                          const RaySpan* ray VR_IMAGE_PARAM VR_PREINT_PARAM) {
   const float3 o = ray->o, d = ray->d;
   const float t_start = ray->t_start, j = ray->j;
   const int count = ray->count, k_lo = ray->k_lo, k_hi = ray->k_hi;
@@ -93,6 +135,12 @@ static inline MarchResult march_composite(VolumeSource density, __global const f
   const float3 u_origin = (o - P->volume.origin.xyz) * P->volume.inv_spacing.xyz, u_dir = d * P->volume.inv_spacing.xyz;
 #endif
   int m = m_lo, terminated = 0;
+#if VR_MODE_PREINTEGRATE
+  /* The sample visited before (its rank and density); -2: none. */
+  int prev_m = -2;
+  float rho_prev = 0.0f;
+  int leap_to = 0;
+#endif
   while (m < m_hi && !terminated) {
     int m_end = m_hi;
     if (skipping) {
@@ -102,8 +150,13 @@ static inline MarchResult march_composite(VolumeSource density, __global const f
        * (up to rounding), so every step makes progress. */
       m_end = e < (float)m_hi ? max(ceil_to_int(e), m + 1) : m_hi;
       if (empty) {
+#if VR_MODE_PREINTEGRATE
+        leap_to = m_end; /* after sample m */
+        m_end = m + 1;
+#else
         m = m_end;
         continue;
+#endif
       }
     }
     for (; m < m_end; ++m) {
@@ -126,7 +179,22 @@ static inline MarchResult march_composite(VolumeSource density, __global const f
       const VolCell cell = vol_cell_at(&P->volume, u_origin + t * u_dir);
 #endif
       const float rho = cell_density(VR_KERNEL_DENSITY, P, cell);
-#if VR_MODE_CLASSIFIER == VR_CLASSIFIER_TF
+#if VR_MODE_PREINTEGRATE
+      /* At the position the sample before was (or would have been) taken at, so that a density
+       * fetched again after a leap is the one carried without skipping. */
+#if VR_MODE_COMPOSITE == VR_COMPOSITE_FORWARD
+      const float t_prev = m == 0 ? t_start : t_start + ((float)(k - 1) + j) * P->dt;
+#else
+      const float t_prev = m == 0 ? ray->t_end : t_start + ((float)(k + 1) + j) * P->dt;
+#endif
+      if (prev_m != m - 1) rho_prev = cell_density(VR_KERNEL_DENSITY, P, vol_cell_at(&P->volume, u_origin + t_prev * u_dir));
+      const float4 src = composite_segment(density, gradient_density, lut, light_volume, P, preint_table, o, d, t_prev,
+                                           rho_prev, t, rho, m == 0 ? fabs(t - t_prev) / P->dt : 1.0f,
+                                           &r.shadow_samples);
+      prev_m = m;
+      rho_prev = rho;
+      if (!(src.w > 0.0f)) continue;
+#elif VR_MODE_CLASSIFIER == VR_CLASSIFIER_TF
       if (rho < P->tf_zero_below) continue; /* zero opacity without the lookup */
       const float4 tf = tf_lookup(lut, P->tf_size, rho);
       if (!(tf.w > 0.0f)) continue;
@@ -164,7 +232,35 @@ static inline MarchResult march_composite(VolumeSource density, __global const f
       A = src.w + (1.0f - src.w) * A;
 #endif
     }
+#if VR_MODE_PREINTEGRATE
+    if (leap_to > m) m = leap_to;
+    leap_to = 0;
+#endif
   }
+#if VR_MODE_PREINTEGRATE
+  /* The partial segment from the last sample visited to the ray's end in that direction. */
+  if (!terminated && count > 0) {
+#if VR_MODE_COMPOSITE == VR_COMPOSITE_FORWARD
+    const float t_a = t_start + ((float)(count - 1) + j) * P->dt, t_b = ray->t_end;
+#else
+    const float t_a = t_start + j * P->dt, t_b = t_start;
+#endif
+    if (prev_m != m_hi - 1) rho_prev = cell_density(VR_KERNEL_DENSITY, P, vol_cell_at(&P->volume, u_origin + t_a * u_dir));
+    const float rho_b = cell_density(VR_KERNEL_DENSITY, P, vol_cell_at(&P->volume, u_origin + t_b * u_dir));
+    const float4 src = composite_segment(density, gradient_density, lut, light_volume, P, preint_table, o, d, t_a, rho_prev,
+                                         t_b, rho_b, fabs(t_b - t_a) / P->dt, &r.shadow_samples);
+#if VR_MODE_COMPOSITE == VR_COMPOSITE_FORWARD
+    C += (1.0f - A) * src.xyz;
+    A += (1.0f - A) * src.w;
+#if VR_MODE_DEPTH
+    if (A >= P->depth_threshold && r.depth == INFINITY) r.depth = t_b;
+#endif
+#else
+    C = src.xyz + (1.0f - src.w) * C;
+    A = src.w + (1.0f - src.w) * A;
+#endif
+  }
+#endif
   r.C = C;
   r.A = A;
   return r;

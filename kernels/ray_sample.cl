@@ -3,7 +3,7 @@
  * classifiers (the report's colormap + Phong, a 1-D transfer function with VTK-style shading) and
  * the types the stages pass: RaySpan in, MarchResult out.
  * Program text (host/render/raymarch_program.cpp, one list): shared_types.h, common.cl, this file,
- * march_composite.cl, march_projection.cl, march_isosurface.cl, raymarch.cl. The host appends all
+ * preintegrate.cl, march_composite.cl, march_projection.cl, march_isosurface.cl, raymarch.cl. The host appends all
  * three stages to every program, and render_image's one `#if VR_MODE_BLEND` calls one of them
  * (the others are static and never emitted), so the text is the same for every mode and the
  * stage tests reach each stage from one program.
@@ -307,6 +307,7 @@ inline int brick_owns(__constant RenderParams* P, float3 p) {
 typedef struct RaySpan {
   float3 o, d;   /* origin and unit direction */
   float t_start; /* where the ray enters the clipped box (0 from inside) */
+  float t_end;   /* where it leaves it */
   float j;       /* the jitter offset in [0, 1), 0 without jitter */
   int hit;       /* whether the ray crosses the clipped box at all */
   int count, k_lo, k_hi;

@@ -41,11 +41,13 @@ inline RaySpan ray_span(__constant RenderParams* P, float3 o, float3 d, float j)
   ray.d = d;
   ray.j = j;
   ray.t_start = 0.0f;
+  ray.t_end = 0.0f;
   ray.count = 0;
   float t_near, t_far;
   ray.hit = ray_box_intersect(o, d, P->clip_min.xyz, P->clip_max.xyz, &t_near, &t_far);
   if (ray.hit) {
     ray.t_start = fmax(t_near, 0.0f);
+    ray.t_end = t_far;
     const float span = (t_far - ray.t_start) / P->dt - j;
     ray.count = span >= 0.0f ? (int)span + 1 : 0;
   }
@@ -72,6 +74,9 @@ __kernel void render_image(__global const float* volume_buffer, __global const f
 #if VR_MODE_DEPTH
                            , __global float* depth_out
 #endif
+#if VR_MODE_PREINTEGRATE
+                           , __global const float4* preint_table
+#endif
 #if VR_MODE_DENSITY == VR_DENSITY_IMAGE
                            /* the same densities as `density`, which shadow rays and on-the-fly
                             * gradients still read */
@@ -96,7 +101,7 @@ __kernel void render_image(__global const float* volume_buffer, __global const f
   MarchResult r = march_nothing();
   if (ray.hit) {
 #if VR_MODE_BLEND == VR_BLEND_COMPOSITE
-    r = march_composite(density, gradient_density, lut, macro_leap_codes, light_volume, P, &ray VR_IMAGE_ARG);
+    r = march_composite(density, gradient_density, lut, macro_leap_codes, light_volume, P, &ray VR_IMAGE_ARG VR_PREINT_ARG);
 #elif VR_MODE_BLEND == VR_BLEND_ISOSURFACE
     r = march_isosurface(density, gradient_density, lut, light_volume, P, &ray VR_IMAGE_ARG);
 #else

@@ -81,6 +81,10 @@ static_assert(sizeof(vr_int4) == 16 && alignof(vr_int4) == 16, "int4 layout");
 /* Bisection steps that refine an isosurface hit between two samples. */
 #define VR_ISO_REFINE_STEPS 8
 
+/* --preintegrate: entries per axis of the pre-integration table (front and back density of a
+ * segment, each over [0, 1]; host/render/lut.h). */
+#define VR_PREINT_SIZE 256
+
 /* Below this gradient norm (world units) a sample has no usable normal: it gets ambient light
  * only, no diffuse or specular term. */
 #define VR_MIN_GRADIENT_NORM 1e-6f

@@ -101,11 +101,11 @@ inline void stage_write(__global float4* out, size_t i, const RaySpan* ray, Marc
 __kernel void stage_march_composite(__global const float* density, __global const float4* gradient_density,
                                     __global const float4* lut, __global const uchar* leap_codes,
                                     __global const float* light_volume, __constant RenderParams* P,
-                                    __global const float4* rays, __global float4* out) {
+                                    __global const float4* rays, __global float4* out VR_PREINT_PARAM) {
   const size_t i = get_global_id(0);
   const RaySpan ray = VR_STAGE_RAY(i);
   stage_write(out, i, &ray,
-              ray.hit ? march_composite(density, gradient_density, lut, leap_codes, light_volume, P, &ray)
+              ray.hit ? march_composite(density, gradient_density, lut, leap_codes, light_volume, P, &ray VR_PREINT_ARG)
                       : march_nothing());
 }
 
@@ -123,4 +123,12 @@ __kernel void stage_march_isosurface(__global const float* density, __global con
   const RaySpan ray = VR_STAGE_RAY(i);
   stage_write(out, i, &ray,
               ray.hit ? march_isosurface(density, gradient_density, lut, light_volume, P, &ray) : march_nothing());
+}
+
+/* A segment's pre-integrated colour and opacity (preintegrate.cl): in[i] = (front density, back
+ * density, length ratio, 0), the table and the 1-D table of `lut_size` entries. */
+__kernel void stage_preint_segment(__global const float4* table, __global const float4* lut, int lut_size,
+                                   __global const float4* in, __global float4* out) {
+  const size_t i = get_global_id(0);
+  out[i] = preintegrated_segment(table, lut, lut_size, in[i].x, in[i].y, in[i].z);
 }

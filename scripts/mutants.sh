@@ -203,6 +203,27 @@ mutant report-extinction ray_sample.cl "[stage]" \
   'return lut[i].x;' \
   "report extinction from the table without interpolation"
 
+# Pre-integrated classification (preintegrate.cl, march_composite.cl)
+mutant preint-front-back march_composite.cl "[preint]" \
+  'const float4 seg = preintegrated_segment(preint_table, lut, P->tf_size, rho_a, rho_b, ratio);' \
+  'const float4 seg = preintegrated_segment(preint_table, lut, P->tf_size, rho_b, rho_a, ratio);' \
+  "forward segments looked up back to front"
+mutant preint-partial preintegrate.cl "[preint]" \
+  'const float exponent = ratio * (1.0f / (float)VR_PREINT_PARTIAL_STEPS);' \
+  'const float exponent = 1.0f / (float)VR_PREINT_PARTIAL_STEPS;' \
+  "a partial end segment integrated as a whole step"
+mutant preint-bilinear preintegrate.cl "[preint]" \
+  'e[VR_PREINT_SIZE + 1], fx), y - (float)k);' \
+  'e[VR_PREINT_SIZE + 1], fx), 0.0f);' \
+  "the table read without interpolating the back density"
+mutant preint-shading-point march_composite.cl "[preint]" \
+  'const float3 p = o + (0.5f * (t_a + t_b)) * d;' \
+  'const float3 p = o + t_b * d;' \
+  "a segment shaded at its back end instead of its midpoint"
+mutant preint-entry-segment march_composite.cl "[preint]" \
+  'rho_prev, t, rho, m == 0 ? fabs(t - t_prev) / P->dt : 1.0f,' \
+  'rho_prev, t, rho, 1.0f,' \
+  "the segment from the ray's entry to its first sample taken as a whole step"
 # Preprocessing (gradient.cl, macrocell.cl)
 mutant macrocell-apron macrocell.cl "empty-space skipping leaves the image unchanged to the bit" \
   'const int x0 = max(cx * B - 1, 0), y0 = max(cy * B - 1, 0), z0 = max(cz * B - 1, 0);' \
@@ -275,6 +296,15 @@ host_mutant tf-evaluate host/scene/transfer_function.cpp "[stage]" \
   'const glm::vec3 rgb = colors.empty() ? glm::vec3(0.0f) : interpolate(colors, x, &ColorPoint::rgb);' \
   'const glm::vec3 rgb = colors.empty() ? glm::vec3(0.0f) : interpolate(colors, std::sqrt(x), &ColorPoint::rgb);' \
   "TF model's colour evaluated at sqrt(density) (only the device table bakes it)"
+
+host_mutant preint-diagonal host/render/lut.cpp "[preint]" \
+  'const float a = corrected_opacity(tf.w, s.dt, s.opacity_unit_distance);' \
+  'const float a = tf.w;' \
+  "pre-integration table: constant segments without the opacity correction"
+host_mutant preint-substeps host/render/lut.cpp "[preint]" \
+  'step_alpha[size_t(d) * cells + size_t(c)] = float(-std::expm1(-tau[size_t(c)] * double(s.dt) / (2.0 * d)));' \
+  'step_alpha[size_t(d) * cells + size_t(c)] = float(-std::expm1(-tau[size_t(c)] * double(s.dt) / double(d)));' \
+  "pre-integration table: sub-steps twice their length"
 
 # The three canaries of test.sh's release pass: one per kernel file the render path loads.
 canaries=(lerp-weights mip-first macrocell-apron)

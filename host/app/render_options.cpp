@@ -127,6 +127,9 @@ void add_render_options(CLI::App& cmd, RenderOptions& o) {
   cmd.add_flag("--one-sided", o.one_sided, "tf/isosurface: no two-sided lighting");
   cmd.add_flag("--no-shading", o.no_shading, "tf/isosurface: the TF colour without lighting");
   cmd.add_flag("--gradient-opacity", s.gradient_opacity, "tf: scale opacity by |gradient| / max |gradient|");
+  cmd.add_flag("--preintegrate", s.preintegrate,
+               "tf + composite: classify each segment between two samples from a pre-integrated (front, back) "
+               "density table: sharp TFs at a larger --dt");
   cmd.add_option("--blend", o.blend, "composite, mip, minip, average or isosurface")
       ->check(CLI::IsMember(mode_names<Blend>()))
       ->capture_default_str();

@@ -368,12 +368,13 @@ glm::vec4 classify_tf(const SampledVolume& v, const RenderSettings& s, glm::vec3
 
 bool ray_samples(const SampledVolume& v, const RenderSettings& s, glm::vec3 o, glm::vec3 d, float jitter,
                  RaySamples& ray) {
-  ray = RaySamples{o, d, 0.0f, jitter, s.dt, 0};
+  ray = RaySamples{o, d, 0.0f, 0.0f, jitter, s.dt, 0};
   glm::vec3 lo, hi;
   clipped(v, s, lo, hi);
   float t_near, t_far;
   if (!ray_box_intersect(o, d, lo, hi, t_near, t_far)) return false;
   ray.t_start = std::max(t_near, 0.0f);
+  ray.t_end = t_far;
   const float span = (t_far - ray.t_start) / s.dt - jitter;
   ray.count = span >= 0.0f ? int(std::floor(span)) + 1 : 0;
   return true;
@@ -469,7 +470,76 @@ bool composite_sample(const SampledVolume& v, const RenderSettings& s, const Ray
 }
 }  // namespace
 
+glm::vec4 classify_segment(const RenderSettings& s, float rho_front, float rho_back, float length) {
+  // Sub-steps of at most 1/4096 of density (and at least 64), each a slab of the TF's own colour
+  // and opacity at its middle density, in double.
+  const double delta = double(rho_back) - double(rho_front);
+  const int steps = 64 + int(std::ceil(std::fabs(delta) * 4096.0));
+  const double h = double(length) / double(steps), unit = double(s.opacity_unit_distance);
+  glm::dvec3 C(0.0);
+  double T = 1.0;
+  for (int i = 0; i < steps; ++i) {
+    const float rho = float(double(rho_front) + delta * (double(i) + 0.5) / double(steps));
+    const glm::vec4 c = tf_evaluate(*s.tf, rho);
+    const double a = 1.0 - std::pow(1.0 - std::min(std::max(double(c.w), 0.0), 1.0), h / unit);
+    C += T * a * glm::dvec3(glm::vec3(c));
+    T *= 1.0 - a;
+  }
+  return {glm::vec3(C), float(1.0 - T)};
+}
+
+namespace {
+// --preintegrate: the ray as segments between consecutive points of t_start, its samples and
+// t_end, in compositing order, each classified by classify_segment and shaded at its midpoint.
+MarchResult march_preintegrated(const SampledVolume& v, const RenderSettings& s, const RaySamples& ray,
+                                glm::vec3 light) {
+  MarchResult r;
+  if (ray.count == 0) return r;
+  std::vector<float> t{ray.t_start};
+  for (int k = 0; k < ray.count; ++k) t.push_back(ray.t_start + (float(k) + ray.jitter) * s.dt);
+  t.push_back(ray.t_end);
+  const bool forward = s.composite == Composite::forward;
+  if (!forward) std::reverse(t.begin(), t.end());
+  const glm::vec3 o = ray.origin, d = ray.dir;
+  glm::vec3 C(0.0f);
+  float A = 0.0f;
+  float rho_a = sample_density(v, s, o + t[0] * d);
+  for (size_t i = 1; i < t.size(); ++i) {
+    const float rho_b = sample_density(v, s, o + t[i] * d), length = std::fabs(t[i] - t[i - 1]);
+    if (i < t.size() - 1) count_primary(v, 1);  // the samples, as the kernel counts them
+    const float front = forward ? rho_a : rho_b, back = forward ? rho_b : rho_a;
+    rho_a = rho_b;
+    if (!(length > 0.0f)) continue;
+    glm::vec4 seg = classify_segment(s, front, back, length);
+    if (!(seg.w > 0.0f)) continue;
+    const glm::vec3 p = o + (0.5f * (t[i - 1] + t[i])) * d;
+    const glm::vec3 g = sample_gradient(v, s, p);
+    float a = seg.w;
+    glm::vec3 rgb = glm::vec3(seg) / seg.w;
+    if (s.gradient_opacity) {
+      const float g_max = gradient_norm_scale(v, s);
+      a *= g_max > 0.0f ? std::min(glm::length(g) / g_max, 1.0f) : 0.0f;
+    }
+    if (s.shading) rgb = shade_surface(s, p, d, light, rgb, g, light_transmittance(v, s, p, light));
+    const glm::vec4 src(rgb * a, a);
+    if (forward) {
+      C += (1.0f - A) * glm::vec3(src);
+      const bool below = A < s.depth_threshold;
+      A += (1.0f - A) * src.w;
+      if (below && A >= s.depth_threshold) r.depth = ray.distance(o + t[i] * d);
+      if (A >= s.early_termination) break;
+    } else {
+      C = glm::vec3(src) + (1.0f - src.w) * C;
+      A = src.w + (1.0f - src.w) * A;
+    }
+  }
+  r.rgba = {C, A};
+  return r;
+}
+}  // namespace
+
 MarchResult march_composite(const SampledVolume& v, const RenderSettings& s, const RaySamples& ray, glm::vec3 light) {
+  if (s.preintegrate) return march_preintegrated(v, s, ray, light);
   MarchResult r;
   glm::vec3 C(0.0f);
   float A = 0.0f;

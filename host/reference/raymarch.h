@@ -96,7 +96,7 @@ glm::vec4 classify_report(const SampledVolume& v, const RenderSettings& s, glm::
 // enters the clipped box (0 from inside) to where it leaves it (docs/conventions.md).
 struct RaySamples {
   glm::vec3 origin{0.0f}, dir{0.0f};
-  float t_start = 0.0f, jitter = 0.0f, dt = 0.0f;
+  float t_start = 0.0f, t_end = 0.0f, jitter = 0.0f, dt = 0.0f;
   int count = 0;
   glm::vec3 position(float k) const { return origin + (t_start + (k + jitter) * dt) * dir; }
   // A depth: the distance from the ray's origin (the camera, or for the orthographic camera the
@@ -117,6 +117,16 @@ struct MarchResult {
 // Compositing (forward or backward, the report classifier or a TF; the depth is where the
 // opacity from the front reaches s.depth_threshold).
 MarchResult march_composite(const SampledVolume& v, const RenderSettings& s, const RaySamples& ray, glm::vec3 light);
+// --preintegrate: the ray's segments between consecutive points of t_start, its samples and t_end
+// (the partial end segments included), each classified by classify_segment and shaded at its
+// midpoint, composited like samples.
+//
+// The premultiplied colour and opacity of a segment of `length` whose density runs linearly from
+// rho_front (its end nearer the eye) to rho_back: the emission-absorption integral of the TF
+// (from its control points, its opacity per opacity_unit_distance) along the ramp, numerically
+// in fine sub-steps. Written apart from the device's table (render/lut.h), which it checks.
+glm::vec4 classify_segment(const RenderSettings& s, float rho_front, float rho_back, float length);
+
 // MIP, MinIP and average (the depth: the first sample at the extremum, or of the average the
 // first sample with density > 0).
 MarchResult march_projection(const SampledVolume& v, const RenderSettings& s, const RaySamples& ray);

@@ -2,6 +2,7 @@
 #include "render/leap_code_cache.h"
 
 #include <chrono>
+#include <cmath>
 
 #include "render/lut.h"
 #include "render/macrocells.h"
@@ -14,9 +15,15 @@ std::vector<cl_uchar> macrocell_occupancy(const DeviceVolume& volume, const Rend
                                           const std::vector<glm::vec4>& lut) {
   const auto& mm = volume.macrocell_min_max();
   std::vector<cl_uchar> occ(mm.size());
+  // --preintegrate: a segment's lookup mixes the table entries around its two densities, whose
+  // ramps reach up to one table step beyond them (kernels/preintegrate.cl): the range is widened
+  // to the table's steps around it.
+  const float steps = float(VR_PREINT_SIZE - 1);
   for (size_t i = 0; i < mm.size(); ++i) {
     // Every sample in a cell (trilinear or nearest) takes a value within the cell's [min, max].
-    const bool contributes = s.classifier == Classifier::tf ? lut_max_alpha(lut, mm[i].x, mm[i].y) > 0.0f
+    float lo = mm[i].x, hi = mm[i].y;
+    if (s.preintegrate) lo = std::floor(lo * steps) / steps, hi = std::ceil(hi * steps) / steps;
+    const bool contributes = s.classifier == Classifier::tf ? lut_max_alpha(lut, lo, hi) > 0.0f
                                                             : mm[i].y > 0.0f;  // report: density > 0
     occ[i] = contributes ? 1 : 0;
   }
@@ -29,7 +36,8 @@ const cl::Buffer& LeapCodeCache::codes(const cl::Context& ctx, const DeviceVolum
                                        const RenderSettings& settings, bool skipping,
                                        const std::vector<glm::vec4>& lut, Cost* cost) {
   const bool tf = settings.classifier == Classifier::tf;
-  if (buffer_.get() && skipping_ == skipping && volume_ == volume.serial() && tf_ == tf && (!tf || lut_ == lut))
+  if (buffer_.get() && skipping_ == skipping && volume_ == volume.serial() && tf_ == tf && (!tf || lut_ == lut) &&
+      preintegrate_ == settings.preintegrate)
     return buffer_;
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<cl_uchar> codes =
@@ -43,6 +51,7 @@ const cl::Buffer& LeapCodeCache::codes(const cl::Context& ctx, const DeviceVolum
   skipping_ = skipping;
   volume_ = volume.serial();
   tf_ = tf;
+  preintegrate_ = settings.preintegrate;
   lut_ = tf ? lut : std::vector<glm::vec4>{};
   return buffer_;
 }

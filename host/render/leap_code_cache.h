@@ -1,6 +1,7 @@
 // The macrocell leap codes of empty-space skipping (render/macrocells.h) on the device, kept
 // from frame to frame: they depend on the volume, whether skipping is on, the classifier and its
-// table only, so a camera move reuses them and a TF edit rebuilds them.
+// table only (and --preintegrate, which widens the density range a cell's segments can reach), so
+// a camera move reuses them and a TF edit rebuilds them.
 #pragma once
 #include <vector>
 
@@ -26,7 +27,7 @@ class LeapCodeCache {
  private:
   cl::Buffer buffer_;
   unsigned long long volume_ = 0;
-  bool skipping_ = false, tf_ = false;
+  bool skipping_ = false, tf_ = false, preintegrate_ = false;
   std::vector<glm::vec4> lut_;  // only for the tf classifier
 };
 

@@ -6,6 +6,7 @@
 #include <limits>
 #include <string>
 
+#include "kernels/shared_types.h"
 #include "util/error.h"
 
 namespace vr {
@@ -63,6 +64,54 @@ std::vector<glm::vec4> make_device_lut(const RenderSettings& s) {
   if (s.blend == Blend::composite)
     for (auto& e : lut) e.w = corrected_opacity(e.w, s.dt, s.opacity_unit_distance);
   return lut;
+}
+
+std::vector<glm::vec4> make_preintegration_table(const RenderSettings& s) {
+  constexpr int n = VR_PREINT_SIZE, cells = 2 * (n - 1);
+  const std::vector<glm::vec4> lut = bake_lut(*s.tf, s.lut_size);
+  // Per half-step cell of density (cell c spans [c, c + 1] / cells): straight colour and
+  // extinction at its middle; opacity 1 is capped so that its extinction stays finite.
+  std::vector<glm::vec3> colour(cells);
+  std::vector<double> tau(cells + 1);
+  auto extinction = [&](float density) {
+    const double a = std::min(double(lut_sample(lut, density).w), 1.0 - 1e-7);
+    return a > 0.0 ? -std::log1p(-a) / double(s.opacity_unit_distance) : 0.0;
+  };
+  for (int c = 0; c < cells; ++c) {
+    const float mid = (float(c) + 0.5f) / float(cells);
+    colour[size_t(c)] = glm::vec3(lut_sample(lut, mid));
+    tau[size_t(c)] = extinction(mid);
+  }
+  // A segment that spans d table steps has 2d sub-steps of length dt / 2d: each cell's sub-step
+  // opacity for that length, once per d rather than once per entry.
+  std::vector<float> step_alpha(size_t(n) * size_t(cells));
+  for (int d = 1; d < n; ++d)
+    for (int c = 0; c < cells; ++c)
+      step_alpha[size_t(d) * cells + size_t(c)] = float(-std::expm1(-tau[size_t(c)] * double(s.dt) / (2.0 * d)));
+  std::vector<glm::vec4> table(size_t(n) * size_t(n));
+  for (int b = 0; b < n; ++b)
+    for (int f = 0; f < n; ++f) {
+      glm::vec4& e = table[size_t(b) * n + size_t(f)];
+      if (f == b) {  // a constant segment: one slab at the entry's own density
+        const float density = float(f) / float(n - 1);
+        const glm::vec4 tf = lut_sample(lut, density);
+        const float a = corrected_opacity(tf.w, s.dt, s.opacity_unit_distance);
+        e = glm::vec4(glm::vec3(tf) * a, a);
+        continue;
+      }
+      // The cells from the front density to the back one, in that order (front to back).
+      const int d = std::abs(b - f), step = b > f ? 1 : -1;
+      const float* alpha = &step_alpha[size_t(d) * cells];
+      glm::vec3 C(0.0f);
+      float T = 1.0f;
+      for (int i = 0, c = b > f ? 2 * f : 2 * f - 1; i < 2 * d; ++i, c += step) {
+        const float a = alpha[c];
+        C += (T * a) * colour[size_t(c)];
+        T *= 1.0f - a;
+      }
+      e = glm::vec4(C, 1.0f - T);
+    }
+  return table;
 }
 
 float tf_zero_below(const std::vector<glm::vec4>& lut) {

@@ -51,6 +51,20 @@ float corrected_opacity(float alpha, float dt, float unit_distance);
 // report's classifier exp(-density dt) in .x.
 std::vector<glm::vec4> make_device_lut(const RenderSettings& settings);
 
+// --- The pre-integration table (--preintegrate).
+//
+// VR_PREINT_SIZE^2 entries (N per axis), entry [b * N + f]: the premultiplied colour and opacity
+// of a ray segment of length dt whose density runs linearly from s_f = f/(N-1) at its front (the
+// end nearer the eye) to s_b = b/(N-1) at its back. The TF (its baked table, `lut_size` entries)
+// gives along the ramp a straight colour c(s) and an opacity a(s) per opacity_unit_distance u,
+// that is an extinction tau(s) = -ln(1 - a(s)) / u; the entry is the emission-absorption
+// integral over the segment, C = int c tau T dx, A = 1 - T(dt), T(x) = exp(-int_0^x tau). It is
+// evaluated in 2|b - f| equal sub-steps (each spans half a table step of density), each with c
+// and tau at its middle density, exactly integrated as a constant slab: so a constant segment
+// (f = b) is one slab, 1 - (1 - a)^(dt/u) with colour c times it, the post-classified sample's
+// opacity correction. The kernel interpolates the table bilinearly (kernels/preintegrate.cl).
+std::vector<glm::vec4> make_preintegration_table(const RenderSettings& settings);
+
 // A density below which the table's lookup (kernels/raymarch.cl, tf_lookup) gives zero opacity
 // exactly: both entries it mixes lie in the table's run of leading zero opacities, with half an
 // entry of margin for rounding; -inf when that run is shorter than two entries.

@@ -59,6 +59,7 @@ std::vector<std::pair<std::string, std::string>> mode_defines(const RenderSettin
           {"VR_MODE_DENSITY", num(mode_define(fetch))},
           {"VR_MODE_STORAGE", num(mode_define(storage))},
           {"VR_MODE_DEPTH", num(s.depth ? 1 : 0)},
+          {"VR_MODE_PREINTEGRATE", num(s.preintegrate ? 1 : 0)},
           {"VR_MODE_BRICK", num(s.brick ? 1 : 0)},
           // The light at the eye of a perspective camera: shading takes L = -view direction.
           {"VR_LIGHT_AT_EYE",

@@ -8,7 +8,7 @@ namespace vr {
 
 const std::vector<std::string>& raymarch_program_files() {
   static const std::vector<std::string> files = {"shared_types.h",       "common.cl",          "ray_sample.cl",
-                                                 "march_composite.cl",   "march_projection.cl", "march_isosurface.cl",
+                                                 "preintegrate.cl",      "march_composite.cl",   "march_projection.cl", "march_isosurface.cl",
                                                  "raymarch.cl"};
   return files;
 }
@@ -41,7 +41,7 @@ ProgramDefines light_volume_defines(const DeviceVolume& volume) {
 }
 
 RenderImageBuild render_image_build(const RenderSettings& settings, const DeviceVolume& volume) {
-  return {settings.depth, volume.density_fetch() == DensityFetch::image, paged(volume)};
+  return {settings.depth, volume.density_fetch() == DensityFetch::image, paged(volume), settings.preintegrate};
 }
 
 std::array<cl_mem, VR_BRICK_MAX_PAGES> brick_page_args(const DeviceVolume& volume) {
@@ -64,6 +64,7 @@ const std::vector<RenderImageParam>& render_image_params() {
       {"image", In::every_build, [](A a) { return a.image; }},
       {"sample_counts", In::every_build, [](A a) { return a.sample_counts; }},
       {"depth_out", In::depth, [](A a) { return a.depth_out; }},
+      {"preint_table", In::preintegrated, [](A a) { return a.preint_table; }},
       {"density_image", In::density_image, [](A a) { return a.density_image; }},
       {"page0", In::brick_pages, [](A a) { return a.pages[0]; }},
       {"page1", In::brick_pages, [](A a) { return a.pages[1]; }},
@@ -85,6 +86,7 @@ bool declared(const RenderImageParam& p, const RenderImageBuild& build) {
     case RenderImageParam::In::depth: return build.depth;
     case RenderImageParam::In::density_image: return build.density_image;
     case RenderImageParam::In::brick_pages: return build.brick_pages;
+    case RenderImageParam::In::preintegrated: return build.preintegrated;
   }
   return false;
 }

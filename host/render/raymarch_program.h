@@ -16,7 +16,7 @@
 
 namespace vr {
 
-// shared_types.h, common.cl, ray_sample.cl, the three stages, raymarch.cl (kernels/ray_sample.cl
+// shared_types.h, common.cl, ray_sample.cl, preintegrate.cl, the three stages, raymarch.cl (kernels/ray_sample.cl
 // says why every program holds all three stages).
 const std::vector<std::string>& raymarch_program_files();
 
@@ -38,6 +38,7 @@ struct RenderImageBuild {
   bool depth = false;          // VR_MODE_DEPTH: depth_out
   bool density_image = false;  // VR_DENSITY_IMAGE: density_image
   bool brick_pages = false;    // VR_BRICK_PAGED: page0 .. page7
+  bool preintegrated = false;  // VR_MODE_PREINTEGRATE: preint_table
 };
 RenderImageBuild render_image_build(const RenderSettings& settings, const DeviceVolume& volume);
 
@@ -45,7 +46,7 @@ RenderImageBuild render_image_build(const RenderSettings& settings, const Device
 struct RenderImageArgs {
   cl_mem volume_buffer = nullptr, gradient_density = nullptr, lut = nullptr, macro_leap_codes = nullptr,
          light_volume = nullptr, params = nullptr, image = nullptr, sample_counts = nullptr;
-  cl_mem depth_out = nullptr, density_image = nullptr;
+  cl_mem depth_out = nullptr, density_image = nullptr, preint_table = nullptr;
   std::array<cl_mem, VR_BRICK_MAX_PAGES> pages{};
 };
 
@@ -56,7 +57,7 @@ std::array<cl_mem, VR_BRICK_MAX_PAGES> brick_page_args(const DeviceVolume& volum
 
 // One parameter: its name in kernels/raymarch.cl, the builds that declare it, its value.
 struct RenderImageParam {
-  enum class In { every_build, depth, density_image, brick_pages };
+  enum class In { every_build, depth, density_image, brick_pages, preintegrated };
   const char* name;
   In in;
   cl_mem (*value)(const RenderImageArgs&);

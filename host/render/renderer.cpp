@@ -2,6 +2,8 @@
 #include "render/renderer.h"
 
 #include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <limits>
 #include <stdexcept>
@@ -91,6 +93,22 @@ const cl::Buffer& DeviceRenderer::light_volume(const DeviceVolume& volume, const
   return light_volume_;
 }
 
+const cl::Buffer& DeviceRenderer::preintegration_table(const RenderSettings& s, const std::vector<glm::vec4>& lut) {
+  if (preint_table_.get() && preint_lut_ == lut && preint_dt_ == s.dt && preint_unit_ == s.opacity_unit_distance)
+    return preint_table_;
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<glm::vec4> table = make_preintegration_table(s);
+  times_.preintegration_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  preint_table_ = cl::Buffer(ctx_, table.size() * sizeof(cl_float4), CL_MEM_READ_ONLY, "pre-integration table");
+  cl_event ev = nullptr;
+  preint_table_.write(ctx_, table.data(), table.size() * sizeof(cl_float4), &ev);
+  times_.upload_ms += cl::event_milliseconds(ev);
+  preint_lut_ = lut;
+  preint_dt_ = s.dt;
+  preint_unit_ = s.opacity_unit_distance;
+  return preint_table_;
+}
+
 Image DeviceRenderer::render(const DeviceVolume& volume, const RenderSettings& settings, const Camera& camera) {
   times_ = FrameTimes{};
   const FrameInputs in = frame_inputs(volume, settings, camera);
@@ -107,7 +125,17 @@ DeviceRenderer::FrameInputs DeviceRenderer::frame_inputs(const DeviceVolume& vol
   if (volume.storage() == Storage::bricks) set_brick_params(in.params, volume.brick_grid(), volume.brick_layout());
   in.params.tf_zero_below =
       settings.classifier == Classifier::tf ? tf_zero_below(in.lut) : -std::numeric_limits<float>::infinity();
-  in.skipping = settings.empty_space_skipping && settings.blend == Blend::composite;
+  // --preintegrate: a segment's lookup reaches the table entries one step above its densities
+  // (kernels/preintegrate.cl), so the bound drops by two of the table's steps.
+  if (settings.preintegrate && std::isfinite(in.params.tf_zero_below)) {
+    const float steps = float(VR_PREINT_SIZE - 1);
+    in.params.tf_zero_below = (std::floor(in.params.tf_zero_below * steps) - 1.0f) / steps;
+  }
+  // Empty-space skipping: compositing only (projections need every sample); with
+  // --preintegrate not with nearest interpolation, whose density jumps between samples so that
+  // a segment's ramp leaves the value ranges of the cells it crosses.
+  in.skipping = settings.empty_space_skipping && settings.blend == Blend::composite &&
+                !(settings.preintegrate && settings.interp == Interp::nearest);
   const glm::ivec3 cells = volume.macrocell_grid();
   in.params.macro_dims = {{cells.x, cells.y, cells.z, in.skipping ? kMacrocellSize : 0}};
   return in;
@@ -147,6 +175,7 @@ RenderImageArgs DeviceRenderer::upload_frame(const DeviceVolume& volume, const R
   // On the fly or with bricks, the gradient argument is unused: any valid buffer will do.
   const bool dense_gradients = volume.gradient_storage() == GradientStorage::stored && volume.storage() == Storage::dense;
   a.gradient_density = dense_gradients ? volume.gradient_density().get() : a.volume_buffer;
+  if (settings.preintegrate) a.preint_table = preintegration_table(settings, in.lut).get();
   if (settings.depth) a.depth_out = reuse(depth_buffer_, pixels * sizeof(cl_float), CL_MEM_WRITE_ONLY, "depth").get();
   if (volume.density_fetch() == DensityFetch::image) a.density_image = volume.density_image().get();
   a.pages = brick_page_args(volume);

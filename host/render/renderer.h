@@ -26,6 +26,9 @@ struct FrameTimes {
   // Host wall time of the macrocell occupancy and leap codes (0 when reused: they change with
   // the volume, the classifier and its table only, so this is the cost of a TF edit).
   double leap_codes_ms = 0;
+  // Host wall time of the pre-integration table (--preintegrate; 0 when reused: it changes with
+  // the TF, dt and the opacity unit distance only).
+  double preintegration_ms = 0;
   double kernel_ms = 0;    // sum of the tile launches' device times
   double readback_ms = 0;  // device time of the image and sample-count reads
   int tiles = 0;
@@ -80,6 +83,9 @@ class DeviceRenderer {
                                size_t pixels);
   void launch_tiles(const cl::Kernel& kernel, int width, int height);
   Image read_back(int width, int height, bool depth);
+  // The --preintegrate table, rebuilt only when the TF (its device table `lut`), dt or the
+  // opacity unit distance change.
+  const cl::Buffer& preintegration_table(const RenderSettings& settings, const std::vector<glm::vec4>& lut);
   // The light transmittance grid for --shadows volume, rebuilt only when its inputs change.
   const cl::Buffer& light_volume(const DeviceVolume& volume, const gpu::RenderParams& params);
   // `buffer` when it has `bytes` already, else a new one (per-frame buffers are kept from frame
@@ -93,6 +99,9 @@ class DeviceRenderer {
   cl::Buffer light_volume_;
   std::string light_volume_key_;
   LeapCodeCache leap_codes_;
+  cl::Buffer preint_table_;
+  std::vector<glm::vec4> preint_lut_;  // what the table was made from
+  float preint_dt_ = 0, preint_unit_ = 0;
   cl::Buffer params_buffer_, image_buffer_, count_buffer_, lut_buffer_, dummy_light_buffer_, depth_buffer_;
   std::vector<cl_uint2> counts_;
   int tile_ = 256;

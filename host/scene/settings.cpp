@@ -80,6 +80,13 @@ void validate(const RenderSettings& s, const Volume& v) {
                      "opacity from the front reaches --depth-threshold)");
   if (s.depth && s.blend == Blend::composite && s.depth_threshold > s.early_termination)
     throw InputError("--depth-threshold must not exceed --early-termination (the ray stops before reaching it)");
+  if (s.preintegrate && !(s.classifier == Classifier::tf && s.blend == Blend::composite))
+    throw InputError("--preintegrate needs --classifier tf with --blend composite (it integrates a 1-D transfer "
+                     "function along each ray segment; the report classifier and MIP, MinIP, average and isosurface "
+                     "have no pre-integrated form)");
+  if (s.preintegrate && s.brick)
+    throw InputError("--preintegrate with --distribute bricks is not supported yet (a segment between two bricks' "
+                     "samples belongs to neither)");
   for (const auto& c : s.clips)
     if (c.axis < 0 || c.axis > 2 || !(c.min <= c.max)) throw InputError("--clip needs AXIS:MIN:MAX with MIN <= MAX");
 }

@@ -67,6 +67,10 @@ struct RenderSettings {
   float diffuse = 0.7f, specular = 0.2f;
   int specular_power = 10;
   bool shading = true, two_sided = true, gradient_opacity = false;
+  // Pre-integrated classification (tf + composite): each ray segment between two samples is
+  // classified from a table over (front, back) density, the TF integrated along the linear
+  // density ramp between them (docs/transfer-functions.md).
+  bool preintegrate = false;
 
   Blend blend = Blend::composite;
   float iso_value = 0.5f;  // mapped density units, like TF densities

@@ -1,0 +1,53 @@
+/* Pre-integrated classification (VR_MODE_PREINTEGRATE, --preintegrate with the tf classifier and
+ * compositing): a ray segment between two samples is classified from the table the host builds
+ * over (front density, back density) (host/render/lut.h make_preintegration_table), so its
+ * colour and opacity integrate the transfer function over every density between its ends.
+ * Reads ray_sample.cl; march_composite.cl calls it. */
+
+#ifndef VR_MODE_PREINTEGRATE
+#define VR_MODE_PREINTEGRATE 0
+#endif
+
+/* The stages' parameter for the table, present in pre-integrated builds only. */
+#if VR_MODE_PREINTEGRATE
+#define VR_PREINT_PARAM , __global const float4 *preint_table
+#define VR_PREINT_ARG , preint_table
+#else
+#define VR_PREINT_PARAM
+#define VR_PREINT_ARG
+#endif
+
+/* Sub-steps of a partial segment (preintegrated_segment). */
+#ifndef VR_PREINT_PARTIAL_STEPS
+#define VR_PREINT_PARTIAL_STEPS 16
+#endif
+
+/* Premultiplied colour and opacity of a segment from density s_front (its end nearer the eye) to
+ * s_back, of length ratio x dt: for a whole step (ratio 1) the table's entry interpolated
+ * bilinearly (densities clamped to [0, 1], NaN -> 0, as tf_lookup does). A partial segment at an
+ * end of the ray (ratio < 1, at most two a ray) is not in the table, which holds segments of
+ * length dt: it is integrated here along its ramp in VR_PREINT_PARTIAL_STEPS constant slabs from
+ * the 1-D table `lut` (opacity corrected for dt, so a slab of length h takes
+ * 1 - (1 - a)^(h / dt)). */
+inline float4 preintegrated_segment(__global const float4* table, __global const float4* lut, int lut_size,
+                                    float s_front, float s_back, float ratio) {
+  const float last = (float)(VR_PREINT_SIZE - 1);
+  const float x = (s_front >= 0.0f ? fmin(s_front, 1.0f) : 0.0f) * last;
+  const float y = (s_back >= 0.0f ? fmin(s_back, 1.0f) : 0.0f) * last;
+  const int i = min((int)x, VR_PREINT_SIZE - 2), k = min((int)y, VR_PREINT_SIZE - 2);
+  __global const float4* e = table + k * VR_PREINT_SIZE + i;
+  const float fx = x - (float)i;
+  const float4 c = lerp4(lerp4(e[0], e[1], fx), lerp4(e[VR_PREINT_SIZE], e[VR_PREINT_SIZE + 1], fx), y - (float)k);
+  if (ratio == 1.0f) return c;
+  if (!(ratio > 0.0f)) return (float4)(0.0f);
+  const float exponent = ratio * (1.0f / (float)VR_PREINT_PARTIAL_STEPS);
+  float3 C = (float3)(0.0f);
+  float T = 1.0f;
+  for (int s = 0; s < VR_PREINT_PARTIAL_STEPS; ++s) {
+    const float4 tf = tf_lookup(lut, lut_size, lerp(s_front, s_back, ((float)s + 0.5f) * (1.0f / (float)VR_PREINT_PARTIAL_STEPS)));
+    const float a = tf.w > 0.0f ? 1.0f - pow(1.0f - fmin(tf.w, 1.0f), exponent) : 0.0f;
+    C += (T * a) * tf.xyz;
+    T *= 1.0f - a;
+  }
+  return (float4)(C, 1.0f - T);
+}
