@@ -18,6 +18,7 @@
 #include "scene/transfer_function.h"
 #include "temp_dir.h"
 #include "volume/procedural.h"
+#include "volume/volume.h"
 
 using namespace vr;
 using vr::test::line_count;
@@ -210,6 +211,34 @@ TEST_CASE("pre-integrated renders match the reference in every composite mode; s
     no_skip.empty_space_skipping = false;
     const Image full = test::render_device(test::device_context(), v, no_skip, cam);
     CHECK(std::memcmp(full.pixels.data(), device.pixels.data(), device.pixels.size() * sizeof(glm::vec4)) == 0);
+  }
+}
+
+TEST_CASE("pre-integrated segments of noise through a two-colour TF: front and back, each order, as the reference", "[device][preint]") {
+  // Random densities a voxel apart and a coarse step: every segment spans a wide density range,
+  // and the TF's colour runs from red to blue, so a segment seen from the other end differs.
+  Volume v;
+  v.dims = {12, 10, 9};
+  v.density.resize(v.voxel_count());
+  for (size_t i = 0; i < v.density.size(); ++i) v.density[i] = float((i * 2654435761u) % 1000u) / 999.0f;
+  v.source.file_spacing = {1.0, 1.0, 1.0};
+  place_in_world(v, WorldUnits::normalized);
+  auto tf = std::make_shared<TransferFunction>();
+  tf->colors = {{0.0f, {1.0f, 0.0f, 0.0f}}, {1.0f, {0.0f, 0.0f, 1.0f}}};
+  tf->opacity = {{0.0f, 0.3f}, {1.0f, 0.3f}};
+  for (Composite order : {Composite::forward, Composite::backward}) {
+    RenderSettings s = preint_settings(tf);
+    s.composite = order;
+    s.width = s.height = 24;
+    s.dt = 0.04f;
+    s.opacity_unit_distance = 0.04f;
+    s.shading = false;
+    s.camera.azimuth = 20.0f;
+    INFO(mode_name(order));
+    const Camera cam = make_camera(s.camera, v, s.width, s.height);
+    const ImageDiff d = compare_images(test::render_reference(v, s, cam), test::render_device(test::device_context(), v, s, cam));
+    INFO("max error " << d.max_abs_error << ", mean " << d.mean_abs_error);
+    CHECK(d.max_abs_error < 1e-3);  // 8e-6 measured on PoCL: a linear TF is linear in the table too
   }
 }
 
