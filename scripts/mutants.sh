@@ -202,7 +202,6 @@ mutant report-extinction ray_sample.cl "[stage]" \
   'return lerp(lut[i].x, lut[i + 1].x, t - (float)i);' \
   'return lut[i].x;' \
   "report extinction from the table without interpolation"
-
 mutant iso-sample-count march_isosurface.cl "[stage]" \
   '++r.primary_samples;' \
   '(void)0;' \
@@ -211,6 +210,28 @@ mutant kernel-arg-order raymarch.cl "[args]" \
   '__global const float4* lut, __global const uchar* macro_leap_codes,' \
   '__global const uchar* macro_leap_codes, __global const float4* lut,' \
   "render_image's signature reordered without its host table"
+
+# Pre-integrated classification (preintegrate.cl, march_composite.cl)
+mutant preint-front-back march_composite.cl "[preint]" \
+  'const float4 seg = preintegrated_segment(preint_table, lut, P->tf_size, rho_a, rho_b, ratio);' \
+  'const float4 seg = preintegrated_segment(preint_table, lut, P->tf_size, rho_b, rho_a, ratio);' \
+  "forward segments looked up back to front"
+mutant preint-partial preintegrate.cl "[preint]" \
+  'const float exponent = ratio * (1.0f / (float)VR_PREINT_PARTIAL_STEPS);' \
+  'const float exponent = 1.0f / (float)VR_PREINT_PARTIAL_STEPS;' \
+  "a partial end segment integrated as a whole step"
+mutant preint-bilinear preintegrate.cl "[preint]" \
+  'e[VR_PREINT_SIZE + 1], fx), y - (float)k);' \
+  'e[VR_PREINT_SIZE + 1], fx), 0.0f);' \
+  "the table read without interpolating the back density"
+mutant preint-shading-point march_composite.cl "[preint]" \
+  'const float3 p = o + (0.5f * (t_a + t_b)) * d;' \
+  'const float3 p = o + t_b * d;' \
+  "a segment shaded at its back end instead of its midpoint"
+mutant preint-entry-segment march_composite.cl "[preint]" \
+  'rho_prev, t, rho, m == 0 ? fabs(t - t_prev) / P->dt : 1.0f,' \
+  'rho_prev, t, rho, 1.0f,' \
+  "the segment from the ray's entry to its first sample taken as a whole step"
 
 # Preprocessing (gradient.cl, macrocell.cl)
 mutant macrocell-apron macrocell.cl "empty-space skipping leaves the image unchanged to the bit" \
@@ -245,8 +266,8 @@ mutant brick-page common.cl "[bricks]" \
 
 # Host code that derives data for the device path only (render/params.cpp, render/lut.cpp and the
 # TF model's evaluate(), which only the device's table bakes; the reference derives its rays,
-# light, clip box, grids and TF values itself), render_image's parameter table and the device
-# volume's plan. --full only: each needs a rebuild of BUILD_DIR.
+# light, clip box, grids and TF values itself), render_image's parameter table, the device
+# volume's plan and the pre-integration table (the reference integrates segments itself). --full only: each needs a rebuild of BUILD_DIR.
 host_ids=() host_files=() host_tags=() host_froms=() host_tos=() host_whats=()
 host_mutant() { host_ids+=("$1"); host_files+=("$2"); host_tags+=("$3"); host_froms+=("$4"); host_tos+=("$5"); host_whats+=("$6"); }
 host_mutant camera-right host/render/params.cpp "[aniso]" \
@@ -298,6 +319,14 @@ host_mutant plan-auto-gradients host/render/volume_plan.cpp "[plan]" \
   'p.gradients = GradientStorage::stored;' \
   'p.gradients = GradientStorage::on_the_fly;' \
   "automatic gradients with bricks never stored"
+host_mutant preint-diagonal host/render/lut.cpp "[preint]" \
+  'const float a = corrected_opacity(tf.w, s.dt, s.opacity_unit_distance);' \
+  'const float a = tf.w;' \
+  "pre-integration table: constant segments without the opacity correction"
+host_mutant preint-substeps host/render/lut.cpp "[preint]" \
+  'step_alpha[size_t(d) * cells + size_t(c)] = float(-std::expm1(-tau[size_t(c)] * double(s.dt) / (2.0 * d)));' \
+  'step_alpha[size_t(d) * cells + size_t(c)] = float(-std::expm1(-tau[size_t(c)] * double(s.dt) / double(d)));' \
+  "pre-integration table: sub-steps twice their length"
 
 # The three canaries of test.sh's release pass: sampling (common.cl), a stage of the ray march
 # (march_projection.cl) and preprocessing (macrocell.cl).
