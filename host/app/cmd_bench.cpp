@@ -11,6 +11,7 @@
 #include "app/scene_file.h"
 #include "image/image.h"
 #include "util/error.h"
+#include "util/file.h"
 #include "util/interrupt.h"
 
 namespace vr::app {

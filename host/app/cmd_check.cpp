@@ -19,6 +19,7 @@
 #include "reference/backend.h"
 #include "render/device_backend.h"
 #include "util/error.h"
+#include "util/file.h"
 #include "util/interrupt.h"
 
 namespace vr::app {

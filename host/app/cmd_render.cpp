@@ -15,6 +15,7 @@
 #include "reference/backend.h"
 #include "render/device_backend.h"
 #include "util/error.h"
+#include "util/file.h"
 #include "util/interrupt.h"
 #include "util/path.h"
 #include "util/progress.h"

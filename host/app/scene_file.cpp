@@ -13,6 +13,7 @@
 
 #include "image/image.h"
 #include "util/error.h"
+#include "util/file.h"
 
 namespace vr::app {
 namespace {

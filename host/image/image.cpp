@@ -1,5 +1,5 @@
-// write_image: the format by extension, PFM encoding, atomic file replacement (PNG and EXR bytes
-// come from host/image/png.cpp and exr.cpp).
+// write_image: the format by extension and PFM encoding (PNG and EXR bytes come from
+// host/image/png.cpp and exr.cpp; util/file.h writes the file).
 #include "image/image.h"
 
 #include <algorithm>
@@ -10,10 +10,9 @@
 #include <fstream>
 #include <sstream>
 
-#include <unistd.h>
-
 #include "image/encoders.h"
 #include "util/error.h"
+#include "util/file.h"
 #include "util/path.h"
 
 namespace vr {
@@ -50,24 +49,6 @@ bool is_image_path(const std::string& path) {
 }
 
 glm::vec3 over_background(const glm::vec4& p, const glm::vec3& bg) { return glm::vec3(p) + (1.0f - p.w) * bg; }
-
-void write_file_atomically(const std::string& path, const std::string& bytes) {
-  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path + ": cannot write output file (is the folder there and writable?)");
-    out.write(bytes.data(), std::streamsize(bytes.size()));
-    out.close();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw InputError(path + ": write failed (disk full?)");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw InputError(path + ": cannot move the finished file into place");
-  }
-}
 
 void write_png_rgb(const std::string& path, int w, int h, const std::vector<glm::vec3>& rgb, float gamma) {
   std::vector<uint16_t> samples(size_t(w) * size_t(h) * 3);

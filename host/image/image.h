@@ -64,7 +64,4 @@ std::vector<glm::vec3> read_pfm(const std::string& path, int& width, int& height
 // Reads a one-channel PFM ("Pf") as written by write_depth_pfm.
 std::vector<float> read_pfm_gray(const std::string& path, int& width, int& height);
 
-// Writes `bytes` to `path` atomically (temporary file in the same folder, then rename).
-void write_file_atomically(const std::string& path, const std::string& bytes);
-
 }  // namespace vr

@@ -1,4 +1,4 @@
-// NRRD and `.bin` encoders; zlib for gzip, image.h's write_file_atomically for the files.
+// NRRD and `.bin` encoders; zlib for gzip, util/file.h's write_file_atomically for the files.
 #include "volume/write.h"
 
 #include <algorithm>
@@ -8,8 +8,8 @@
 
 #include <zlib.h>
 
-#include "image/image.h"
 #include "util/error.h"
+#include "util/file.h"
 
 namespace vr {
 namespace {
