@@ -27,7 +27,7 @@ find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)  # montage's P
 find_package(PNG REQUIRED)          # PNG output, 8 and 16 bits (libpng-dev)
 find_package(OpenEXR 3 REQUIRED)    # EXR output with depth (libopenexr-dev)
 # OpenVDB and NanoVDB (Debian's libopenvdb-dev / libnanovdb-dev 10.0): .vdb/.nvdb input and .vdb
-# output, all in host/volume/vdb.cpp. Debian ships FindOpenVDB.cmake in its own folder.
+# output, all in host/volume/vdb/. Debian ships FindOpenVDB.cmake in its own folder.
 list(APPEND CMAKE_MODULE_PATH /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB /usr/lib/cmake/OpenVDB)
 find_package(OpenVDB REQUIRED COMPONENTS openvdb nanovdb)
 
@@ -84,16 +84,18 @@ endfunction()
 find_package(Threads REQUIRED)
 
 vr_folder_sources(VR_BASE_SOURCES volume image util)
-# OpenVDB's headers, compile definitions and include paths reach vdb.cpp only (its own object
-# library inside vr_base), so the rest compiles as it would without OpenVDB.
-list(FILTER VR_BASE_SOURCES EXCLUDE REGEX "/host/volume/vdb\\.cpp$")
-add_library(vr_vdb OBJECT host/volume/vdb.cpp)
+# OpenVDB's headers, compile definitions and include paths reach host/volume/vdb/ only (its own
+# object library inside vr_base), so the rest compiles as it would without OpenVDB.
+file(GLOB VR_VDB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/volume/vdb/*.cpp)
+add_library(vr_vdb OBJECT ${VR_VDB_SOURCES})
 # Part of vr_base, which the Python module links into a shared object: position-independent too.
 set_target_properties(vr_vdb PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(vr_vdb PRIVATE ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR})
 target_link_libraries(vr_vdb PRIVATE OpenVDB::openvdb OpenVDB::nanovdb glm::glm ZLIB::ZLIB)
 target_compile_options(vr_vdb PRIVATE ${VR_WARNINGS})
-target_compile_definitions(vr_vdb PRIVATE GLM_FORCE_XYZW_ONLY)
+# NANOVDB_USE_ZIP: zlib is linked anyway; NanoVDB's io reads zip-compressed grids then (one
+# definition for every file of the folder, so they all see the same NanoVDB).
+target_compile_definitions(vr_vdb PRIVATE GLM_FORCE_XYZW_ONLY NANOVDB_USE_ZIP=1)
 vr_library(vr_base ${VR_BASE_SOURCES} ${VR_EMBEDDED_SCENE} $<TARGET_OBJECTS:vr_vdb>)
 target_include_directories(vr_base SYSTEM PUBLIC ${STB_INCLUDE_DIR})
 target_link_libraries(vr_base PUBLIC glm::glm nlohmann_json::nlohmann_json ZLIB::ZLIB Threads::Threads PNG::PNG OpenEXR::OpenEXR)

@@ -191,7 +191,7 @@ StoredGrid load_stored_grid(const std::string& path, const LoadOptions& options)
                  : format == "vdb"       ? formats::read_vdb(path, options)
                  : format == "nvdb"      ? formats::read_nvdb(path, options)
                                          : formats::read_vtk(path, options);
-  // Every reader reads by region (payload.cpp, vdb.cpp); one that did not would be cropped here.
+  // Every reader reads by region (payload.cpp, vdb/); one that did not would be cropped here.
   if (options.region && !g.region) g = crop(g, options.region(g.dims, g.spacing));
   check_geometry(g);
   check_finite(g, options);

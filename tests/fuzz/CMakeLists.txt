@@ -10,7 +10,7 @@ set(VR_FUZZ_SANITIZE -fsanitize=address,undefined -fno-sanitize-recover=all -fno
 foreach(lib vr_base vr_scene vr_reference vr_device vr_app)
   target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link ${VR_FUZZ_SANITIZE})
 endforeach()
-target_compile_options(vr_vdb PRIVATE -fsanitize=fuzzer-no-link ${VR_FUZZ_SANITIZE})  # vdb.cpp, an object library of vr_base
+target_compile_options(vr_vdb PRIVATE -fsanitize=fuzzer-no-link ${VR_FUZZ_SANITIZE})  # host/volume/vdb/, an object library of vr_base
 # Whatever links vr_core (volrender too) needs the sanitizer runtimes.
 target_link_options(vr_core INTERFACE -fsanitize=address,undefined)
 

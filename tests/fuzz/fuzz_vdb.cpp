@@ -1,5 +1,5 @@
 // libFuzzer target: .vdb files through vr::load_volume_file (the OpenVDB/NanoVDB reader in
-// host/volume/vdb.cpp); see fuzz_volume.h. OpenVDB itself is not instrumented: coverage guides
+// host/volume/vdb/); see fuzz_volume.h. OpenVDB itself is not instrumented: coverage guides
 // the fuzzer through our layout checks, and ASan still sees every access the library makes.
 #include "tests/fuzz/fuzz_volume.h"
 #include "tests/fuzz/vdb_alloc.h"

@@ -1,0 +1,133 @@
+// .nvdb input through NanoVDB: the file read whole and its layout checked (layout.h), each float
+// or double grid's node tables and checksum checked, then nanoToOpenVDB() turns the chosen grid
+// into an OpenVDB grid, checked against the tree header's voxel count and the root's box; from
+// there both formats share one path (grid.h).
+#include <cstring>
+#include <sstream>
+
+#include <nanovdb/NanoVDB.h>
+#include <nanovdb/util/IO.h>
+#include <nanovdb/util/NanoToOpenVDB.h>
+
+#include "volume/formats.h"
+#include "volume/vdb/grid.h"
+#include "volume/vdb/layout.h"
+
+namespace vr {
+namespace vdb {
+namespace {
+
+std::string read_whole_file(const std::string& path) {
+  long long size = 0;
+  std::ifstream in = io::open_input(path, path, size);
+  std::string bytes(size_t(size), '\0');
+  if (size > 0 && !in.read(&bytes[0], std::streamsize(size))) throw InputError(path + ": read error");
+  return bytes;
+}
+
+std::string nano_type_name(nanovdb::GridType t) {
+  switch (t) {
+    case nanovdb::GridType::Float: return "float";
+    case nanovdb::GridType::Double: return "double";
+    case nanovdb::GridType::Int32: return "int32";
+    case nanovdb::GridType::Int64: return "int64";
+    case nanovdb::GridType::Vec3f: return "vec3s";
+    case nanovdb::GridType::Vec3d: return "vec3d";
+    case nanovdb::GridType::Mask: return "mask";
+    case nanovdb::GridType::Boolean: return "bool";
+    default:  // toStr indexes a table: a corrupt type must stay in its range
+      return uint32_t(t) < uint32_t(nanovdb::GridType::End) ? std::string("nanovdb ") + nanovdb::toStr(t)
+                                                             : "unknown type " + std::to_string(uint32_t(t));
+  }
+}
+
+std::string nano_class_name(nanovdb::GridClass c) {
+  switch (c) {
+    case nanovdb::GridClass::LevelSet: return class_name(openvdb::GRID_LEVEL_SET);
+    case nanovdb::GridClass::FogVolume: return class_name(openvdb::GRID_FOG_VOLUME);
+    case nanovdb::GridClass::Staggered: return class_name(openvdb::GRID_STAGGERED);
+    default: return class_name(openvdb::GRID_UNKNOWN);
+  }
+}
+
+// The handle's grid as type T, or null. Not GridHandle::grid<T>(), which walks the buffer by
+// the grid's own (unchecked) index and count fields.
+template <class T>
+const nanovdb::NanoGrid<T>* nano_grid(const nanovdb::GridHandle<nanovdb::HostBuffer>& h) {
+  const auto* m = h.gridMetaData();
+  if (!m || h.size() < sizeof(nanovdb::GridData) || m->gridType() != nanovdb::mapToGridType<T>()) return nullptr;
+  return reinterpret_cast<const nanovdb::NanoGrid<T>*>(h.data());
+}
+
+}  // namespace
+
+FileGrids read_nvdb_file(const std::string& path, const LoadOptions& options, bool choose) {
+  initialize_openvdb();
+  const std::string bytes = read_whole_file(path);
+  check_nvdb_layout(path, bytes);
+  return guarded(path, [&] {
+    FileGrids out;
+    std::istringstream in(bytes);
+    const auto handles = nanovdb::io::readGrids<nanovdb::HostBuffer>(in);
+    for (const auto& h : handles) {
+      const nanovdb::GridMetaData* m = h.gridMetaData();
+      if (!m || !m->isValid()) throw InputError(path + ": a NanoVDB grid with a bad header (corrupted?)");
+      VdbGridInfo info;
+      info.name = std::string(m->shortGridName(), strnlen(m->shortGridName(), nanovdb::GridData::MaxNameSize));
+      info.type = nano_type_name(m->gridType());
+      info.grid_class = nano_class_name(m->gridClass());
+      info.active_voxels = m->activeVoxelCount();  // tree header: within the buffer (check_nvdb_layout)
+      // The index box lives in the root: only after its grid's node tables are checked (the
+      // float and double grids volrender reads; other types list without a box).
+      bool checked = false;
+      if (const auto* g = nano_grid<float>(h)) check_nano_grid(path, *g, h.size()), checked = true;
+      if (const auto* d = nano_grid<double>(h)) check_nano_grid(path, *d, h.size()), checked = true;
+      info.box_known = checked;
+      const auto box = checked ? m->indexBBox() : nanovdb::CoordBBox();
+      info.empty = !checked || info.active_voxels == 0 || box.empty();
+      if (!info.empty) {
+        info.box_min = glm::ivec3(box.min()[0], box.min()[1], box.min()[2]);
+        info.box_max = glm::ivec3(box.max()[0], box.max()[1], box.max()[2]);
+      }
+      const auto vs = m->voxelSize();
+      info.voxel_size = glm::dvec3(vs[0], vs[1], vs[2]);
+      info.transform = "NanoVDB map";
+      out.listing.push_back(info);
+    }
+    if (choose) {
+      out.chosen_index = choose_grid(path, out.listing, options.grid);
+      const auto& h = handles[out.chosen_index];
+      if (const auto* g = nano_grid<float>(h)) {
+        out.chosen = nanovdb::nanoToOpenVDB(*g);
+      } else if (const auto* d = nano_grid<double>(h)) {
+        out.chosen = nanovdb::nanoToOpenVDB(*d);
+      } else {
+        throw InputError(path + ": grid '" + out.listing[out.chosen_index].name + "' is not a float or double grid");
+      }
+      // Its listing from the converted grid: exact box and transform, as for .vdb. The tree
+      // header's voxel count and the root's box (within NanoVDB's default, partial checksum)
+      // must agree with the nodes, which only a full checksum covers.
+      VdbGridInfo exact = describe(*out.chosen);
+      const VdbGridInfo& stored = out.listing[out.chosen_index];
+      exact.name = stored.name;
+      const glm::ivec3 box[2] = {stored.box_min, stored.box_max};
+      check_tree_agrees(path, exact, stored.active_voxels, stored.empty ? nullptr : box, "its NanoVDB tree and root headers");
+      out.listing[out.chosen_index] = exact;
+    }
+    return out;
+  });
+}
+
+}  // namespace vdb
+
+namespace formats {
+
+using namespace vdb;  // this folder's internals (grid.h)
+
+StoredGrid read_nvdb(const std::string& path, const LoadOptions& options) {
+  return guarded(path, [&] { return dense_whole(path, read_nvdb_file(path, options, true).chosen, options, "nvdb"); });
+}
+
+}  // namespace formats
+
+}  // namespace vr
