@@ -60,11 +60,12 @@ add_custom_command(
   VERBATIM)
 
 # Libraries, each depending only on those below it (README "Code map"):
-#   vr_app (app/) -> vr_device (cl/, render/, sim/, embedded kernels) and vr_reference (reference/)
+#   vr_app (app/) -> vr_device (cl/, render/, sim/, embedded kernels), vr_reference (reference/)
+#   and vr_distribute (distribute/: the k-d split of sort-last bricks, no MPI)
 #   -> vr_scene (scene/) -> vr_base (volume/, image/, util/, the embedded default scene).
-# vr_scene and vr_reference find a poisoned CL/ folder first on their include path, so a stray
-# OpenCL header there fails the build: the reference cannot share code with the device path
-# through the OpenCL layer. vr_core is all of it, for the executable, the tests and the fuzzers.
+# vr_scene, vr_reference and vr_distribute find a poisoned CL/ folder first on their include
+# path, so a stray OpenCL header there fails the build: the reference cannot share code with the
+# device path through the OpenCL layer. vr_core is all of it, for the executable, the tests and the fuzzers.
 function(vr_folder_sources out)
   set(files)
   foreach(folder ${ARGN})
@@ -112,13 +113,18 @@ vr_library(vr_reference ${VR_REFERENCE_SOURCES})
 target_include_directories(vr_reference BEFORE PRIVATE ${VR_NO_OPENCL_INCLUDE})
 target_link_libraries(vr_reference PUBLIC vr_scene)
 
+vr_folder_sources(VR_DISTRIBUTE_SOURCES distribute)
+vr_library(vr_distribute ${VR_DISTRIBUTE_SOURCES})
+target_include_directories(vr_distribute BEFORE PRIVATE ${VR_NO_OPENCL_INCLUDE})
+target_link_libraries(vr_distribute PUBLIC vr_scene)
+
 vr_folder_sources(VR_DEVICE_SOURCES cl render sim)
 vr_library(vr_device ${VR_DEVICE_SOURCES} ${VR_EMBEDDED})
 target_link_libraries(vr_device PUBLIC vr_scene OpenCL::OpenCL PkgConfig::NETTLE)
 
 vr_folder_sources(VR_APP_SOURCES app)
 vr_library(vr_app ${VR_APP_SOURCES})
-target_link_libraries(vr_app PUBLIC vr_device vr_reference CLI11::CLI11)
+target_link_libraries(vr_app PUBLIC vr_device vr_reference vr_distribute CLI11::CLI11)
 
 add_library(vr_core INTERFACE)
 target_link_libraries(vr_core INTERFACE vr_app)

@@ -19,7 +19,7 @@
 #include "app/options.h"
 #include "app/render_options.h"
 #include "app/scene_file.h"
-#include "cl/error.h"
+#include "cl/check.h"
 #include "session.h"
 #include "util/error.h"
 #include "util/interrupt.h"

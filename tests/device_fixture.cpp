@@ -5,7 +5,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "reference/backend.h"
+#include "reference/reference_backend.h"
 #include "render/device_backend.h"
 
 namespace vr::test {

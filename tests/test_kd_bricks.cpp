@@ -1,4 +1,4 @@
-// Sort-last bricks without MPI (scene/kd_bricks.h, LoadOptions::region): the k-d split partitions
+// Sort-last bricks without MPI (distribute/kd_bricks.h, LoadOptions::region): the k-d split partitions
 // the grid for any rank count, and a region read of every format equals the crop of the whole
 // read. The MPI renders themselves: tests/mpi/test_bricks.sh.
 #include <algorithm>
@@ -11,7 +11,7 @@
 #include <catch2/catch.hpp>
 #include <zlib.h>
 
-#include "scene/kd_bricks.h"
+#include "distribute/kd_bricks.h"
 #include "temp_dir.h"
 #include "util/error.h"
 #include "volume/load.h"

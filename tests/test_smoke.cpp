@@ -1,4 +1,4 @@
-// The smoke solver (host/scene/smoke.h) on small grids: the projection's divergence bound, exact
+// The smoke solver (host/scene/smoke_model.h) on small grids: the projection's divergence bound, exact
 // advection of constant and uniformly translated fields, conservation of density in a closed
 // box, the device against the reference step by step, identical bytes on one device, and the
 // `simulate` command's outputs and errors.
@@ -12,9 +12,9 @@
 #include <catch2/catch.hpp>
 
 #include "device_fixture.h"
-#include "reference/smoke.h"
+#include "reference/smoke_solver.h"
 #include "run_cli.h"
-#include "sim/solver.h"
+#include "sim/smoke_solver.h"
 #include "volume/default_scene.h"
 #include "volume/load.h"
 

@@ -1,6 +1,6 @@
 // Sort-last bricks (volrender-mpi --distribute bricks, README "MPI"), the part that needs no MPI:
 // each process reads, prepares and renders only its brick of a --volume file (plus ghost
-// layers, scene/kd_bricks.h); the RenderGroup's collective steps (app/render_group.h) give the
+// layers, distribute/kd_bricks.h); the RenderGroup's collective steps (app/render_group.h) give the
 // whole volume's value window and largest gradient norm and combine the frames' layers.
 #pragma once
 #include <memory>
@@ -9,7 +9,7 @@
 #include "app/render_group.h"
 #include "app/render_options.h"
 #include "render/device_backend.h"
-#include "scene/kd_bricks.h"
+#include "distribute/kd_bricks.h"
 
 namespace vr::app {
 

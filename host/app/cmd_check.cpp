@@ -16,7 +16,7 @@
 #include "app/options.h"
 #include "app/render_options.h"
 #include "image/compare.h"
-#include "reference/backend.h"
+#include "reference/reference_backend.h"
 #include "render/device_backend.h"
 #include "util/error.h"
 #include "util/file.h"

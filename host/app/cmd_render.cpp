@@ -12,7 +12,7 @@
 #include "image/compare.h"
 #include "image/image.h"
 #include "image/video.h"
-#include "reference/backend.h"
+#include "reference/reference_backend.h"
 #include "render/device_backend.h"
 #include "util/error.h"
 #include "util/file.h"

@@ -1,4 +1,4 @@
-// `volrender simulate`: the smoke solver (host/scene/smoke.h) on the device or the reference, its
+// `volrender simulate`: the smoke solver (host/scene/smoke_model.h) on the device or the reference, its
 // density every K steps as numbered gzip NRRD files (NAME_0000.nrrd ...) with the parameters in
 // each header, progress on stderr and the step time on stdout.
 #include <algorithm>
@@ -13,8 +13,8 @@
 
 #include "app/commands.h"
 #include "app/options.h"
-#include "reference/smoke.h"
-#include "sim/solver.h"
+#include "reference/smoke_solver.h"
+#include "sim/smoke_solver.h"
 #include "util/error.h"
 #include "util/interrupt.h"
 #include "volume/header_io.h"

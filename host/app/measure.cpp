@@ -7,7 +7,7 @@
 #include <limits>
 #include <thread>
 
-#include "reference/backend.h"
+#include "reference/reference_backend.h"
 #include "render/device_backend.h"
 #include "util/error.h"
 #include "util/interrupt.h"

@@ -7,7 +7,7 @@
 #include <cstdlib>
 #include <cstdio>
 
-#include "reference/backend.h"
+#include "reference/reference_backend.h"
 #include "render/device_backend.h"
 #include "util/error.h"
 #include "volume/default_scene.h"

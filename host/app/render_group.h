@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "image/image.h"
-#include "scene/kd_bricks.h"
+#include "distribute/kd_bricks.h"
 #include "scene/camera.h"
 #include "scene/settings.h"
 
@@ -32,7 +32,7 @@ class RenderGroup {
   virtual void check_mode() const {}
 
   // Sort-last bricks (volrender-mpi --distribute bricks, README "MPI"): every process renders
-  // its brick of each frame (scene/kd_bricks.h) and the layers are combined on process 0.
+  // its brick of each frame (distribute/kd_bricks.h) and the layers are combined on process 0.
   virtual bool bricks() const { return false; }
   // Further agreement points after inputs_checked(), for work that may fail on one process
   // before a collective step (the device upload, a frame's render): plan_checkpoints(n) first,

@@ -3,7 +3,7 @@
 #include <new>
 
 #include "app/options.h"
-#include "cl/error.h"
+#include "cl/check.h"
 #include "util/error.h"
 
 namespace vr::app {

@@ -7,7 +7,7 @@
 #include <utility>
 #include <vector>
 
-#include "cl/error.h"
+#include "cl/check.h"
 
 namespace vr::cl {
 

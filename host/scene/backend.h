@@ -1,6 +1,6 @@
 // The seam between a scene and what renders it: prepare a volume once, then render frames of it
 // to premultiplied float RGBA. Two implementations, DeviceBackend (render/device_backend.h: the
-// OpenCL kernels) and reference::ReferenceBackend (reference/backend.h: the scalar C++ code);
+// OpenCL kernels) and reference::ReferenceBackend (reference/reference_backend.h: the scalar C++ code);
 // the commands and the tests choose one (app/options.h make_backend) and use only this.
 //
 // A Frame carries what every backend produces for every pixel; an output that only some renders

@@ -7,7 +7,7 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
 endif()
 
 set(VR_FUZZ_SANITIZE -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
-foreach(lib vr_base vr_scene vr_reference vr_device vr_app)
+foreach(lib vr_base vr_scene vr_reference vr_distribute vr_device vr_app)
   target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link ${VR_FUZZ_SANITIZE})
 endforeach()
 target_compile_options(vr_vdb PRIVATE -fsanitize=fuzzer-no-link ${VR_FUZZ_SANITIZE})  # host/volume/vdb/, an object library of vr_base

@@ -1,6 +1,7 @@
-// The smoke simulation's parameters and state, shared by the device solver (host/sim/solver.*,
-// kernels/smoke.cl) and the scalar reference (host/reference/smoke.*). Plain data only: no step
-// of the solver is computed here.
+// The smoke simulation's model, parameters and state, shared by the device solver
+// (host/sim/smoke_solver.*, kernels/smoke_solver.cl) and the scalar reference
+// (host/reference/smoke_solver.*). Plain data only: no step of the solver is computed here. It
+// lives in scene/, the layer both see without OpenCL, as the volumes a simulation makes do.
 //
 // Model (Fedkiw, Stam, Jensen, "Visual Simulation of Smoke", SIGGRAPH 2001): inviscid,
 // incompressible flow carrying density d and temperature T. Units: lengths in cells (h = 1), time

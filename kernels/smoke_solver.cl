@@ -1,7 +1,8 @@
 // Smoke solver kernels (Fedkiw, Stam, Jensen 2001) on a MAC grid: grid layout, units, boundaries
-// and the order of a step are documented in host/scene/smoke.h; host/sim/solver.cpp launches these,
-// host/reference/smoke.cpp computes the same steps on the host. Every kernel writes only its own
-// work-item's outputs (no atomics, no reductions), so a run is the same bytes every time.
+// and the order of a step are documented in host/scene/smoke_model.h; host/sim/smoke_solver.cpp
+// launches these, host/reference/smoke_solver.cpp computes the same steps on the host. Every
+// kernel writes only its own work-item's outputs (no atomics, no reductions), so a run is the
+// same bytes every time.
 //
 // Face grids: u has (nx+1) x ny x nz values, v nx x (ny+1) x nz, w nx x ny x (nz+1). Kernels over
 // "all faces" run on (nx+1) x (ny+1) x (nz+1) work-items and each handles the components whose

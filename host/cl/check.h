@@ -1,5 +1,7 @@
-// OpenCL error handling: one checking macro that names the failing call, a code-to-name table,
-// and a build error that carries the compiler log.
+// Checking OpenCL calls: the VR_CL_CHECK macros that name the failing call, a status-to-name
+// table, and the errors the OpenCL layer throws (a failed call, a build error that carries the
+// compiler log, no device, a device limit). All derive from util/error.h's vr::Error, the one
+// home of error types and exit codes; this file is named for what it adds, the checks.
 #pragma once
 #define CL_TARGET_OPENCL_VERSION 120
 #include <CL/cl.h>
@@ -14,9 +16,9 @@ namespace vr::cl {
 std::string error_name(cl_int status);
 
 // A failed OpenCL call: the status, its name and the call that returned it.
-class Error : public vr::Error {
+class CallError : public vr::Error {
  public:
-  Error(cl_int status, const std::string& call);
+  CallError(cl_int status, const std::string& call);
   cl_int status() const noexcept { return status_; }
 
  private:
@@ -52,7 +54,7 @@ void log_cl_error(cl_int status, const char* call_text) noexcept;
 
 }  // namespace vr::cl
 
-// VR_CL_CHECK(clFoo(a, b)) throws vr::cl::Error naming "clFoo" and the status on failure.
+// VR_CL_CHECK(clFoo(a, b)) throws vr::cl::CallError naming "clFoo" and the status on failure.
 #define VR_CL_CHECK(call)                                                 \
   do {                                                                    \
     const cl_int vr_cl_status_ = (call);                                  \

@@ -1,9 +1,9 @@
-// Scalar reference of the smoke solver (host/scene/smoke.h documents the model, grid and order of a
-// step). Written independently of kernels/smoke.cl: the two share the state's layout only. Each
-// function is one step of the device solver (host/sim/solver.h) under the same name, so tests
-// compare them step by step.
+// Scalar reference of the smoke solver (host/scene/smoke_model.h documents the model, grid and
+// order of a step). Written independently of kernels/smoke_solver.cl: the two share the state's
+// layout only. Each function is one step of the device solver (host/sim/smoke_solver.h) under the
+// same name, so tests compare them step by step.
 #pragma once
-#include "scene/smoke.h"
+#include "scene/smoke_model.h"
 
 namespace vr::reference::smoke {
 

@@ -1,5 +1,5 @@
-// The k-d split of sort-last bricks (scene/kd_bricks.h).
-#include "scene/kd_bricks.h"
+// The k-d split of sort-last bricks (distribute/kd_bricks.h).
+#include "distribute/kd_bricks.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,5 +1,5 @@
 // OpenCL status names and the error objects thrown by VR_CL_CHECK.
-#include "cl/error.h"
+#include "cl/check.h"
 
 #include <cstdio>
 
@@ -93,12 +93,12 @@ std::string error_name(cl_int status) {
   }
 }
 
-Error::Error(cl_int status, const std::string& call)
+CallError::CallError(cl_int status, const std::string& call)
     : vr::Error(is_resource_status(status) ? kExitDeviceLimit : kExitInternal,
                 "OpenCL call " + call + " failed with " + error_name(status)),
       status_(status) {}
 
-void throw_cl_error(cl_int status, const char* call_text) { throw Error(status, call_name(call_text)); }
+void throw_cl_error(cl_int status, const char* call_text) { throw CallError(status, call_name(call_text)); }
 
 void log_cl_error(cl_int status, const char* call_text) noexcept {
   std::fprintf(stderr, "volrender: warning: %s failed with %s\n", call_name(call_text).c_str(),

@@ -1,6 +1,6 @@
 // Buffers and launches of the device smoke solver. The kernels have no work-group cooperation
 // and guard their ranges, so any work-group shape is correct; its size comes from the device.
-#include "sim/solver.h"
+#include "sim/smoke_solver.h"
 
 #include <algorithm>
 #include <array>
@@ -23,7 +23,7 @@ struct SmokeSolver::Impl {
   Impl(const cl::Context& c, const SmokeParams& params)
       : ctx(c),
         p(params),
-        program(c, {"smoke.cl"}),
+        program(c, {"smoke_solver.cl"}),
         emit(program, "smoke_emit"),
         vorticity(program, "smoke_vorticity"),
         forces(program, "smoke_forces"),

@@ -1,5 +1,5 @@
-// The smoke solver as plain loops over the grid, one function per step (see smoke.h).
-#include "reference/smoke.h"
+// The smoke solver as plain loops over the grid, one function per step (see scene/smoke_model.h).
+#include "reference/smoke_solver.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,11 +1,12 @@
-// The smoke solver on an OpenCL device (kernels/smoke.cl; the model in smoke.h). Each public step
-// has the scalar reference's name and meaning (host/reference/smoke.h), so tests run them one by
-// one on both. Fixed iteration counts and no atomics: one device gives the same bytes every run.
+// The smoke solver on an OpenCL device (kernels/smoke_solver.cl; the model in
+// scene/smoke_model.h). Each public step has the scalar reference's name and meaning
+// (host/reference/smoke_solver.h), so tests run them one by one on both. Fixed iteration counts
+// and no atomics: one device gives the same bytes every run.
 #pragma once
 #include <memory>
 
 #include "cl/runtime.h"
-#include "scene/smoke.h"
+#include "scene/smoke_model.h"
 
 namespace vr::sim {
 

@@ -1,4 +1,5 @@
-#include "reference/backend.h"
+// The scalar reference behind the Backend seam (reference_backend.h).
+#include "reference/reference_backend.h"
 
 #include <stdexcept>
 
