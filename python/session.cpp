@@ -5,8 +5,10 @@
 
 namespace vr::python {
 
-Session::Session(const app::DeviceOptions& options) : backend_(app::make_backend(options)) {
-  device_ = dynamic_cast<DeviceBackend*>(backend_.get());
+Session::Session(const app::DeviceOptions& options) {
+  app::ChosenBackend chosen = app::choose_backend(options);
+  backend_ = std::move(chosen.backend);
+  device_ = chosen.device;
   if (device_) device_->renderer().set_progress_threshold(0);  // no progress bar on a notebook's stderr
 }
 

@@ -1,4 +1,4 @@
-// The state behind volrender.Renderer: the backend the CLI's make_backend() chooses (a device with
+// The state behind volrender.Renderer: the backend the CLI's choose_backend() makes (a device with
 // its context, compiled programs and per-frame buffers, or the reference) and the last volume
 // prepared on it, so a loop of renders in Python costs what the CLI's --frames does. Everything
 // in the module that touches a renderer is in this file and session.cpp, so a change of the

@@ -40,10 +40,7 @@ BrickScene prepare_bricks(const VolumeOptions& volume, const DeviceOptions& devi
   scene.whole.spacing = scene.brick.spacing;
   scene.whole.origin = scene.brick.brick_of->origin;
   validate(s, scene.whole);
-  auto backend = make_backend(device);
-  scene.backend.reset(dynamic_cast<DeviceBackend*>(backend.get()));
-  if (!scene.backend) throw InputError("--distribute bricks renders on the OpenCL backend only");
-  backend.release();
+  scene.backend = make_device_backend(device);  // the reference was refused above
   scene.backend->renderer().set_progress_mode(ProgressMode::never);
   scene.backend->prepare(scene.brick, s);
   group.checkpoint();

@@ -43,7 +43,8 @@ void add_info_command(CLI::App& app) {
       std::fflush(stdout);
     }
     const Volume v = vol->load();
-    const auto backend = make_backend(*dev);
+    const ChosenBackend chosen = choose_backend(*dev);
+    Backend* const backend = chosen.backend.get();
     RenderSettings layout;
     layout.storage = parse_mode<Storage>(*storage);
     backend->prepare(v, layout);
@@ -64,8 +65,8 @@ void add_info_command(CLI::App& app) {
     std::printf("density_range: %.9g %.9g\n", dr.x, dr.y);
     std::printf("max_gradient_norm: %.9g\n", gmax);
     std::printf("backend: %s\ndevice: %s\n", dev->backend.c_str(), device.c_str());
-    if (const auto* db = dynamic_cast<const DeviceBackend*>(backend.get())) {
-      const DeviceVolume& dv = db->volume();
+    if (chosen.device) {
+      const DeviceVolume& dv = chosen.device->volume();
       std::printf("storage: %s\ngradients: %s\ndevice_bytes: %zu\ndense_device_bytes: %zu\n", mode_name(dv.storage()),
                   mode_name(dv.gradient_storage()), dv.device_bytes(), dv.dense_bytes());
       if (dv.planned_brick_bytes() > 0) std::printf("brick_device_bytes: %zu\n", dv.planned_brick_bytes());

@@ -85,13 +85,13 @@ void render_frames(const SceneArgs& a, const Volume& first, RenderSettings s, co
     video = std::make_unique<VideoWriter>(a.run.out, s.width, s.height, VideoOptions{a.run.fps.value_or(24), a.run.crf});
   const float base_azimuth = s.camera.azimuth.value_or(0.0f);
   // Compiled kernels stay across frames, the prepared volume across a turntable's.
-  const std::unique_ptr<Backend> backend = make_backend(a.device);
+  const ChosenBackend chosen = choose_backend(a.device);
+  Backend* const backend = chosen.backend.get();
   const Volume* v = &first;
   Volume loaded;  // a sequence's current file after the first
   backend->prepare(*v, s);
   // Several frames show one line for the frames, not one per frame's tiles.
-  if (auto* device = dynamic_cast<DeviceBackend*>(backend.get()))
-    device->renderer().set_progress_mode(numbered ? ProgressMode::never : progress_mode);
+  if (chosen.device) chosen.device->renderer().set_progress_mode(numbered ? ProgressMode::never : progress_mode);
   Progress progress(video ? "encoding: frame" : "frame", count, numbered ? progress_mode : ProgressMode::never);
   for (int f = 0; f < count; ++f) {
     if (!group.mine(f)) continue;

@@ -39,8 +39,21 @@ void require_finite_numbers(CLI::App& app) {
   for (CLI::App* sub : app.get_subcommands({})) require_finite_numbers(*sub);
 }
 
-std::unique_ptr<Backend> make_backend(const DeviceOptions& options) {
-  if (options.reference()) return std::make_unique<reference::ReferenceBackend>();
+std::unique_ptr<Backend> make_backend(const DeviceOptions& options) { return std::move(choose_backend(options).backend); }
+
+ChosenBackend choose_backend(const DeviceOptions& options) {
+  ChosenBackend chosen;
+  if (options.reference()) {
+    chosen.backend = std::make_unique<reference::ReferenceBackend>();
+  } else {
+    std::unique_ptr<DeviceBackend> device = make_device_backend(options);
+    chosen.device = device.get();
+    chosen.backend = std::move(device);
+  }
+  return chosen;
+}
+
+std::unique_ptr<DeviceBackend> make_device_backend(const DeviceOptions& options) {
   return std::make_unique<DeviceBackend>(options.select());
 }
 

@@ -12,6 +12,10 @@
 #include "util/path.h"  // frame_path, for the commands that write frame series
 #include "volume/load.h"
 
+namespace vr {
+class DeviceBackend;  // render/device_backend.h
+}
+
 namespace vr::app {
 
 struct DeviceOptions {
@@ -25,6 +29,17 @@ struct DeviceOptions {
 // The backend --backend chose: the selected OpenCL device, or the scalar reference. The one
 // place where commands choose between them.
 std::unique_ptr<Backend> make_backend(const DeviceOptions& options);
+
+// make_backend()'s choice, with its device side for the callers that also use what only a
+// device has (its volume layout, context, renderer and timings): typed where it is made, so no
+// caller has to ask a Backend what it is.
+struct ChosenBackend {
+  std::unique_ptr<Backend> backend;
+  DeviceBackend* device = nullptr;  // `backend` when it is the OpenCL one; nullptr for the reference
+};
+ChosenBackend choose_backend(const DeviceOptions& options);
+// The selected OpenCL device's backend, for callers that refused --backend reference already.
+std::unique_ptr<DeviceBackend> make_device_backend(const DeviceOptions& options);
 
 struct VolumeOptions {
   std::string volume_file;

@@ -1,7 +1,9 @@
 // The seam between a scene and what renders it: prepare a volume once, then render frames of it
 // to premultiplied float RGBA. Two implementations, DeviceBackend (render/device_backend.h: the
-// OpenCL kernels) and reference::ReferenceBackend (reference/reference_backend.h: the scalar C++ code);
-// the commands and the tests choose one (app/options.h make_backend) and use only this.
+// OpenCL kernels) and reference::ReferenceBackend (reference/reference_backend.h: the scalar C++
+// code); the commands and the tests choose one (app/options.h make_backend) and use only this.
+// A caller that also needs what only a device has gets the device side typed where the backend
+// is made (app/options.h choose_backend), so nothing asks a Backend what it is.
 //
 // A Frame carries what every backend produces for every pixel; an output that only some renders
 // need goes into RenderSettings (the request) and the Frame (the result), implemented by both
