@@ -2,7 +2,9 @@
 // every scene present and agreeing; a planted fault in one kernel path makes exactly that
 // scene disagree (exit 1), a kernel that does not build makes every scene an error.
 #include <cstdlib>
+#include <regex>
 #include <set>
+#include <sstream>
 #include <string>
 
 #include <catch2/catch.hpp>
@@ -42,6 +44,25 @@ TEST_CASE("check renders every scene on the device, agrees with the reference an
   CHECK(r.out.find("max_abs_error") != std::string::npos);
   CHECK(r.out.find("reference (scalar C++, 1 thread)") != std::string::npos);
   CHECK(r.out.find(" 0 disagree or failed") != std::string::npos);
+  // The table's layout, line by line: the header, a row per device x scene (figures, or the
+  // reason for an n/a), a reference row per scene, the summary.
+  std::istringstream lines(r.out);
+  std::string line;
+  REQUIRE(std::getline(lines, line));
+  CHECK(line ==
+        "device                                       scene                max_abs_error frac>1/255  tolerance     agree   frame_ms");
+  const std::regex device_row(R"(.{44} [a-z-]{1,20} +(\S+ +\S+ +\S+/\S+ +(yes|no) +\d+\.\d\d|- +- +- +(n/a|error) +-  \(.+\)))");
+  const std::regex reference_row(R"(reference \(scalar C\+\+, 1 thread\) {13}[a-z-]{1,20} +0 {13}0 {11}- {13}- +\d+\.\d\d)");
+  const std::regex summary(R"(check: \d+ device\(s\) x \d+ scenes: \d+ agree with the reference, \d+ disagree or failed, \d+ n/a)");
+  size_t device_rows = 0, reference_rows = 0, summaries = 0;
+  while (std::getline(lines, line)) {
+    INFO(line);
+    const bool ok = std::regex_match(line, device_row) || std::regex_match(line, reference_row) || std::regex_match(line, summary);
+    CHECK(ok);
+    if (std::regex_match(line, reference_row)) ++reference_rows;
+    else if (std::regex_match(line, summary)) ++summaries;
+    else ++device_rows;
+  }
   const auto j = read_json(json);
   CHECK(j["all_agree"] == true);
   // Every kernel path the check promises is among its scenes.
@@ -56,6 +77,9 @@ TEST_CASE("check renders every scene on the device, agrees with the reference an
                            "on-the-fly", "image-fetch"})
     CHECK(names.count(want) == 1);
   REQUIRE(j["devices"].size() >= 1);
+  CHECK(reference_rows == names.size());
+  CHECK(device_rows == j["devices"].size() * names.size());
+  CHECK(summaries == 1);
   for (const auto& d : j["devices"]) {
     CHECK(d["platform"] == vr::test::device_context().device().platform_name);
     REQUIRE(d["results"].size() == names.size());

@@ -1,4 +1,4 @@
-// The figures of `compare` and `bench` (see measure.h); the commands only parse and print.
+// The figures of `compare`, `bench` and `check` (see measure.h); the commands only parse and print.
 #include "app/measure.h"
 
 #include <algorithm>
@@ -7,6 +7,7 @@
 #include <limits>
 #include <thread>
 
+#include "app/options.h"
 #include "reference/reference_backend.h"
 #include "render/device_backend.h"
 #include "util/error.h"
@@ -59,6 +60,165 @@ void print_storage(const Json& j) {
   if (!j["brick_device_bytes"].is_null())
     std::printf(", bricks %.1f MiB", double(j["brick_device_bytes"].template get<size_t>()) / (1024.0 * 1024.0));
   std::printf(")\n");
+}
+
+// The device's side of a bench: per-volume work once, warm-up frames (the first compiles), then
+// the timed frames.
+struct DeviceTimes {
+  double preprocess_wall_ms = 0, warmup_wall_ms = 0;
+  double light_volume_ms = 0, leap_codes_ms = 0;  // made by the first frame, reused by the others
+  Stats wall, kernel, readback, upload;
+  FrameTimes last;
+};
+
+DeviceTimes time_device(DeviceBackend& device, const Volume& v, const RenderSettings& s, const Camera& cam,
+                        const BenchConfig& config) {
+  DeviceTimes t;
+  // Per-volume work, once: upload, gradients, max norm.
+  const auto t_pre = Clock::now();
+  device.prepare(v, s);
+  t.preprocess_wall_ms = ms_since(t_pre);
+  DeviceRenderer& renderer = device.renderer();
+  renderer.set_progress_threshold(0);
+  const auto t_compile = Clock::now();
+  for (int i = 0; i < std::max(config.warmup, 1); ++i) {
+    device.render(s, cam);  // the first one compiles
+    t.light_volume_ms += renderer.last_times().light_volume_ms;
+    t.leap_codes_ms += renderer.last_times().leap_codes_ms;
+  }
+  t.warmup_wall_ms = ms_since(t_compile);
+
+  std::vector<double> wall, kernel, readback, upload;
+  for (int i = 0; i < config.runs; ++i) {
+    throw_if_interrupted();
+    const auto t0 = Clock::now();
+    device.render(s, cam);
+    wall.push_back(ms_since(t0));
+    t.last = renderer.last_times();
+    kernel.push_back(t.last.kernel_ms);
+    readback.push_back(t.last.readback_ms);
+    upload.push_back(t.last.upload_ms);
+  }
+  t.wall = stats(wall), t.kernel = stats(kernel), t.readback = stats(readback), t.upload = stats(upload);
+  return t;
+}
+
+// The same frame through the scalar reference, on one thread: its keys of bench --json (null
+// without it). Median over reference_runs frames against the device median, and minimum
+// against minimum: on a shared machine the minimums are the steadier pair.
+struct ReferenceTimes {
+  nlohmann::json ms = nullptr, min_ms = nullptr, speedup = nullptr, speedup_min = nullptr, samples = nullptr;
+};
+
+ReferenceTimes time_reference(const Volume& v, const RenderSettings& s, const Camera& cam, const BenchConfig& config,
+                              const Stats& device_wall) {
+  ReferenceTimes out;
+  if (config.no_reference) return out;
+  reference::ReferenceBackend reference;
+  const auto t0 = Clock::now();
+  reference.prepare(v, s);
+  const double ref_pre = ms_since(t0);
+  std::vector<double> ref_times;
+  SampleTotals counts;
+  for (int i = 0; i < config.reference_runs; ++i) {
+    throw_if_interrupted();
+    const auto t1 = Clock::now();
+    counts = reference.render(s, cam).samples;
+    ref_times.push_back(ms_since(t1));
+  }
+  const Stats ref = stats(ref_times);
+  out.ms = ref.median;
+  out.min_ms = ref.min;
+  out.speedup = ref.median / device_wall.median;
+  out.speedup_min = ref.min / device_wall.min;
+  out.samples = {{"primary", counts.primary}, {"shadow", counts.shadow}, {"preprocess_ms", ref_pre},
+                 {"runs", config.reference_runs}};
+  return out;
+}
+
+// name, render flags. 48x40 pixels on 32-voxel volumes keeps the whole check to seconds per
+// device. Densities come from the buffer except in `image-fetch` (automatic would pick images on
+// GPUs, whose filtering is compared separately), gradients are stored except in `on-the-fly`.
+struct CheckScene {
+  const char* name;
+  const char* flags;
+};
+constexpr const char* kTf = "--procedural marschner-lobb:24 --colormap magma --opacity-points 0:0,0.2:0,0.6:0.3,1:0.6";
+const CheckScene kScenes[] = {
+    {"trilinear-forward", "--procedural plume:32"},
+    {"trilinear-backward", "--procedural plume:32 --composite backward"},
+    {"nearest-forward", "--procedural plume:32 --interp nearest"},
+    {"nearest-backward", "--procedural plume:32 --interp nearest --composite backward"},
+    {"shadow-rays", "--procedural plume:32 --shadows rays --light-offset 5,0,0"},
+    {"light-volume", "--procedural plume:32 --shadows volume --light-offset 5,0,0"},
+    {"tf", "TF --headlight --shadows rays"},
+    {"tf-gradient-opacity", "TF --gradient-opacity --one-sided --composite backward"},
+    {"mip", "TF --blend mip"},
+    {"minip", "TF --blend minip"},
+    {"average", "TF --blend average"},
+    {"isosurface", "TF --blend isosurface --iso 0.5 --headlight"},
+    {"orthographic", "TF --projection orthographic --azimuth 30 --elevation 15"},
+    {"jitter", "--procedural plume:32 --jitter --frame 3"},
+    {"clip", "TF --clip x:0.2:0.8 --clip z:0.1:0.7 --shadows rays"},
+    {"on-the-fly", "--procedural plume:32 --gradients on-the-fly --shadows rays --light-offset 5,0,0"},
+    {"on-the-fly-tf", "TF --gradients on-the-fly --interp nearest --gradient-opacity"},
+    {"image-fetch", "--procedural plume:32 --density-fetch image --shadows rays --light-offset 5,0,0"},
+};
+
+Scene load_check_scene(const CheckScene& c) {
+  std::string flags = c.flags;
+  if (flags.rfind("TF", 0) == 0) flags = kTf + flags.substr(2);
+  flags = "--width 48 --height 40 " + flags;
+  if (flags.find("--density-fetch") == std::string::npos) flags += " --density-fetch buffer";
+  if (flags.find("--gradients") == std::string::npos) flags += " --gradients stored";
+  CLI::App parser;
+  VolumeOptions volume;
+  RenderOptions render;
+  add_volume_options(parser, volume);
+  add_render_options(parser, render);
+  parser.parse(flags, false);
+  return load_scene(volume, render);
+}
+
+// One scene on one device: a warm-up frame (it compiles the kernels), then the timed one.
+CheckResult check_on_device(DeviceBackend& device, const char* name, const Scene& scene, const Image& reference) {
+  CheckResult r;
+  r.scene = name;
+  const RenderSettings& s = scene.settings;
+  const cl::DeviceInfo& info = device.context().device();
+  try {
+    if (s.density_fetch == DensityFetch::image && !info.image_support) {
+      r.status = "n/a";
+      r.message = "no image support";
+      return r;
+    }
+    try {
+      device.prepare(scene.volume, s);
+    } catch (const cl::DeviceLimitError& e) {
+      if (s.density_fetch != DensityFetch::image) throw;
+      r.status = "n/a";  // e.g. no CL_R/CL_FLOAT 3-D images: the buffer serves such devices
+      r.message = e.what();
+      return r;
+    }
+    device.render(s, scene.camera);
+    const auto t0 = Clock::now();
+    const Image img = device.render(s, scene.camera).rgba;
+    r.frame_ms = ms_since(t0);
+    throw_if_interrupted();
+    const DeviceVolume& dv = device.volume();
+    const bool sampler = dv.density_fetch() == DensityFetch::image;
+    const bool gpu = (info.type & CL_DEVICE_TYPE_GPU) && !(info.type & CL_DEVICE_TYPE_CPU);
+    r.density_fetch = sampler ? "image" : "buffer";
+    r.gradients = dv.gradient_storage() == GradientStorage::stored ? "stored" : "on-the-fly";
+    r.diff = compare_images(reference, img);
+    r.tolerance = compare_tolerance(s, sampler && gpu);
+    r.status = within(r.diff, r.tolerance) ? "yes" : "no";
+  } catch (const Error& e) {
+    if (e.exit_code() == kExitInterrupted) throw;
+    r.status = "error";
+    r.message = e.what();
+  }
+  return r;
 }
 
 }  // namespace
@@ -145,66 +305,13 @@ void print_compare(const nlohmann::ordered_json& report) {
 nlohmann::json bench_scene(const cl::Context& ctx, const Volume& v, const RenderSettings& s, const Camera& cam,
                            const BenchConfig& config, nlohmann::json scene_json) {
   const cl::DeviceInfo& info = ctx.device();
-
   DeviceBackend device(ctx);
-  // Per-volume work, once: upload, gradients, max norm.
-  const auto t_pre = Clock::now();
-  device.prepare(v, s);
-  const double preprocess_wall_ms = ms_since(t_pre);
+  const DeviceTimes t = time_device(device, v, s, cam, config);
   const DeviceVolume& dv = device.volume();
-  DeviceRenderer& renderer = device.renderer();
-  renderer.set_progress_threshold(0);
-  const auto t_compile = Clock::now();
-  double light_volume_ms = 0, leap_codes_ms = 0;  // made by the first frame, reused by the others
-  for (int i = 0; i < std::max(config.warmup, 1); ++i) {
-    device.render(s, cam);  // the first one compiles
-    light_volume_ms += renderer.last_times().light_volume_ms;
-    leap_codes_ms += renderer.last_times().leap_codes_ms;
-  }
-  const double warmup_wall_ms = ms_since(t_compile);
-
-  std::vector<double> wall, kernel, readback, upload;
-  FrameTimes last;
-  for (int i = 0; i < config.runs; ++i) {
-    throw_if_interrupted();
-    const auto t0 = Clock::now();
-    device.render(s, cam);
-    wall.push_back(ms_since(t0));
-    last = renderer.last_times();
-    kernel.push_back(last.kernel_ms);
-    readback.push_back(last.readback_ms);
-    upload.push_back(last.upload_ms);
-  }
-  const Stats w = stats(wall), k = stats(kernel), r = stats(readback), u = stats(upload);
-  const unsigned long long samples = last.primary_samples + last.shadow_samples;
+  const Stats &w = t.wall, &k = t.kernel, &r = t.readback, &u = t.upload;
+  const unsigned long long samples = t.last.primary_samples + t.last.shadow_samples;
   const double samples_per_second = double(samples) / (w.median * 1e-3);
-
-  // The same frame through the scalar reference, on one thread.
-  // Median over reference_runs frames against the device median, and minimum against
-  // minimum: on a shared machine the minimums are the steadier pair.
-  nlohmann::json reference_ms = nullptr, reference_min_ms = nullptr, speedup = nullptr, speedup_min = nullptr,
-                 reference_samples = nullptr;
-  if (!config.no_reference) {
-    reference::ReferenceBackend reference;
-    const auto t0 = Clock::now();
-    reference.prepare(v, s);
-    const double ref_pre = ms_since(t0);
-    std::vector<double> ref_times;
-    SampleTotals counts;
-    for (int i = 0; i < config.reference_runs; ++i) {
-      throw_if_interrupted();
-      const auto t1 = Clock::now();
-      counts = reference.render(s, cam).samples;
-      ref_times.push_back(ms_since(t1));
-    }
-    const Stats ref = stats(ref_times);
-    reference_ms = ref.median;
-    reference_min_ms = ref.min;
-    speedup = ref.median / w.median;
-    speedup_min = ref.min / w.min;
-    reference_samples = {{"primary", counts.primary}, {"shadow", counts.shadow}, {"preprocess_ms", ref_pre},
-                         {"runs", config.reference_runs}};
-  }
+  const ReferenceTimes ref = time_reference(v, s, cam, config, w);
 
   nlohmann::json j;
   j["version"] = VOLRENDER_VERSION;
@@ -227,22 +334,22 @@ nlohmann::json bench_scene(const cl::Context& ctx, const Volume& v, const Render
                   {"readback_ms_median", r.median},  {"readback_ms_min", r.min},   {"readback_ms_max", r.max},
                   {"volume_upload_ms", dv.times().upload_ms}, {"gradient_ms", dv.times().gradient_ms},
                   {"max_norm_ms", dv.times().norm_ms}, {"macrocell_ms", dv.times().macrocell_ms},
-                  {"light_volume_ms", s.shadows == Shadows::volume ? nlohmann::json(light_volume_ms) : nlohmann::json(nullptr)},
-                  {"leap_codes_host_ms", leap_codes_ms}};
+                  {"light_volume_ms", s.shadows == Shadows::volume ? nlohmann::json(t.light_volume_ms) : nlohmann::json(nullptr)},
+                  {"leap_codes_host_ms", t.leap_codes_ms}};
   const nlohmann::ordered_json storage = storage_keys(dv);  // named: items() of a temporary would dangle
   for (const auto& [key, value] : storage.items()) j[key] = nlohmann::json(value);
   j["gradients"] = mode_name(dv.gradient_storage());
   j["density_fetch"] = mode_name(dv.density_fetch());
   j["device_type"] = info.type_name();
-  j["preprocess_wall_ms"] = preprocess_wall_ms;
-  j["warmup_wall_ms"] = warmup_wall_ms;
-  j["samples"] = {{"primary", last.primary_samples}, {"shadow", last.shadow_samples}};
+  j["preprocess_wall_ms"] = t.preprocess_wall_ms;
+  j["warmup_wall_ms"] = t.warmup_wall_ms;
+  j["samples"] = {{"primary", t.last.primary_samples}, {"shadow", t.last.shadow_samples}};
   j["samples_per_second"] = samples_per_second;
-  j["reference_frame_ms"] = reference_ms;
-  j["speedup_vs_reference"] = speedup;
-  j["reference_frame_ms_min"] = reference_min_ms;
-  j["speedup_vs_reference_min"] = speedup_min;
-  j["reference_samples"] = reference_samples;
+  j["reference_frame_ms"] = ref.ms;
+  j["speedup_vs_reference"] = ref.speedup;
+  j["reference_frame_ms_min"] = ref.min_ms;
+  j["speedup_vs_reference_min"] = ref.speedup_min;
+  j["reference_samples"] = ref.samples;
   return j;
 }
 
@@ -284,6 +391,97 @@ void print_bench(const nlohmann::json& j) {
     std::printf("reference (1 thread): median %.1f ms, min %.1f ms; speed-up %.2fx (medians), %.2fx (minimums)\n",
                 num(j["reference_frame_ms"]), num(j["reference_frame_ms_min"]), num(j["speedup_vs_reference"]),
                 num(j["speedup_vs_reference_min"]));
+}
+
+std::vector<CheckReference> check_references() {
+  std::vector<CheckReference> out;
+  for (const auto& c : kScenes) {
+    CheckReference r{c.name, c.flags, load_check_scene(c), Image{}};
+    const Scene& sc = r.scene;
+    const auto t0 = Clock::now();
+    reference::ReferenceBackend ref;
+    ref.prepare(sc.volume, sc.settings);
+    r.image = ref.render(sc.settings, sc.camera).rgba;
+    r.ms = ms_since(t0);
+    // A scene that renders nothing would agree everywhere and prove nothing (the CLI test holds
+    // every scene above 2 %; the thin plume covers 5 %). The opacity alone would not do: the
+    // report classifier's is often 0 where it adds colour.
+    size_t covered = 0;
+    for (const auto& px : r.image.pixels) covered += std::max({px.x, px.y, px.z, px.w}) > 2.0f / 255.0f;
+    r.coverage = double(covered) / double(std::max<size_t>(1, r.image.pixels.size()));
+    out.push_back(std::move(r));
+    throw_if_interrupted();
+  }
+  return out;
+}
+
+std::vector<CheckResult> check_device(const cl::DeviceInfo& info, const std::vector<CheckReference>& references) {
+  std::vector<CheckResult> results;
+  try {
+    DeviceBackend device(info);
+    device.renderer().set_progress_threshold(0);
+    for (const CheckReference& c : references) results.push_back(check_on_device(device, c.name, c.scene, c.image));
+  } catch (const Error& e) {
+    if (e.exit_code() == kExitInterrupted) throw;
+    // No context on this device: every scene counts as an error.
+    for (size_t i = results.size(); i < references.size(); ++i) {
+      CheckResult r;
+      r.scene = references[i].name;
+      r.status = "error";
+      r.message = e.what();
+      results.push_back(std::move(r));
+    }
+  }
+  return results;
+}
+
+CheckTally tally(const std::vector<std::vector<CheckResult>>& results) {
+  CheckTally t;
+  for (const auto& device : results)
+    for (const CheckResult& r : device) {
+      ++t.total;
+      if (r.status == "n/a")
+        ++t.not_applicable;
+      else if (r.status == "yes")
+        ++t.agree;
+      else
+        ++t.disagree;
+    }
+  return t;
+}
+
+nlohmann::json check_json(const std::vector<CheckReference>& references, const std::vector<cl::DeviceInfo>& devices,
+                          const std::vector<std::vector<CheckResult>>& results) {
+  nlohmann::json j;
+  j["all_agree"] = tally(results).disagree == 0;
+  j["scenes"] = nlohmann::json::array();
+  for (const CheckReference& c : references)
+    j["scenes"].push_back({{"name", c.name}, {"flags", c.flags}, {"reference_ms", c.ms}, {"reference_coverage", c.coverage}});
+  j["devices"] = nlohmann::json::array();
+  for (size_t d = 0; d < devices.size(); ++d) {
+    const auto& dev = devices[d];
+    nlohmann::json rows = nlohmann::json::array();
+    for (const CheckResult& r : results[d]) {
+      nlohmann::json row = {{"scene", r.scene}, {"within_tolerance", r.status}};
+      if (!r.message.empty()) row["message"] = r.message;
+      if (r.status == "yes" || r.status == "no") {
+        row["max_abs_error"] = r.diff.max_abs_error;
+        row["mean_abs_error"] = r.diff.mean_abs_error;
+        row["frac_over_1_255"] = r.diff.frac_over_1_255;
+        row["tolerance_max_abs"] = r.tolerance.max_abs;
+        row["tolerance_frac_over_1_255"] = r.tolerance.max_frac_over;
+        row["frame_ms"] = r.frame_ms;
+        row["density_fetch"] = r.density_fetch;
+        row["gradients"] = r.gradients;
+      }
+      rows.push_back(row);
+    }
+    j["devices"].push_back({{"platform", dev.platform_name}, {"platform_version", dev.platform_version},
+                            {"device", dev.name}, {"device_version", dev.version},
+                            {"driver_version", dev.driver_version}, {"type", dev.type_name()},
+                            {"results", rows}});
+  }
+  return j;
 }
 
 }  // namespace vr::app

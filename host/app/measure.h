@@ -1,8 +1,10 @@
-// `compare` and `bench` as functions returning their figures under the keys the commands print
-// (compare) or write with --json (bench). The commands print them; the Python module returns
-// them as dicts: one home for each measurement and its key names.
+// `compare`, `bench` and `check` as functions returning their figures under the keys the
+// commands print (compare) or write with --json (bench, check). The commands print them; the
+// Python module returns them as dicts: one home for each measurement and its key names.
 #pragma once
 #include <optional>
+#include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -42,5 +44,40 @@ nlohmann::json bench_scene(const cl::Context& ctx, const Volume& volume, const R
                            nlohmann::json scene_json);
 // `bench`'s table on stdout, from that object.
 void print_bench(const nlohmann::json& j);
+
+// `check`: a fixed set of small scenes (see measure.cpp) that together take every kernel path,
+// each rendered with the reference and then on each device, compared by `compare`'s metrics.
+struct CheckReference {
+  const char* name;
+  const char* flags;  // the scene's render flags as listed (TF: the transfer-function scene)
+  Scene scene;
+  Image image;          // the reference's frame
+  double ms = 0;        // its render time (preparation included)
+  double coverage = 0;  // fraction of pixels the volume shows in (a colour channel or opacity above 2/255)
+};
+// Renders every scene of the set with the reference.
+std::vector<CheckReference> check_references();
+
+struct CheckResult {
+  std::string scene;
+  std::string status;   // "yes", "no", "error", "n/a"
+  std::string message;  // an error's text, or why the scene does not apply
+  ImageDiff diff;
+  Tolerance tolerance;
+  double frame_ms = 0;
+  std::string density_fetch, gradients;
+};
+// Every scene on one device, in the set's order; a device without a context gets an error in
+// every scene. Rethrows only an interruption (Ctrl-C).
+std::vector<CheckResult> check_device(const cl::DeviceInfo& device, const std::vector<CheckReference>& references);
+
+struct CheckTally {
+  size_t total = 0, agree = 0, disagree = 0, not_applicable = 0;  // disagree: "no" and "error"
+};
+CheckTally tally(const std::vector<std::vector<CheckResult>>& results);
+
+// The object `check --json` writes: every scene, and per device its identity and results.
+nlohmann::json check_json(const std::vector<CheckReference>& references, const std::vector<cl::DeviceInfo>& devices,
+                          const std::vector<std::vector<CheckResult>>& results);
 
 }  // namespace vr::app
