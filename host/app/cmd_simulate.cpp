@@ -1,6 +1,6 @@
-// `volrender simulate`: the smoke solver (host/scene/smoke_model.h) on the device or the reference, its
-// density every K steps as numbered gzip NRRD files (NAME_0000.nrrd ...) with the parameters in
-// each header, progress on stderr and the step time on stdout.
+// `volrender simulate`: the smoke solver (host/scene/smoke_model.h) on the device or the
+// reference, its density every K steps as numbered gzip NRRD files (NAME_0000.nrrd ...) with the
+// parameters in each header, progress on stderr and the step time on stdout.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -63,7 +63,9 @@ void check(bool ok, const std::string& message) {
   if (!ok) throw InputError(message);
 }
 
-void run_simulate(SimulateOptions& o) {
+// Refuses options out of range (InputError) before anything is computed; sets params.dims and
+// returns the frame interval (--every, or --steps for the last step only).
+int validate_options(SimulateOptions& o) {
   sim::SmokeParams& p = o.params;
   check(o.dims.size() == 3, "--dims takes X,Y,Z");
   for (int a = 0; a < 3; ++a) check(o.dims[size_t(a)] >= 2 && o.dims[size_t(a)] <= 1024, "--dims: every axis must be 2..1024 cells");
@@ -84,25 +86,62 @@ void run_simulate(SimulateOptions& o) {
   // An output folder that cannot be written fails now, not after the first frame's steps.
   const std::string dir = io::directory_of(o.out);
   check(::access(dir.empty() ? "." : dir.c_str(), W_OK) == 0, o.out + ": cannot write into the folder '" + (dir.empty() ? "." : dir) + "'");
-  const DType dtype = *parse_dtype(o.dtype);
+  return every;
+}
 
-  const bool on_device = !o.device.reference();
+// The solver the options choose: the device's (its context and SmokeSolver) or the reference's
+// state, with the five parts of a step one by one (the order of SmokeSolver::step and
+// reference::smoke::step), so that each can be timed.
+struct Simulation {
   std::unique_ptr<cl::Context> ctx;
-  std::unique_ptr<sim::SmokeSolver> solver;
-  sim::SmokeState state;
+  std::unique_ptr<sim::SmokeSolver> solver;  // null for the reference
+  sim::SmokeState state;                     // the reference's
   std::string where = "reference (scalar C++, 1 thread)";
-  if (on_device) {
-    ctx = std::make_unique<cl::Context>(o.device.select());
-    solver = std::make_unique<sim::SmokeSolver>(*ctx, p);
-    where = ctx->device().name + " (" + ctx->device().platform_name + ")";
-  } else {
-    state = sim::empty_state(p);
-  }
-  install_interrupt_handler();
+  struct Part {
+    const char* name;
+    std::function<void(int step)> run;
+  };
+  std::vector<Part> parts;
 
-  const NrrdKeyValues fixed = {
+  // Waits for the device's queue (a part is timed to its end).
+  void finish() const {
+    if (solver) solver->finish();
+  }
+  std::vector<float> density() const { return solver ? solver->download_density() : state.density; }
+};
+
+std::unique_ptr<Simulation> make_simulation(const DeviceOptions& device, const sim::SmokeParams& p) {
+  auto run = std::make_unique<Simulation>();
+  if (!device.reference()) {
+    run->ctx = std::make_unique<cl::Context>(device.select());
+    run->solver = std::make_unique<sim::SmokeSolver>(*run->ctx, p);
+    run->where = run->ctx->device().name + " (" + run->ctx->device().platform_name + ")";
+  } else {
+    run->state = sim::empty_state(p);
+  }
+  namespace smoke = reference::smoke;
+  sim::SmokeSolver* solver = run->solver.get();
+  sim::SmokeState& state = run->state;
+  // The parameters by value: the parts outlive this call.
+  run->parts = solver ? std::vector<Simulation::Part>{{"emit", [solver](int s) { solver->emit(s); }},
+                                                      {"forces", [solver](int) { solver->add_forces(); }},
+                                                      {"advect_velocity", [solver](int) { solver->advect_velocity(); }},
+                                                      {"project", [solver](int) { solver->project(); }},
+                                                      {"advect_scalars", [solver](int) { solver->advect_scalars(); }}}
+                      : std::vector<Simulation::Part>{{"emit", [&state, p](int s) { smoke::emit(state, p, s); }},
+                                                      {"forces", [&state, p](int) { smoke::add_forces(state, p); }},
+                                                      {"advect_velocity", [&state, p](int) { smoke::advect_velocity(state, p); }},
+                                                      {"project", [&state, p](int) { smoke::project(state, p); }},
+                                                      {"advect_scalars", [&state, p](int) { smoke::advect_scalars(state, p); }}};
+  return run;
+}
+
+// The parameters every frame's header carries.
+NrrdKeyValues header_keys(const SimulateOptions& o, int every, DType dtype) {
+  const sim::SmokeParams& p = o.params;
+  return {
       {"volrender_simulate", std::string("volrender ") + VOLRENDER_VERSION + " simulate, " +
-                                 (on_device ? "opencl" : "reference") + " backend"},
+                                 (o.device.reference() ? "reference" : "opencl") + " backend"},
       {"grid", std::to_string(p.dims.x) + " " + std::to_string(p.dims.y) + " " + std::to_string(p.dims.z) +
                    " cells (MAC grid, cell size 1)"},
       {"dt", number(p.dt)}, {"alpha", number(p.alpha)}, {"beta", number(p.beta)}, {"ambient", number(p.ambient)},
@@ -112,37 +151,29 @@ void run_simulate(SimulateOptions& o) {
       {"emit_noise", number(p.emit_noise)}, {"steps", std::to_string(o.steps)}, {"every", std::to_string(every)},
       {"density", dtype == DType::float32 ? "as stored, 0..1" : std::string("stored / ") + (dtype == DType::uint16 ? "65535" : "255")},
   };
+}
+
+struct StepTimes {
+  std::vector<double> part_seconds;  // per part, summed over the steps
+  double step_seconds = 0;           // all of them
+};
+
+// Every step, each part timed; a frame written every `every` steps; progress on stderr.
+StepTimes run_steps(Simulation& run, const SimulateOptions& o, int every, DType dtype) {
   using clock = std::chrono::steady_clock;
-  double step_seconds = 0;
-  const int frames = o.steps / every;
-  // The five parts of a step one by one (the order of SmokeSolver::step and reference::smoke::step),
-  // each timed to its end (the device's queue finished), so the step time splits by part.
-  struct Part {
-    const char* name;
-    std::function<void(int step)> run;
-  };
-  namespace smoke = reference::smoke;
-  const std::vector<Part> parts =
-      solver ? std::vector<Part>{{"emit", [&](int s) { solver->emit(s); }},
-                                 {"forces", [&](int) { solver->add_forces(); }},
-                                 {"advect_velocity", [&](int) { solver->advect_velocity(); }},
-                                 {"project", [&](int) { solver->project(); }},
-                                 {"advect_scalars", [&](int) { solver->advect_scalars(); }}}
-             : std::vector<Part>{{"emit", [&](int s) { smoke::emit(state, p, s); }},
-                                 {"forces", [&](int) { smoke::add_forces(state, p); }},
-                                 {"advect_velocity", [&](int) { smoke::advect_velocity(state, p); }},
-                                 {"project", [&](int) { smoke::project(state, p); }},
-                                 {"advect_scalars", [&](int) { smoke::advect_scalars(state, p); }}};
-  std::vector<double> part_seconds(parts.size(), 0.0);
+  const sim::SmokeParams& p = o.params;
+  const NrrdKeyValues fixed = header_keys(o, every, dtype);
+  StepTimes t;
+  t.part_seconds.assign(run.parts.size(), 0.0);
   for (int s = 0; s < o.steps; ++s) {
     throw_if_interrupted();
-    for (size_t part = 0; part < parts.size(); ++part) {
+    for (size_t part = 0; part < run.parts.size(); ++part) {
       const auto t0 = clock::now();
-      parts[part].run(s);
-      if (solver) solver->finish();
+      run.parts[part].run(s);
+      run.finish();
       const double seconds = std::chrono::duration<double>(clock::now() - t0).count();
-      part_seconds[part] += seconds;
-      step_seconds += seconds;
+      t.part_seconds[part] += seconds;
+      t.step_seconds += seconds;
     }
     if ((s + 1) % every == 0) {
       const int f = (s + 1) / every - 1;
@@ -150,31 +181,46 @@ void run_simulate(SimulateOptions& o) {
       NrrdKeyValues keys = fixed;
       keys.push_back({"step", std::to_string(s + 1)});
       keys.push_back({"time", number(double(s + 1) * double(p.dt))});
-      const std::vector<float> density = solver ? solver->download_density() : state.density;
-      write_nrrd(path, frame_grid(path, density, p.dims, dtype), true, keys);
+      write_nrrd(path, frame_grid(path, run.density(), p.dims, dtype), true, keys);
     }
     const int width = 40, done = (s + 1) * width / o.steps;
     std::fprintf(stderr, "\rsimulate [%s%s] step %d/%d", std::string(size_t(done), '#').c_str(),
                  std::string(size_t(width - done), '.').c_str(), s + 1, o.steps);
   }
   std::fprintf(stderr, "\n");
-  const double per_step = step_seconds / o.steps;
+  return t;
+}
+
+// stdout: the frames written, the grid, the backend, the last projection's residual and the times.
+void print_summary(Simulation& run, const SimulateOptions& o, int every, const StepTimes& t) {
+  const sim::SmokeParams& p = o.params;
+  const int frames = o.steps / every;
+  const double per_step = t.step_seconds / o.steps;
   std::printf("wrote %d frame%s: %s .. %s\n", frames, frames == 1 ? "" : "s", frame_path(o.out, 0).c_str(),
               frame_path(o.out, frames - 1).c_str());
   std::printf("grid: %dx%dx%d cells, %d steps, dt %s, %d pressure sweeps a step\n", p.dims.x, p.dims.y, p.dims.z, o.steps,
               number(p.dt).c_str(), p.pressure_iterations);
-  std::printf("backend: %s\n", where.c_str());
+  std::printf("backend: %s\n", run.where.c_str());
   // The last projection's residual: what is left of the divergence it drives to 0.
-  const sim::SmokeState last = solver ? solver->download() : std::move(state);
+  const sim::SmokeState last = run.solver ? run.solver->download() : std::move(run.state);
   float max_div = 0;
   for (float d : reference::smoke::divergence(last, p)) max_div = std::max(max_div, std::fabs(d));
   std::printf("max_divergence: %.3g (after the last projection)\n", double(max_div));
   std::printf("step_ms: %.2f\ncells_per_second: %.4g\nsimulation_s: %.2f\n", 1e3 * per_step,
-              double(p.cells()) / per_step, step_seconds);
+              double(p.cells()) / per_step, t.step_seconds);
   std::printf("part_ms:");
-  for (size_t part = 0; part < parts.size(); ++part)
-    std::printf(" %s %.2f", parts[part].name, 1e3 * part_seconds[part] / o.steps);
+  for (size_t part = 0; part < run.parts.size(); ++part)
+    std::printf(" %s %.2f", run.parts[part].name, 1e3 * t.part_seconds[part] / o.steps);
   std::printf("\n");
+}
+
+void run_simulate(SimulateOptions& o) {
+  const int every = validate_options(o);
+  const DType dtype = *parse_dtype(o.dtype);
+  const std::unique_ptr<Simulation> run = make_simulation(o.device, o.params);
+  install_interrupt_handler();
+  const StepTimes t = run_steps(*run, o, every, dtype);
+  print_summary(*run, o, every, t);
 }
 
 }  // namespace
