@@ -53,25 +53,40 @@ std::array<glm::dvec3, 3> parse_vectors(const std::string& what, const std::stri
   return out;
 }
 
-}  // namespace
+// The header's fields (keys lower-case, Teem's alternative spellings folded), the file names of
+// "data file: LIST", and whether a blank line ends it (attached data follows).
+struct NrrdHeader {
+  std::string path;
+  std::map<std::string, std::string> fields;
+  std::vector<std::string> listed;
+  bool blank_line = false;
 
-StoredGrid read_nrrd(const std::string& path, const LoadOptions& options) {
-  io::HeaderReader hdr(path);
+  const std::string* field(const std::string& key) const {
+    const auto it = fields.find(key);
+    return it == fields.end() ? nullptr : &it->second;
+  }
+  const std::string& required(const std::string& key) const {
+    if (const std::string* v = field(key)) return *v;
+    throw InputError(path + ": missing required field '" + key + "'");
+  }
+};
+
+NrrdHeader read_header(const std::string& path, io::HeaderReader& hdr) {
   std::string line;
   if (!hdr.next_line(line) || line.size() != 8 || !io::starts_with(line, "NRRD000") || line[7] < '1' || line[7] > '5')
     throw InputError(path + ": not a NRRD file (the first line must be NRRD0001 to NRRD0005)");
-  std::map<std::string, std::string> fields;
-  std::vector<std::string> listed;  // file names after "data file: LIST"
-  bool in_list = false, blank_line = false;
+  NrrdHeader h;
+  h.path = path;
+  bool in_list = false;
   constexpr long long kMaxHeader = 16 << 20;
   while (hdr.next_line(line)) {
     if (hdr.offset() > kMaxHeader) throw InputError(path + ": header longer than 16 MiB (no blank line before the data?)");
     if (line.empty()) {
-      blank_line = true;
+      h.blank_line = true;
       break;
     }
     if (in_list) {
-      listed.push_back(io::trim(line));
+      h.listed.push_back(io::trim(line));
       continue;
     }
     if (line[0] == '#') continue;
@@ -86,78 +101,99 @@ StoredGrid read_nrrd(const std::string& path, const LoadOptions& options) {
     if (key == "lineskip") key = "line skip";
     if (key == "axismins") key = "axis mins";
     const std::string value = io::trim(line.substr(colon + 2));
-    if (fields.count(key)) throw InputError(path + ": field '" + io::excerpt(key) + "' appears twice");
-    fields[key] = value;
+    if (h.fields.count(key)) throw InputError(path + ": field '" + io::excerpt(key) + "' appears twice");
+    h.fields[key] = value;
     if (key == "data file" && io::parse_data_file_spec(path, value).kind == io::DataFileSpec::Kind::list) in_list = true;
   }
-  auto field = [&](const std::string& key) -> const std::string* {
-    const auto it = fields.find(key);
-    return it == fields.end() ? nullptr : &it->second;
-  };
-  auto required = [&](const std::string& key) -> const std::string& {
-    if (const std::string* v = field(key)) return *v;
-    throw InputError(path + ": missing required field '" + key + "'");
-  };
+  return h;
+}
 
-  StoredGrid g;
-  g.name = path;
-  g.format = "nrrd";
-  const std::string& type_text = required("type");
+// type, dimension (3) and sizes.
+void read_shape(const NrrdHeader& h, const LoadOptions& options, StoredGrid& g) {
+  const std::string& path = h.path;
+  const std::string& type_text = h.required("type");
   const auto type = nrrd_type(type_text);
   if (!type)
     throw InputError(path + ": unsupported type '" + io::excerpt(type_text) +
                      "' (supported: int8, uint8, int16, uint16, int32, uint32, float, double)");
   g.dtype = *type;
-  const long long dimension = io::parse_int(path, "dimension", required("dimension"));
+  const long long dimension = io::parse_int(path, "dimension", h.required("dimension"));
   if (dimension != 3) throw InputError(path + ": dimension " + std::to_string(dimension) + ": only 3D volumes are supported");
-  const auto sizes = io::parse_ints3(path, "sizes", required("sizes"));
+  const auto sizes = io::parse_ints3(path, "sizes", h.required("sizes"));
   checked_voxel_count(path, sizes[0], sizes[1], sizes[2], options.limits);
   g.dims = glm::ivec3(int(sizes[0]), int(sizes[1]), int(sizes[2]));
+}
 
-  io::PayloadSpec payload;
-  payload.what = path;
-  const std::string encoding = io::lower(required("encoding"));
+// encoding and endian (required for multi-byte values unless ASCII).
+void read_encoding(const NrrdHeader& h, DType dtype, io::PayloadSpec& payload) {
+  const std::string& path = h.path;
+  const std::string encoding = io::lower(h.required("encoding"));
   if (encoding == "raw") payload.encoding = io::Encoding::raw;
   else if (encoding == "gzip" || encoding == "gz") payload.encoding = io::Encoding::gzip;
   else if (encoding == "ascii" || encoding == "text" || encoding == "txt") payload.encoding = io::Encoding::ascii;
   else throw InputError(path + ": unsupported encoding '" + io::excerpt(encoding) + "' (supported: raw, gzip, ascii)");
-  if (const std::string* endian = field("endian")) {
+  if (const std::string* endian = h.field("endian")) {
     const std::string e = io::lower(*endian);
     if (e != "little" && e != "big") throw InputError(path + ": endian '" + io::excerpt(*endian) + "' must be little or big");
     payload.big_endian = e == "big";
-  } else if (dtype_size(g.dtype) > 1 && payload.encoding != io::Encoding::ascii) {
-    throw InputError(path + ": missing field 'endian' (needed for " + dtype_name(g.dtype) + " data)");
+  } else if (dtype_size(dtype) > 1 && payload.encoding != io::Encoding::ascii) {
+    throw InputError(path + ": missing field 'endian' (needed for " + dtype_name(dtype) + " data)");
   }
+}
 
-  if (const std::string* sd = field("space dimension")) {
+// space dimension, the spacing (space directions or spacings) and the origin (space origin or
+// axis mins).
+void read_placement(const NrrdHeader& h, StoredGrid& g) {
+  const std::string& path = h.path;
+  if (const std::string* sd = h.field("space dimension")) {
     const long long n = io::parse_int(path, "space dimension", *sd);
     if (n != 3) throw InputError(path + ": space dimension " + std::to_string(n) + ": only 3 is supported");
   }
-  if (const std::string* dirs = field("space directions")) {
+  if (const std::string* dirs = h.field("space directions")) {
     // Orientation is not kept: each axis' spacing is the length of its direction vector.
     const auto v = parse_vectors(path, "space directions", *dirs, 3);
     for (int a = 0; a < 3; ++a) g.spacing[a] = glm::length(v[size_t(a)]);
-  } else if (const std::string* sp = field("spacings")) {
+  } else if (const std::string* sp = h.field("spacings")) {
     const auto s = io::parse_reals3(path, "spacings", *sp);
     g.spacing = glm::dvec3(s[0], s[1], s[2]);
   }
-  if (const std::string* origin = field("space origin")) {
+  if (const std::string* origin = h.field("space origin")) {
     g.origin = parse_vectors(path, "space origin", *origin, 1)[0];
-  } else if (const std::string* mins = field("axis mins")) {
+  } else if (const std::string* mins = h.field("axis mins")) {
     const auto m = io::parse_reals3(path, "axis mins", *mins);
     g.origin = glm::dvec3(m[0], m[1], m[2]);
   }
-  if (const std::string* skip = field("line skip")) payload.line_skip = io::parse_int(path, "line skip", *skip);
-  if (const std::string* skip = field("byte skip")) payload.byte_skip = io::parse_int(path, "byte skip", *skip);
+}
+
+// line skip, byte skip, and the data's files: detached (data file) or after the header.
+void read_data_location(const NrrdHeader& h, const io::HeaderReader& hdr, glm::ivec3 dims, io::PayloadSpec& payload) {
+  const std::string& path = h.path;
+  if (const std::string* skip = h.field("line skip")) payload.line_skip = io::parse_int(path, "line skip", *skip);
+  if (const std::string* skip = h.field("byte skip")) payload.byte_skip = io::parse_int(path, "byte skip", *skip);
   if (payload.line_skip < 0) throw InputError(path + ": line skip " + std::to_string(payload.line_skip) + " must not be negative");
   if (payload.byte_skip < -1) throw InputError(path + ": byte skip " + std::to_string(payload.byte_skip) + " must be -1 or more");
-
-  if (const std::string* data_file = field("data file")) {
-    payload.files = io::resolve_data_files(path, io::parse_data_file_spec(path, *data_file), listed, g.dims);
+  if (const std::string* data_file = h.field("data file")) {
+    payload.files = io::resolve_data_files(path, io::parse_data_file_spec(path, *data_file), h.listed, dims);
   } else {
-    if (!blank_line) throw InputError(path + ": no data: the header names no 'data file' and has no blank line before attached data");
+    if (!h.blank_line) throw InputError(path + ": no data: the header names no 'data file' and has no blank line before attached data");
     payload.files.push_back({path, hdr.offset()});
   }
+}
+
+}  // namespace
+
+StoredGrid read_nrrd(const std::string& path, const LoadOptions& options) {
+  io::HeaderReader hdr(path);
+  const NrrdHeader h = read_header(path, hdr);
+  StoredGrid g;
+  g.name = path;
+  g.format = "nrrd";
+  read_shape(h, options, g);
+  io::PayloadSpec payload;
+  payload.what = path;
+  read_encoding(h, g.dtype, payload);
+  read_placement(h, g);
+  read_data_location(h, hdr, g.dims, payload);
   io::read_payload(payload, g, options.region);
   return g;
 }
