@@ -63,15 +63,18 @@ void check(bool ok, const std::string& message) {
   if (!ok) throw InputError(message);
 }
 
-// Refuses options out of range (InputError) before anything is computed; sets params.dims and
-// returns the frame interval (--every, or --steps for the last step only).
-int validate_options(SimulateOptions& o) {
-  sim::SmokeParams& p = o.params;
+// The grid and the frame interval: sets params.dims and returns the interval (--every, or
+// --steps for the last step only).
+int check_grid_and_steps(SimulateOptions& o) {
   check(o.dims.size() == 3, "--dims takes X,Y,Z");
   for (int a = 0; a < 3; ++a) check(o.dims[size_t(a)] >= 2 && o.dims[size_t(a)] <= 1024, "--dims: every axis must be 2..1024 cells");
-  p.dims = glm::ivec3(o.dims[0], o.dims[1], o.dims[2]);
+  o.params.dims = glm::ivec3(o.dims[0], o.dims[1], o.dims[2]);
   const int every = o.every == 0 ? o.steps : o.every;
   check(o.steps % every == 0, "--steps " + std::to_string(o.steps) + " is not a multiple of --every " + std::to_string(every));
+  return every;
+}
+
+void check_physics(const sim::SmokeParams& p) {
   check(std::isfinite(p.dt) && p.dt > 0 && p.dt <= 100, "--dt must be in (0, 100]");
   for (const auto& [name, value] : {std::pair<const char*, float>{"--alpha", p.alpha}, {"--beta", p.beta}, {"--ambient", p.ambient},
                                     {"--vorticity", p.vorticity}, {"--emit-inflow", p.emit_inflow},
@@ -81,11 +84,22 @@ int validate_options(SimulateOptions& o) {
   check(std::isfinite(p.emit_radius) && p.emit_radius > 0, "--emit-radius must be positive");
   check(std::isfinite(p.emit_height) && p.emit_height > 0 && p.emit_height <= float(p.dims.y), "--emit-height must be in (0, ny]");
   check(std::isfinite(p.emit_noise) && p.emit_noise >= 0 && p.emit_noise <= 2, "--emit-noise must be in [0, 2]");
-  const std::string ext = o.out.size() > 5 ? io::lower(o.out.substr(o.out.size() - 5)) : "";
-  check(ext == ".nrrd", o.out + ": simulate writes gzip NRRD: the output must end in .nrrd");
+}
+
+void check_output(const std::string& out) {
+  const std::string ext = out.size() > 5 ? io::lower(out.substr(out.size() - 5)) : "";
+  check(ext == ".nrrd", out + ": simulate writes gzip NRRD: the output must end in .nrrd");
   // An output folder that cannot be written fails now, not after the first frame's steps.
-  const std::string dir = io::directory_of(o.out);
-  check(::access(dir.empty() ? "." : dir.c_str(), W_OK) == 0, o.out + ": cannot write into the folder '" + (dir.empty() ? "." : dir) + "'");
+  const std::string dir = io::directory_of(out);
+  check(::access(dir.empty() ? "." : dir.c_str(), W_OK) == 0, out + ": cannot write into the folder '" + (dir.empty() ? "." : dir) + "'");
+}
+
+// Refuses options out of range (InputError) before anything is computed, in the order of the
+// checks above; returns the frame interval.
+int validate_options(SimulateOptions& o) {
+  const int every = check_grid_and_steps(o);
+  check_physics(o.params);
+  check_output(o.out);
   return every;
 }
 

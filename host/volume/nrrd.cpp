@@ -71,6 +71,22 @@ struct NrrdHeader {
   }
 };
 
+// A "field: value" line into h.fields; its key, or nullptr for a "key:=value" pair (not a field).
+const std::string* add_field(NrrdHeader& h, const std::string& line, int line_number) {
+  const size_t kv = line.find(":="), colon = line.find(": ");
+  if (kv != std::string::npos && (colon == std::string::npos || kv < colon)) return nullptr;  // key/value pair
+  if (colon == std::string::npos)
+    throw InputError(h.path + ": header line " + std::to_string(line_number) + ": expected 'field: value', got '" + io::excerpt(line) + "'");
+  std::string key = io::lower(io::trim(line.substr(0, colon)));
+  // Teem accepts both spellings.
+  static const std::map<std::string, std::string> spellings = {
+      {"datafile", "data file"}, {"byteskip", "byte skip"}, {"lineskip", "line skip"}, {"axismins", "axis mins"}};
+  if (const auto it = spellings.find(key); it != spellings.end()) key = it->second;
+  if (h.fields.count(key)) throw InputError(h.path + ": field '" + io::excerpt(key) + "' appears twice");
+  const auto added = h.fields.emplace(key, io::trim(line.substr(colon + 2))).first;
+  return &added->first;
+}
+
 NrrdHeader read_header(const std::string& path, io::HeaderReader& hdr) {
   std::string line;
   if (!hdr.next_line(line) || line.size() != 8 || !io::starts_with(line, "NRRD000") || line[7] < '1' || line[7] > '5')
@@ -90,20 +106,9 @@ NrrdHeader read_header(const std::string& path, io::HeaderReader& hdr) {
       continue;
     }
     if (line[0] == '#') continue;
-    const size_t kv = line.find(":="), colon = line.find(": ");
-    if (kv != std::string::npos && (colon == std::string::npos || kv < colon)) continue;  // key/value pair
-    if (colon == std::string::npos)
-      throw InputError(path + ": header line " + std::to_string(hdr.line_number()) + ": expected 'field: value', got '" + io::excerpt(line) + "'");
-    std::string key = io::lower(io::trim(line.substr(0, colon)));
-    // Teem accepts both spellings.
-    if (key == "datafile") key = "data file";
-    if (key == "byteskip") key = "byte skip";
-    if (key == "lineskip") key = "line skip";
-    if (key == "axismins") key = "axis mins";
-    const std::string value = io::trim(line.substr(colon + 2));
-    if (h.fields.count(key)) throw InputError(path + ": field '" + io::excerpt(key) + "' appears twice");
-    h.fields[key] = value;
-    if (key == "data file" && io::parse_data_file_spec(path, value).kind == io::DataFileSpec::Kind::list) in_list = true;
+    const std::string* key = add_field(h, line, hdr.line_number());
+    if (key && *key == "data file" && io::parse_data_file_spec(path, h.fields[*key]).kind == io::DataFileSpec::Kind::list)
+      in_list = true;
   }
   return h;
 }

@@ -3,6 +3,7 @@
 // POINT_DATA SCALARS array. Other arrays before it (cell data, vectors, fields...) are skipped
 // by their declared sizes; whatever follows it is never read.
 #include <cctype>
+#include <map>
 
 #include "util/error.h"
 #include "volume/formats.h"
@@ -30,6 +31,14 @@ VtkType vtk_type(const std::string& text) {
   if (t == "long" || t == "unsigned_long" || t == "vtktypeint64" || t == "vtktypeuint64" || t == "vtkidtype")
     return {8, std::nullopt};  // skippable, not loadable
   return {};
+}
+
+// Values per tuple of the attribute arrays declared "KW NAME TYPE"; 0 for any other keyword.
+long long attribute_width(const std::string& kw) {
+  static const std::map<std::string, long long> widths = {{"VECTORS", 3},  {"NORMALS", 3},    {"TENSORS", 9},
+                                                          {"TENSORS6", 6}, {"GLOBAL_IDS", 1}, {"PEDIGREE_IDS", 1}};
+  const auto it = widths.find(kw);
+  return it == widths.end() ? 0 : it->second;
 }
 
 std::string upper(std::string s) {
@@ -141,11 +150,9 @@ class VtkParser {
   // Any other array (or METADATA block) before the scalars, skipped by its declared size; an
   // unknown keyword fails.
   void skip_array(const std::string& kw) {
-    if (kw == "VECTORS" || kw == "NORMALS" || kw == "TENSORS" || kw == "TENSORS6" || kw == "GLOBAL_IDS" ||
-        kw == "PEDIGREE_IDS") {
+    if (const long long per = attribute_width(kw)) {
       need(3);
       in_section(section_count_, kw);
-      const long long per = kw == "TENSORS" ? 9 : kw == "TENSORS6" ? 6 : (kw == "VECTORS" || kw == "NORMALS") ? 3 : 1;
       skip_values(section_count_ * per, known_type(tok_[2]).size);
     } else if (kw == "TEXTURE_COORDINATES") {
       need(4);
