@@ -27,7 +27,7 @@ find_path(STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)  # montage's P
 find_package(PNG REQUIRED)          # PNG output, 8 and 16 bits (libpng-dev)
 find_package(OpenEXR 3 REQUIRED)    # EXR output with depth (libopenexr-dev)
 # OpenVDB and NanoVDB (Debian's libopenvdb-dev / libnanovdb-dev 10.0): .vdb/.nvdb input and .vdb
-# output, all in host/volume/vdb.cpp. Debian ships FindOpenVDB.cmake in its own folder.
+# output, all in host/volume/vdb/. Debian ships FindOpenVDB.cmake in its own folder.
 list(APPEND CMAKE_MODULE_PATH /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB /usr/lib/cmake/OpenVDB)
 find_package(OpenVDB REQUIRED COMPONENTS openvdb nanovdb)
 
@@ -60,11 +60,12 @@ add_custom_command(
   VERBATIM)
 
 # Libraries, each depending only on those below it (docs/code-map.md):
-#   vr_app (app/) -> vr_device (cl/, render/, sim/, embedded kernels) and vr_reference (reference/)
+#   vr_app (app/) -> vr_device (cl/, render/, sim/, embedded kernels), vr_reference (reference/)
+#   and vr_distribute (distribute/: the k-d split of sort-last bricks, no MPI)
 #   -> vr_scene (scene/) -> vr_base (volume/, image/, util/, the embedded default scene).
-# vr_scene and vr_reference find a poisoned CL/ folder first on their include path, so a stray
-# OpenCL header there fails the build: the reference cannot share code with the device path
-# through the OpenCL layer. vr_core is all of it, for the executable, the tests and the fuzzers.
+# vr_scene, vr_reference and vr_distribute find a poisoned CL/ folder first on their include
+# path, so a stray OpenCL header there fails the build: the reference cannot share code with the
+# device path through the OpenCL layer. vr_core is all of it, for the executable, the tests and the fuzzers.
 function(vr_folder_sources out)
   set(files)
   foreach(folder ${ARGN})
@@ -84,16 +85,18 @@ endfunction()
 find_package(Threads REQUIRED)
 
 vr_folder_sources(VR_BASE_SOURCES volume image util)
-# OpenVDB's headers, compile definitions and include paths reach vdb.cpp only (its own object
-# library inside vr_base), so the rest compiles as it would without OpenVDB.
-list(FILTER VR_BASE_SOURCES EXCLUDE REGEX "/host/volume/vdb\\.cpp$")
-add_library(vr_vdb OBJECT host/volume/vdb.cpp)
+# OpenVDB's headers, compile definitions and include paths reach host/volume/vdb/ only (its own
+# object library inside vr_base), so the rest compiles as it would without OpenVDB.
+file(GLOB VR_VDB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/volume/vdb/*.cpp)
+add_library(vr_vdb OBJECT ${VR_VDB_SOURCES})
 # Part of vr_base, which the Python module links into a shared object: position-independent too.
 set_target_properties(vr_vdb PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(vr_vdb PRIVATE ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR})
 target_link_libraries(vr_vdb PRIVATE OpenVDB::openvdb OpenVDB::nanovdb glm::glm ZLIB::ZLIB)
 target_compile_options(vr_vdb PRIVATE ${VR_WARNINGS})
-target_compile_definitions(vr_vdb PRIVATE GLM_FORCE_XYZW_ONLY)
+# NANOVDB_USE_ZIP: zlib is linked anyway; NanoVDB's io reads zip-compressed grids then (one
+# definition for every file of the folder, so they all see the same NanoVDB).
+target_compile_definitions(vr_vdb PRIVATE GLM_FORCE_XYZW_ONLY NANOVDB_USE_ZIP=1)
 vr_library(vr_base ${VR_BASE_SOURCES} ${VR_EMBEDDED_SCENE} $<TARGET_OBJECTS:vr_vdb>)
 target_include_directories(vr_base SYSTEM PUBLIC ${STB_INCLUDE_DIR})
 target_link_libraries(vr_base PUBLIC glm::glm nlohmann_json::nlohmann_json ZLIB::ZLIB Threads::Threads PNG::PNG OpenEXR::OpenEXR)
@@ -110,13 +113,18 @@ vr_library(vr_reference ${VR_REFERENCE_SOURCES})
 target_include_directories(vr_reference BEFORE PRIVATE ${VR_NO_OPENCL_INCLUDE})
 target_link_libraries(vr_reference PUBLIC vr_scene)
 
+vr_folder_sources(VR_DISTRIBUTE_SOURCES distribute)
+vr_library(vr_distribute ${VR_DISTRIBUTE_SOURCES})
+target_include_directories(vr_distribute BEFORE PRIVATE ${VR_NO_OPENCL_INCLUDE})
+target_link_libraries(vr_distribute PUBLIC vr_scene)
+
 vr_folder_sources(VR_DEVICE_SOURCES cl render sim)
 vr_library(vr_device ${VR_DEVICE_SOURCES} ${VR_EMBEDDED})
 target_link_libraries(vr_device PUBLIC vr_scene OpenCL::OpenCL PkgConfig::NETTLE)
 
 vr_folder_sources(VR_APP_SOURCES app)
 vr_library(vr_app ${VR_APP_SOURCES})
-target_link_libraries(vr_app PUBLIC vr_device vr_reference CLI11::CLI11)
+target_link_libraries(vr_app PUBLIC vr_device vr_reference vr_distribute CLI11::CLI11)
 
 add_library(vr_core INTERFACE)
 target_link_libraries(vr_core INTERFACE vr_app)
