@@ -1,5 +1,5 @@
 // volrender: command-line entry point. run_command_line (app/run.h) maps every failure to a single
-// line on stderr and a documented exit code (README "Exit codes"); kernel build errors add their log.
+// line on stderr and a documented exit code (docs/usage.md "Exit codes"); kernel build errors add their log.
 #include <cstdio>
 
 #include <CLI/CLI.hpp>

@@ -17,7 +17,8 @@
 #define VR_PREINT_ARG
 #endif
 
-/* Sub-steps of a partial segment (preintegrated_segment). */
+/* A partial segment's sub-steps (preintegrated_segment): one per 1/64 of density it spans, at
+ * most this many; a constant segment is one slab, exact. */
 #ifndef VR_PREINT_PARTIAL_STEPS
 #define VR_PREINT_PARTIAL_STEPS 16
 #endif
@@ -26,9 +27,9 @@
  * s_back, of length ratio x dt: for a whole step (ratio 1) the table's entry interpolated
  * bilinearly (densities clamped to [0, 1], NaN -> 0, as tf_lookup does). A partial segment at an
  * end of the ray (ratio < 1, at most two a ray) is not in the table, which holds segments of
- * length dt: it is integrated here along its ramp in VR_PREINT_PARTIAL_STEPS constant slabs from
- * the 1-D table `lut` (opacity corrected for dt, so a slab of length h takes
- * 1 - (1 - a)^(h / dt)). */
+ * length dt: it is integrated here along its ramp in up to VR_PREINT_PARTIAL_STEPS constant slabs
+ * from the 1-D table `lut` (opacity corrected for dt, so a slab of length h takes
+ * 1 - (1 - a)^(h / dt)); most end segments span little density, and pow is the cost here. */
 inline float4 preintegrated_segment(__global const float4* table, __global const float4* lut, int lut_size,
                                     float s_front, float s_back, float ratio) {
   const float last = (float)(VR_PREINT_SIZE - 1);
@@ -40,11 +41,12 @@ inline float4 preintegrated_segment(__global const float4* table, __global const
   const float4 c = lerp4(lerp4(e[0], e[1], fx), lerp4(e[VR_PREINT_SIZE], e[VR_PREINT_SIZE + 1], fx), y - (float)k);
   if (ratio == 1.0f) return c;
   if (!(ratio > 0.0f)) return (float4)(0.0f);
-  const float exponent = ratio * (1.0f / (float)VR_PREINT_PARTIAL_STEPS);
+  const int steps = clamp((int)ceil(fabs(s_back - s_front) * 64.0f), 1, VR_PREINT_PARTIAL_STEPS);
+  const float exponent = ratio / (float)steps;
   float3 C = (float3)(0.0f);
   float T = 1.0f;
-  for (int s = 0; s < VR_PREINT_PARTIAL_STEPS; ++s) {
-    const float4 tf = tf_lookup(lut, lut_size, lerp(s_front, s_back, ((float)s + 0.5f) * (1.0f / (float)VR_PREINT_PARTIAL_STEPS)));
+  for (int s = 0; s < steps; ++s) {
+    const float4 tf = tf_lookup(lut, lut_size, lerp(s_front, s_back, ((float)s + 0.5f) / (float)steps));
     const float a = tf.w > 0.0f ? 1.0f - pow(1.0f - fmin(tf.w, 1.0f), exponent) : 0.0f;
     C += (T * a) * tf.xyz;
     T *= 1.0f - a;

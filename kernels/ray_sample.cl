@@ -41,7 +41,7 @@
 #define VR_MODE_GRADIENTS VR_GRADIENTS_STORED
 #endif
 /* 1: also write each pixel's depth (the ray parameter t of the sample the blend mode picks,
- * +inf where none: README "Conventions") into `depth_out`. Compiled in only when asked for. */
+ * +inf where none: docs/conventions.md) into `depth_out`. Compiled in only when asked for. */
 #ifndef VR_MODE_DEPTH
 #define VR_MODE_DEPTH 0
 #endif

@@ -217,8 +217,8 @@ mutant preint-front-back march_composite.cl "[preint]" \
   'const float4 seg = preintegrated_segment(preint_table, lut, P->tf_size, rho_b, rho_a, ratio);' \
   "forward segments looked up back to front"
 mutant preint-partial preintegrate.cl "[preint]" \
-  'const float exponent = ratio * (1.0f / (float)VR_PREINT_PARTIAL_STEPS);' \
-  'const float exponent = 1.0f / (float)VR_PREINT_PARTIAL_STEPS;' \
+  'const float exponent = ratio / (float)steps;' \
+  'const float exponent = 1.0f / (float)steps;' \
   "a partial end segment integrated as a whole step"
 mutant preint-bilinear preintegrate.cl "[preint]" \
   'e[VR_PREINT_SIZE + 1], fx), y - (float)k);' \

@@ -8,16 +8,19 @@
 # 128 plume. Writes OUT_DIR/quality.json, OUT_DIR/quality.svg (RMSE against frame time) and
 # prints a table; the goal (docs/performance.md): pre-integrated at 4dt no worse than
 # post-classified at dt, in at most 0.4x its frame time.
-#   scripts/quality.sh OUT_DIR [--size PIXELS] [--rounds R] [--scenes a,b,...]
+#   scripts/quality.sh OUT_DIR [--size PIXELS] [--bench-size PIXELS] [--rounds R] [--scenes a,b,...]
+# --size: the frames compared (default 128); --bench-size: the timed frames (default 512, where a
+# frame's fixed costs do not hide the sampling's).
 # Environment: VOLRENDER (default build/volrender).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 out=${1:?usage: scripts/quality.sh OUT_DIR [--size PIXELS] [--rounds R] [--scenes iron,carotid,peer]}
 shift
-size=128 rounds=3 only=iron,carotid,peer
+size=128 bench_size=512 rounds=3 only=iron,carotid,peer
 while (($#)); do
   case $1 in
     --size) size=$2; shift 2 ;;
+    --bench-size) bench_size=$2; shift 2 ;;
     --rounds) rounds=$2; shift 2 ;;
     --scenes) only=$2; shift 2 ;;
     *) echo "quality.sh: unknown option $1" >&2; exit 2 ;;
@@ -41,16 +44,16 @@ for entry in "${scenes[@]}"; do
   IFS='|' read -r name dt flags <<<"$entry"
   [[ ",$only," == *",$name,"* ]] || continue
   read -r -a f <<<"$flags"
-  f+=(--width "$size" --height "$size")
+  shot=(--width "$size" --height "$size")
   echo "quality.sh: $name: ground truth (reference, dt $dt/16)"
   truth_dt=$(awk -v d="$dt" 'BEGIN { printf "%.9g", d / 16 }')
-  "$vr" render "${f[@]}" --backend reference --dt "$truth_dt" --out "$out/$name.truth.pfm"
+  "$vr" render "${f[@]}" "${shot[@]}" --backend reference --dt "$truth_dt" --out "$out/$name.truth.pfm"
   for m in "${steps[@]}"; do
     step=$(awk -v d="$dt" -v m="$m" 'BEGIN { printf "%.9g", d * m }')
     for mode in post pre; do
       extra=()
       [[ $mode == pre ]] && extra=(--preintegrate)
-      "$vr" render "${f[@]}" --dt "$step" "${extra[@]}" --out "$out/$name.$mode.$m.pfm"
+      "$vr" render "${f[@]}" "${shot[@]}" --dt "$step" "${extra[@]}" --out "$out/$name.$mode.$m.pfm"
     done
   done
   # Frame times: every (mode, step) once a round, rounds alternating, the minimum kept.
@@ -60,7 +63,8 @@ for entry in "${scenes[@]}"; do
       for mode in post pre; do
         extra=()
         [[ $mode == pre ]] && extra=(--preintegrate)
-        "$vr" bench "${f[@]}" --dt "$step" "${extra[@]}" --no-reference --runs 5 --warmup 1 \
+        "$vr" bench "${f[@]}" --width "$bench_size" --height "$bench_size" --dt "$step" "${extra[@]}" \
+          --no-reference --runs 5 --warmup 1 \
           --json "$out/$name.$mode.$m.bench$r.json" >/dev/null
       done
     done

@@ -13,7 +13,7 @@ passes=" ${VOLRENDER_PASSES:-release platforms python asan oclgrind fuzz} "
 "$root/scripts/build.sh"
 export POCL_CACHE_DIR=${POCL_CACHE_DIR:-$root/build/pocl-cache}
 # Mesa's rusticl shows its llvmpipe (CPU) device only when asked for; PoCL stays the default
-# device where both are CPUs (README "Portability"), and each pass pins its platform.
+# device where both are CPUs (docs/portability.md), and each pass pins its platform.
 export RUSTICL_ENABLE=${RUSTICL_ENABLE:-llvmpipe}
 pocl="Portable Computing Language"
 echo "== OpenCL devices"

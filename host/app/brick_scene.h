@@ -1,4 +1,4 @@
-// Sort-last bricks (volrender-mpi --distribute bricks, README "MPI"), the part that needs no MPI:
+// Sort-last bricks (volrender-mpi --distribute bricks, docs/mpi.md), the part that needs no MPI:
 // each process reads, prepares and renders only its brick of a --volume file (plus ghost
 // layers, distribute/kd_bricks.h); the RenderGroup's collective steps (app/render_group.h) give the
 // whole volume's value window and largest gradient norm and combine the frames' layers.

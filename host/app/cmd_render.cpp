@@ -128,7 +128,7 @@ void render_frames(const SceneArgs& a, const Volume& first, RenderSettings s, co
   if (video) video->finish();
 }
 
-// --distribute bricks (volrender-mpi, README "MPI"): app/brick_scene.h prepares this process's
+// --distribute bricks (volrender-mpi, docs/mpi.md): app/brick_scene.h prepares this process's
 // brick; process 0 writes each combined frame.
 void render_bricks(const SceneArgs& a, RenderGroup& group) {
   const bool turntable = a.run.frames > 0;

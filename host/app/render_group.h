@@ -31,7 +31,7 @@ class RenderGroup {
   // The --distribute mode the group was asked for; throws InputError for one it cannot do.
   virtual void check_mode() const {}
 
-  // Sort-last bricks (volrender-mpi --distribute bricks, README "MPI"): every process renders
+  // Sort-last bricks (volrender-mpi --distribute bricks, docs/mpi.md): every process renders
   // its brick of each frame (distribute/kd_bricks.h) and the layers are combined on process 0.
   virtual bool bricks() const { return false; }
   // Further agreement points after inputs_checked(), for work that may fail on one process

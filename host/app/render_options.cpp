@@ -1,4 +1,4 @@
-// Definitions of the render flags; names and defaults are the interface (README "render").
+// Definitions of the render flags; names and defaults are the interface (docs/usage.md "Render flags").
 #include "app/render_options.h"
 
 #include <cctype>
@@ -236,7 +236,7 @@ void add_render_run_options(CLI::App& cmd, RenderRunOptions& a) {
       ->excludes(cmd.get_option("--frames"));
 }
 
-// On raw premultiplied RGBA (README "Accuracy"). Trilinear: the same samples on both sides, so
+// On raw premultiplied RGBA (docs/accuracy.md). Trilinear: the same samples on both sides, so
 // only float rounding differs (measured ~3e-6 on PoCL); no channel may be off by more than 1/255,
 // the 8-bit display step. Nearest: a sample exactly between two voxels may round to either, so
 // the difference is unbounded on a few pixels: bound their fraction (0.5 %) and the mean error

@@ -64,7 +64,7 @@ struct RenderRunOptions {
   std::vector<std::string> sequence;  // a time series, one frame per file
 };
 void add_render_run_options(CLI::App& cmd, RenderRunOptions& opt);
-// The default device-vs-reference tolerance for a scene's modes (README "Accuracy"), shared by
+// The default device-vs-reference tolerance for a scene's modes (docs/accuracy.md), shared by
 // `compare` and `check`. `gpu_sampler`: trilinear densities came from a GPU's texture filter,
 // which may quantise weights to 8 bits: 4/255, the bound the test suite holds GPUs to (`check`).
 Tolerance compare_tolerance(const RenderSettings& settings, bool gpu_sampler = false);

@@ -1,4 +1,4 @@
-// Sort-last bricks (volrender-mpi --distribute bricks, README "MPI"): the k-d split of a voxel
+// Sort-last bricks (volrender-mpi --distribute bricks, docs/mpi.md): the k-d split of a voxel
 // grid into P bricks for any P, the region each brick reads (its ghost layers included), the part
 // of world space it owns, and the visibility order of the bricks for a camera.
 //

@@ -32,7 +32,7 @@ bool within(const ImageDiff& d, const Tolerance& t);
 
 // Nearest-neighbour interpolation, device against reference: a sample exactly between two voxels
 // may round to either side, so a few pixels may differ by any amount. At most this fraction of
-// pixels off by more than 1/255, and this mean error over all channels (README "Accuracy").
+// pixels off by more than 1/255, and this mean error over all channels (docs/accuracy.md).
 inline constexpr double kNearestMaxFracOver = 0.005;
 inline constexpr double kNearestMaxMean = 0.5 / 255.0;
 

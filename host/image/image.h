@@ -14,7 +14,7 @@ struct Image {
   int width = 0, height = 0;
   std::vector<glm::vec4> pixels;  // row 0 at the top; rgb = premultiplied colour, a = opacity
   // Per pixel, when the render was asked for it (RenderSettings::depth), else empty: distance
-  // along the ray in world units, +inf where nothing (README "Conventions").
+  // along the ray in world units, +inf where nothing (docs/conventions.md).
   std::vector<float> depth;
   Image() = default;
   Image(int w, int h) : width(w), height(h), pixels(size_t(w) * size_t(h), glm::vec4(0.0f)) {}

@@ -1,4 +1,4 @@
-// volrender-mpi: `volrender render` on every rank of an MPI job (README "MPI"). The only code that
+// volrender-mpi: `volrender render` on every rank of an MPI job (docs/mpi.md). The only code that
 // includes mpi.h is here in host/mpi/; the command line is volrender's own (app/cmd_render.cpp)
 // plus --distribute.
 #include <algorithm>

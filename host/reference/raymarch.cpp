@@ -53,7 +53,7 @@ bool inside(glm::vec3 lo, glm::vec3 hi, glm::vec3 q) {
   return q.x >= lo.x && q.y >= lo.y && q.z >= lo.z && q.x <= hi.x && q.y <= hi.y && q.z <= hi.z;
 }
 
-// The volume's box cut by every --clip slab (README "Cameras, clipping, jitter").
+// The volume's box cut by every --clip slab (docs/conventions.md "Cameras, clipping, jitter").
 void clipped(const SampledVolume& v, const RenderSettings& s, glm::vec3& lo, glm::vec3& hi) {
   lo = v.volume.box_min();
   hi = v.volume.box_max();
@@ -318,7 +318,7 @@ float jitter_offset(uint32_t px, uint32_t py, uint32_t frame) {
 }
 
 void primary_ray(const Camera& camera, int px, int py, glm::vec3& o, glm::vec3& d) {
-  // README "Camera": f = normalize(C - P), r = normalize(f x U), u = r x f.
+  // docs/conventions.md "Camera": f = normalize(C - P), r = normalize(f x U), u = r x f.
   const glm::vec3 forward = glm::normalize(camera.look_at - camera.position);
   const glm::vec3 right = glm::normalize(glm::cross(forward, camera.up));
   const glm::vec3 up = glm::cross(right, forward);

@@ -18,7 +18,7 @@ namespace vr {
 
 struct BrickLayout;  // render/bricks.h
 
-// Orthonormal basis (forward, right, up) of the camera convention (scene/camera.h, README "Camera").
+// Orthonormal basis (forward, right, up) of the camera convention (scene/camera.h, docs/conventions.md "Camera").
 struct CameraBasis {
   glm::vec3 forward, right, up;
 };

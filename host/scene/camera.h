@@ -1,4 +1,4 @@
-// The pinhole camera (the convention is part of the interface, see README "Camera"):
+// The pinhole camera (the convention is part of the interface, see docs/conventions.md "Camera"):
 // position P, look-at C, up U, vertical field of view, image W x H.
 //   f = normalize(C - P), r = normalize(f x U), u = r x f
 //   pixel (px,py), row 0 at the top, through its centre:

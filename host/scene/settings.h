@@ -77,7 +77,7 @@ struct RenderSettings {
   bool jitter = false;
   int frame_index = 0;
   std::vector<ClipRange> clips;
-  // A depth per pixel as well (Image::depth, README "Conventions"); compositing takes the first
+  // A depth per pixel as well (Image::depth, docs/conventions.md); compositing takes the first
   // sample where the accumulated opacity reaches depth_threshold.
   bool depth = false;
   float depth_threshold = 0.5f;

@@ -1,5 +1,5 @@
 // Error types that carry an exit code, so main() can map every failure to one documented
-// status and one line on stderr. See README "Exit codes".
+// status and one line on stderr. See docs/usage.md "Exit codes".
 #pragma once
 #include <stdexcept>
 #include <string>

@@ -291,7 +291,7 @@ void read_payload(const PayloadSpec& spec, StoredGrid& grid, const RegionChooser
   }
   if (spec.encoding != Encoding::ascii && spec.big_endian == host_is_little_endian())
     swap_bytes(grid.bytes.data(), count, esize);
-  // Several data files or text: read whole, then cropped (README "MPI").
+  // Several data files or text: read whole, then cropped (docs/mpi.md).
   if (box) grid = crop(grid, *box);
 }
 
