@@ -498,7 +498,8 @@ PYBIND11_MODULE(_volrender, m) {
       .def_property_readonly("last_times", [](const PyRenderer& r) {
         const vr::FrameTimes t = r.session->last_times();
         return py::dict("upload_ms"_a = t.upload_ms, "light_volume_ms"_a = t.light_volume_ms,
-                        "leap_codes_ms"_a = t.leap_codes_ms, "kernel_ms"_a = t.kernel_ms, "readback_ms"_a = t.readback_ms,
+                        "leap_codes_ms"_a = t.leap_codes_ms, "preintegration_ms"_a = t.preintegration_ms,
+                        "kernel_ms"_a = t.kernel_ms, "readback_ms"_a = t.readback_ms,
                         "tiles"_a = t.tiles, "primary_samples"_a = t.primary_samples, "shadow_samples"_a = t.shadow_samples);
       });
 

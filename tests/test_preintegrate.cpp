@@ -9,6 +9,7 @@
 #include <string>
 
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include "device_fixture.h"
 #include "image/compare.h"
@@ -242,7 +243,7 @@ TEST_CASE("pre-integrated segments of noise through a two-colour TF: front and b
   }
 }
 
-TEST_CASE("--preintegrate outside tf + composite is refused with one line", "[cli][preint]") {
+TEST_CASE("pre-integration outside tf + composite is refused with one line", "[cli][preint]") {
   const std::string tf = " --colormap viridis --opacity-points 0:0,1:1";
   for (const char* flags : {"", " --blend mip", " --blend isosurface", " --blend average"}) {
     const bool with_tf = std::string(flags).find("--blend") != std::string::npos;
@@ -254,4 +255,21 @@ TEST_CASE("--preintegrate outside tf + composite is refused with one line", "[cl
     CHECK(line_count(r.err) == 1);
     CHECK(r.err.find("--preintegrate needs --classifier tf with --blend composite") != std::string::npos);
   }
+}
+
+TEST_CASE("bench reports the pre-integration table's build, and only with --preintegrate", "[device][cli][preint]") {
+  const vr::test::TempDir dir;
+  const std::string json = (dir.path / "b.json").string();
+  const std::string scene = "bench --procedural marschner-lobb:16 --width 16 --height 16 --runs 1 --warmup 1 "
+                            "--no-reference --colormap magma --opacity-points 0:0,0.5:0.8,1:0 --json " + json;
+  auto r = run_volrender(scene + " --preintegrate");
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.out.find("pre-integration table") != std::string::npos);
+  auto j = nlohmann::json::parse(vr::test::read_text(json));
+  CHECK(j["kernels"]["preintegration_host_ms"].get<double>() > 0.0);  // built once, by the warm-up frame
+  r = run_volrender(scene);
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.out.find("pre-integration table") == std::string::npos);
+  j = nlohmann::json::parse(vr::test::read_text(json));
+  CHECK(j["kernels"]["preintegration_host_ms"].is_null());
 }

@@ -66,7 +66,8 @@ void print_storage(const Json& j) {
 // the timed frames.
 struct DeviceTimes {
   double preprocess_wall_ms = 0, warmup_wall_ms = 0;
-  double light_volume_ms = 0, leap_codes_ms = 0;  // made by the first frame, reused by the others
+  // Made by the first frame, reused by the others.
+  double light_volume_ms = 0, leap_codes_ms = 0, preintegration_ms = 0;
   Stats wall, kernel, readback, upload;
   FrameTimes last;
 };
@@ -85,6 +86,7 @@ DeviceTimes time_device(DeviceBackend& device, const Volume& v, const RenderSett
     device.render(s, cam);  // the first one compiles
     t.light_volume_ms += renderer.last_times().light_volume_ms;
     t.leap_codes_ms += renderer.last_times().leap_codes_ms;
+    t.preintegration_ms += renderer.last_times().preintegration_ms;
   }
   t.warmup_wall_ms = ms_since(t_compile);
 
@@ -335,7 +337,8 @@ nlohmann::json bench_scene(const cl::Context& ctx, const Volume& v, const Render
                   {"volume_upload_ms", dv.times().upload_ms}, {"gradient_ms", dv.times().gradient_ms},
                   {"max_norm_ms", dv.times().norm_ms}, {"macrocell_ms", dv.times().macrocell_ms},
                   {"light_volume_ms", s.shadows == Shadows::volume ? nlohmann::json(t.light_volume_ms) : nlohmann::json(nullptr)},
-                  {"leap_codes_host_ms", t.leap_codes_ms}};
+                  {"leap_codes_host_ms", t.leap_codes_ms},
+                  {"preintegration_host_ms", s.preintegrate ? nlohmann::json(t.preintegration_ms) : nlohmann::json(nullptr)}};
   const nlohmann::ordered_json storage = storage_keys(dv);  // named: items() of a temporary would dangle
   for (const auto& [key, value] : storage.items()) j[key] = nlohmann::json(value);
   j["gradients"] = mode_name(dv.gradient_storage());
@@ -375,6 +378,8 @@ void print_bench(const nlohmann::json& j) {
   std::printf("  %-26s %10.2f\n", "wall (incl. compile)", num(j["preprocess_wall_ms"]));
   std::printf("%-28s %10s\n", "per classifier/TF change", "ms");
   std::printf("  %-26s %10.2f\n", "leap codes (host wall)", num(kn["leap_codes_host_ms"]));
+  if (!kn["preintegration_host_ms"].is_null())
+    std::printf("  %-26s %10.2f\n", "pre-integration table", num(kn["preintegration_host_ms"]));
   std::printf("%-28s %10s %10s %10s\n", "per frame", "median ms", "min ms", "max ms");
   std::printf("  %-26s %10.2f %10.2f %10.2f\n", "ray march kernel", num(kn["ray_march_ms_median"]),
               num(kn["ray_march_ms_min"]), num(kn["ray_march_ms_max"]));

@@ -243,6 +243,10 @@ void add_render_run_options(CLI::App& cmd, RenderRunOptions& a) {
 // over the image.
 Tolerance compare_tolerance(const RenderSettings& s, bool gpu_sampler) {
   if (s.interp == Interp::nearest) return {std::numeric_limits<double>::max(), kNearestMaxFracOver, kNearestMaxMean};  // NaN still fails
+  // --preintegrate: the device reads its 256x256 table bilinearly, the reference integrates each
+  // segment exactly (docs/accuracy.md): 5/255 per channel, at most 5 % of pixels off by more
+  // than 1/255, a mean of 0.5/255.
+  if (s.preintegrate) return {5.0 / 255.0, 0.05, 0.5 / 255.0};
   const double max_abs = (gpu_sampler ? 4.0 : 1.0) / 255.0;
   return {max_abs, 0.0, max_abs};
 }

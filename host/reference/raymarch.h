@@ -12,6 +12,7 @@
 // builds without the OpenCL headers (CMakeLists.txt enforces it), so a bug in the device path's
 // host code (render/params.cpp, render/lut.cpp) cannot hide in code both sides call.
 #pragma once
+#include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -91,6 +92,22 @@ glm::vec4 classify_tf(const SampledVolume& v, const RenderSettings& s, glm::vec3
 // The report's classifier: rgb colour and opacity of one sample.
 glm::vec4 classify_report(const SampledVolume& v, const RenderSettings& s, glm::vec3 p, glm::vec3 view_dir,
                           glm::vec3 light, float density, glm::vec3 gradient);
+
+// --- What the stages of the march (march.cpp) share with the sampling code (raymarch.cpp).
+// The volume's box cut by every --clip slab (docs/conventions.md "Cameras, clipping, jitter").
+void clipped(const SampledVolume& v, const RenderSettings& s, glm::vec3& lo, glm::vec3& hi);
+// The macrocell holding p, clamped into the grid.
+size_t macrocell_index(const Volume& volume, glm::vec3 p);
+// The TF's own opacity at a density (clamped to [0, 1], NaN as 0), from its control points.
+float tf_alpha(const TransferFunction& tf, float density);
+// Density, and gradient, at p by the scene's interpolation.
+float sample_density(const SampledVolume& v, const RenderSettings& s, glm::vec3 p);
+glm::vec3 sample_gradient(const SampledVolume& v, const RenderSettings& s, glm::vec3 p);
+// A projected or isosurface value's straight colour and opacity (the TF's, opacity-corrected
+// when compositing, or the colormap's with opacity 1).
+glm::vec4 classify_value(const RenderSettings& s, float v);
+// What gradient norms are divided by: --gradient-max when given, else the volume's largest.
+float gradient_norm_scale(const SampledVolume& v, const RenderSettings& s);
 
 // The samples of one ray: o + (t_start + (k + jitter) dt) d for k = 0 .. count-1, from where it
 // enters the clipped box (0 from inside) to where it leaves it (docs/conventions.md).
