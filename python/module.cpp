@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cstring>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <set>
 #include <sstream>
@@ -196,7 +197,7 @@ std::unique_ptr<Command> parse(Kind kind, const py::dict& kwargs, const py::obje
     if (kind == Kind::render || kind == Kind::encode) app::add_render_run_options(app, c->run);
     if (kind == Kind::compare) {
       app::add_compare_options(app, c->diff, c->tolerance);
-      c->keywords.insert({"platform", "device", "tolerance"});
+      c->keywords.insert({"platform", "device", "tolerance", "diff"});  // diff: the viewer's heat map
     }
     if (kind == Kind::bench) {
       app::add_bench_options(app, c->bench, c->bench_json);
@@ -410,7 +411,7 @@ py::object compare(const PyVolume& volume, const py::object& scene, const py::di
   nlohmann::ordered_json j;
   {
     py::gil_scoped_release nogil;
-    j = compare_backends(c->device, *volume.v, rr.settings, rr.camera, app::tolerance_from(c->tolerance));
+    j = compare_backends(c->device, *volume.v, rr.settings, rr.camera, app::tolerance_from(c->tolerance), c->diff);
   }
   return to_python(j);
 }
@@ -428,6 +429,67 @@ py::list devices() {
     out.append(e);
   }
   return out;
+}
+
+// ---- the viewer (volrender.view): the render command's option table and its --dump-scene
+
+// A command with the options `volrender render` has (add_scene_args + the run options), each
+// option tagged with the group that added it, so the viewer builds its controls from the CLI's
+// own table and writes the CLI's scene file.
+struct SceneCommand {
+  Command c;
+  std::map<std::string, std::string> group;  // long name -> volume, device, render, scene, run
+};
+
+std::unique_ptr<SceneCommand> scene_command() {
+  auto s = std::make_unique<SceneCommand>();
+  CLI::App& app = s->c.app;
+  app.allow_windows_style_options(false);
+  auto tag = [&](const char* group) {
+    for (const auto& n : names_of(app))
+      if (!s->group.count(n)) s->group[n] = group;
+  };
+  app::add_volume_options(app, s->c.volume);
+  tag("volume");
+  app::add_device_options(app, s->c.device);
+  tag("device");
+  app::add_render_options(app, s->c.render);
+  tag("render");
+  app::add_scene_file_options(app, s->c.scene_file);
+  tag("scene");
+  app::add_render_run_options(app, s->c.run);
+  tag("run");
+  return s;
+}
+
+py::list option_table() {
+  auto s = scene_command();
+  py::list out;
+  for (const CLI::Option* o : s->c.app.get_options({})) {
+    if (o->get_lnames().empty()) continue;
+    const std::string& name = o->get_lnames()[0];
+    std::vector<std::string> excludes;
+    for (const CLI::Option* e : o->get_excludes())
+      if (!e->get_lnames().empty()) excludes.push_back(e->get_lnames()[0]);
+    out.append(py::dict("name"_a = name, "group"_a = s->group[name], "help"_a = o->get_description(),
+                        "default"_a = o->get_default_str(), "type"_a = o->get_type_name(), "flag"_a = is_flag(*o),
+                        "expected"_a = o->get_expected_max(), "items"_a = o->get_items_expected_max(),
+                        "delimiter"_a = std::string(o->get_delimiter() ? 1 : 0, o->get_delimiter()),
+                        "excludes"_a = excludes));
+  }
+  return out;
+}
+
+// The JSON `render --scene` reads and `render --dump-scene` writes for a scene dict of volume and
+// render keys (a dict as Renderer.render takes it), checked as the CLI checks it: the options'
+// validators, and with a volume the render's resolution (camera, limits) and output options.
+std::string dump_scene(const py::dict& scene, const py::object& volume) {
+  auto s = scene_command();
+  std::istringstream in(scene_json(s->c.app, scene));
+  app::apply_scene_json(s->c.app, in, "scene", false);
+  if (!volume.is_none()) app::resolve_for(*volume.cast<const PyVolume&>().v, s->c.render);
+  s->c.render.encode_options();
+  return s->c.app.config_to_str(true, false);
 }
 
 PyObject* new_exception(py::module_& m, const char* name, py::tuple bases, const char* doc) {
@@ -504,6 +566,8 @@ PYBIND11_MODULE(_volrender, m) {
 
   m.def("_load", &load);
   m.def("_compare", &compare);
+  m.def("_option_table", &option_table);
+  m.def("_dump_scene", &dump_scene, "scene"_a, "volume"_a = py::none());
   m.def("devices", &devices, "Every OpenCL platform's devices, as `volrender devices` lists them.");
   m.def("_save", [](const py::object& image, const std::string& path, const py::dict& encode, const py::object& depth) {
     vr::Image img = from_array(image);

@@ -52,10 +52,10 @@ FrameTimes Session::last_times() const {
 
 nlohmann::ordered_json compare_backends(const app::DeviceOptions& options, const Volume& volume,
                                         const RenderSettings& settings, const Camera& camera,
-                                        std::optional<Tolerance> tolerance) {
+                                        std::optional<Tolerance> tolerance, const std::string& diff_path) {
   if (options.reference()) throw InputError("compare renders on a device and with the reference: drop --backend reference");
   const cl::Context ctx(options.select());
-  return app::compare_backends(ctx, volume, settings, camera, tolerance);
+  return app::compare_backends(ctx, volume, settings, camera, tolerance, diff_path);
 }
 
 }  // namespace vr::python

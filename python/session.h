@@ -67,6 +67,6 @@ class Session {
 // `compare` on the device the options select: its keys and values.
 nlohmann::ordered_json compare_backends(const app::DeviceOptions& options, const Volume& volume,
                                         const RenderSettings& settings, const Camera& camera,
-                                        std::optional<Tolerance> tolerance);
+                                        std::optional<Tolerance> tolerance, const std::string& diff_path = "");
 
 }  // namespace vr::python

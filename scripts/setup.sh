@@ -4,16 +4,18 @@
 #   scripts/setup.sh          build and run dependencies (ffmpeg: the encoder of video output)
 #   scripts/setup.sh --test   also the test tools (Oclgrind, clang with libFuzzer/sanitizer runtimes,
 #                             OpenEXR's exrheader) and Mesa's OpenCL ICD (rusticl on llvmpipe: a
-#                             second implementation the device tests run on)
+#                             second implementation the device tests run on), and the viewer's
+#                             test browser (Debian's chromium, chromium-driver, python3-selenium; docs/viewer.md)
 set -euo pipefail
 
 packages=(g++ make cmake pkg-config ocl-icd-opencl-dev opencl-headers pocl-opencl-icd clinfo
           libglm-dev libstb-dev catch2 libcli11-dev nlohmann-json3-dev zlib1g-dev nettle-dev
-          libpng-dev libopenexr-dev ffmpeg python3-dev pybind11-dev python3-numpy
+          libpng-dev libopenexr-dev ffmpeg python3-dev pybind11-dev python3-numpy python3-venv
           libopenvdb-dev libnanovdb-dev libboost-iostreams-dev
           openmpi-bin libopenmpi-dev)  # OpenMPI: volrender-mpi and its tests (README "MPI")
 if [[ "${1:-}" == "--test" ]]; then
-  packages+=(oclgrind clang libclang-rt-14-dev openexr python3-pytest mesa-opencl-icd)
+  packages+=(oclgrind clang libclang-rt-14-dev openexr python3-pytest mesa-opencl-icd
+            chromium chromium-driver python3-selenium)
 fi
 
 missing=()

@@ -23,7 +23,7 @@ from ._volrender import (  # noqa: F401
 )
 from . import _volrender
 
-__all__ = ["devices", "load", "Volume", "Renderer", "Image", "save", "save_depth", "compare", "Error", "InputError",
+__all__ = ["view", "devices", "load", "Volume", "Renderer", "Image", "save", "save_depth", "compare", "Error", "InputError",
            "NoDeviceError", "KernelBuildError", "DeviceLimitError"]
 
 _DEFAULT_ENCODE = {"gamma": 2.2, "background": (0.0, 0.0, 0.0), "alpha": False, "bit_depth": 8, "exr_type": "half"}
@@ -95,7 +95,8 @@ class Renderer(_volrender.Renderer):
 
 def compare(volume, scene=None, /, **options):
     """``volrender compare``'s keys as a dict (within_tolerance a bool): the scene on the device
-    (platform=, device=) and on the reference; tolerance=(max_abs, max_frac_over_1_255)."""
+    (platform=, device=) and on the reference; tolerance=(max_abs, max_frac_over_1_255); diff=PATH
+    writes `compare --diff`'s heat map."""
     return _volrender._compare(volume, scene, options)
 
 
@@ -115,3 +116,47 @@ def save_depth(image, path):
     """Writes an Image's ``depth`` (render(..., depth=True)) as the one-channel float32 .pfm that
     ``render --depth`` writes."""
     _volrender._save_depth(_np.asarray(image), _os.fspath(path), getattr(image, "depth", None))
+
+
+class ViewHandle:
+    """A running viewer (volrender.view()): ``url``, ``stop()``; Jupyter shows it inline."""
+
+    def __init__(self, viewer, url):
+        self.viewer, self.url = viewer, url
+
+    def _repr_html_(self):
+        import html
+
+        return (f'<iframe src="{html.escape(self.url, quote=True)}" width="100%" height="640" '
+                f'style="border: 0" title="volrender viewer"></iframe>')
+
+    def __repr__(self):
+        return f"<volrender viewer at {self.url}>"
+
+    def stop(self):
+        self.viewer.stop()
+        srv = self.viewer.server
+        loop = getattr(self.viewer, "_thread_loop", None)
+        if loop is not None:
+            import asyncio
+
+            asyncio.run_coroutine_threadsafe(srv.stop(), loop)
+
+
+def view(volume=None, /, *, host="127.0.0.1", port=8765, out_dir=".", target_ms=50.0, still_ms=300.0,
+         platform=None, device=None, backend="opencl", **options):
+    """The browser viewer (docs/viewer.md) in a background thread: ``volume`` is a Volume, a file
+    path or None (the default scene); options are Renderer.render's keywords. Returns a
+    ViewHandle whose ``url`` a browser opens; in Jupyter it shows inline. Needs the ``view``
+    extra: ``pip install .[view]``."""
+    from ._viewer_app import Viewer
+
+    render = {k.replace("_", "-"): v for k, v in options.items()}
+    volume_options, vol = {}, None
+    if isinstance(volume, (str, _os.PathLike)):
+        volume_options["volume"] = _os.fspath(volume)
+    elif volume is not None:
+        vol = volume
+    v = Viewer(volume_options, render, out_dir=out_dir, target_ms=target_ms, still_ms=still_ms, platform=platform,
+               device=device, backend=backend, volume=vol)
+    return ViewHandle(v, v.start_thread(host=host, port=port))

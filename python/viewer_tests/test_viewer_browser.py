@@ -1,0 +1,235 @@
+"""The viewer in a real browser (headless Chromium through Selenium): see conftest.py."""
+import base64
+import json
+import os
+import socket
+import subprocess
+import time
+import urllib.error
+import urllib.request
+
+import pytest
+
+from conftest import (EXE, SCENE_ARGS, VIEW_PYTHON, Server, differs, frame, free_port, make_browser, open_page,
+                      set_state, state, wait_for, wait_still)
+
+pytestmark = pytest.mark.skipif(not os.path.exists("/usr/bin/chromedriver"),
+                                reason="needs Debian's chromium-driver (scripts/setup.sh --test)")
+
+
+def test_page_shows_a_frame(server, browser):
+    f = open_page(browser, server.url)
+    assert f["w"] > 16 and f["h"] > 16
+    # Not a blank image: the default transfer function shows the sphere over the black background.
+    assert max(f["px"]) > 20, "the frame is black"
+    readout = browser.find_element("id", "readout").text
+    assert "ms frame" in readout and "samples/s" in readout
+
+
+def test_drag_orbits(server, browser):
+    from selenium.webdriver import ActionChains
+
+    before = wait_still(browser)
+    camera = state(browser, "camera")
+    view = browser.find_element("css selector", "#view img")
+    ActionChains(browser).move_to_element(view).click_and_hold().move_by_offset(120, 40).pause(0.2) \
+        .move_by_offset(60, 20).release().perform()
+    after = wait_for("a new still frame", lambda: (lambda f: f if f and differs(f, before) and state(
+        browser, "still") else None)(frame(browser)))
+    assert state(browser, "camera") != camera
+    assert differs(after, before)
+
+
+def test_tf_edit_changes_the_frame(server, browser):
+    from selenium.webdriver import ActionChains
+
+    before = wait_still(browser)
+    points = state(browser, "o_opacity_points")
+    dot = browser.find_elements("css selector", "#tf-editor circle.tf-point")[-1]  # the (1, 1) end
+    ActionChains(browser).move_to_element(dot).click_and_hold().move_by_offset(0, 80).release().perform()
+    wait_for("the TF change", lambda: state(browser, "o_opacity_points") != points)
+    wait_for("a changed frame", lambda: (lambda f: f and differs(f, before))(frame(browser)))
+    assert state(browser, "o_classifier") == "tf"
+
+
+def _shown_png(d):
+    """The bytes of the image the page shows (the blob the stream delivered)."""
+    b64 = d.execute_async_script("""
+        const done = arguments[arguments.length - 1];
+        const img = document.querySelector('#view img');
+        fetch(img.src).then(r => r.arrayBuffer()).then(buf => {
+          let s = ''; const a = new Uint8Array(buf);
+          for (let i = 0; i < a.length; i++) s += String.fromCharCode(a[i]);
+          done(btoa(s)); }).catch(e => done(null));""")
+    return base64.b64decode(b64) if b64 else b""
+
+
+def _decoded(png):
+    """RGB(A) pixels of a PNG, decoded by Pillow in the viewer's venv (Debian's python3 may lack it)."""
+    code = ("import sys, io, hashlib; from PIL import Image; im = Image.open(io.BytesIO(sys.stdin.buffer.read()));"
+            "print(im.size, im.mode, hashlib.sha256(im.tobytes()).hexdigest())")
+    return subprocess.run([VIEW_PYTHON, "-c", code], input=png, capture_output=True, check=True).stdout.decode()
+
+
+def test_saved_scene_rendered_by_the_cli_equals_the_still_frame(server, browser, out_dir, tmp_path):
+    wait_still(browser)
+    set_state(browser, "o_blend", "composite")
+    set_state(browser, "o_gamma", 1.8)  # something other than the launch's state
+    wait_for("the message", lambda: True)
+    browser.find_element("id", "save-scene").click()
+    msg = wait_for("saved", lambda: (state(browser, "message") or "").startswith("saved ") and state(browser, "message"))
+    scene = out_dir / msg.split(" ", 1)[1]
+    data = json.loads(scene.read_text())
+    assert data["gamma"] == pytest.approx(1.8)
+    out = tmp_path / "x.png"
+    subprocess.run([EXE, "render", "--scene", str(scene), "--out", str(out), "--quiet"], check=True, timeout=300)
+    cli = out.read_bytes()
+    # The page's image once still: equal decoded pixels (in practice, the same bytes).
+    shown = wait_for("the still frame equal to the CLI's", lambda: (lambda p: p if p[:8] == b"\x89PNG\r\n\x1a\n"
+                     and _decoded(p) == _decoded(cli) else None)(_shown_png(browser)), timeout=90, interval=0.5)
+    assert _decoded(shown) == _decoded(cli)
+
+
+@pytest.mark.parametrize("key,value", [("o_dt", -1), ("o_blend", "nonsense"), ("o_dt", "NaN"),
+                                       ("o_no_such_option", 3), ("o_iso", [1, 2])])
+def test_bad_value_refused_and_server_stays_up(server, browser, key, value):
+    wait_still(browser)
+    good = state(browser, key)
+    set_state(browser, "error", "")
+    set_state(browser, key, value)
+    wait_for("the refusal", lambda: (state(browser, "error") or "").startswith("refused"))
+    assert browser.find_element("id", "error").is_displayed()
+    if key != "o_no_such_option":
+        wait_for("the last good value back", lambda: state(browser, key) == good)
+    # Still serving: a good change renders.
+    before = wait_still(browser)
+    g = state(browser, "o_gamma") or 2.2
+    set_state(browser, "o_gamma", 1.0 if g != 1.0 else 2.2)
+    wait_for("a new frame", lambda: (lambda f: f and differs(f, before))(frame(browser)))
+    assert server.proc.poll() is None
+
+
+def test_second_client_shares_the_view(server, browser):
+    other = make_browser(900, 700)
+    try:
+        open_page(other, server.url)
+        before = wait_still(other)
+        set_state(browser, "o_blend", "mip" if state(browser, "o_blend") != "mip" else "composite")
+        wait_for("the change in the other client", lambda: (lambda f: f and differs(f, before))(frame(other)))
+        assert state(other, "o_blend") == state(browser, "o_blend")
+    finally:
+        other.quit()
+    # The first client still gets frames after the second one left.
+    before = wait_still(browser)
+    set_state(browser, "o_gamma", 1.4 if state(browser, "o_gamma") != 1.4 else 2.0)
+    wait_for("a frame after the other client left", lambda: (lambda f: f and differs(f, before))(frame(browser)))
+
+
+def test_garbage_and_reload(server, browser):
+    host, port = server.url.split("//")[1].split("/")[0].split(":")
+    for junk in (b"\x00\xff" * 500, b"GET / HTTP/1.1\r\nHost: x\r\nUpgrade: websocket\r\n\r\n\x81\x05hello",
+                 os.urandom(4096)):
+        with socket.create_connection((host, int(port)), timeout=10) as s:
+            s.sendall(junk)
+            try:
+                s.recv(100)
+            except OSError:
+                pass
+    assert urllib.request.urlopen(server.url, timeout=30).status == 200
+    open_page(browser, server.url)  # a reload gets the current frame
+    wait_still(browser)
+
+
+def test_no_file_outside_the_web_assets(server):
+    base = server.url.rstrip("/")
+    for path in ("/../../../../etc/passwd", "/%2e%2e/%2e%2e/etc/passwd", "/etc/passwd"):
+        try:
+            body = urllib.request.urlopen(base + path, timeout=30).read()
+            assert b"root:" not in body
+        except urllib.error.HTTPError as e:
+            assert e.code in (403, 404)
+
+
+def test_screenshot_writes_the_clis_png(server, browser, out_dir):
+    still = wait_still(browser)
+    browser.find_element("id", "screenshot").click()
+    msg = wait_for("wrote", lambda: (state(browser, "message") or "").startswith("wrote ") and state(browser, "message"))
+    png = (out_dir / msg.split(" ", 1)[1]).read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+    assert _decoded(png) == _decoded(_shown_png(browser))
+    shot = os.environ.get("VOLRENDER_VIEW_SCREENSHOT")
+    if shot:  # the README's picture: scripts/test.sh leaves it where it says
+        browser.get_screenshot_as_file(shot)
+    assert still
+
+
+def test_token_required_off_loopback(tmp_path):
+    # 127.0.0.2 is still this machine (127/8 is loopback on Linux) but not the viewer's loopback
+    # default, so the viewer asks for its token: nothing leaves the machine in this test.
+    s = Server([*SCENE_ARGS, "--host", "127.0.0.2", "--port", str(free_port()), "--out-dir", str(tmp_path)],
+               cwd=str(tmp_path))
+    try:
+        assert "?token=" in s.url
+        bare = s.url.split("?")[0]
+        for url in (bare, bare + "index.html", bare + "ws"):
+            with pytest.raises(urllib.error.HTTPError) as e:
+                urllib.request.urlopen(url, timeout=30)
+            assert e.value.code == 403
+        assert urllib.request.urlopen(s.url, timeout=30).status == 200
+        d = make_browser(800, 600)
+        try:
+            assert open_page(d, s.url)["w"] > 0  # assets and WebSocket through the cookie
+        finally:
+            d.quit()
+    finally:
+        s.stop()
+
+
+def test_ctrl_c_stops_cleanly(tmp_path):
+    port = free_port()
+    s = Server([*SCENE_ARGS, "--port", str(port), "--out-dir", str(tmp_path)], cwd=str(tmp_path))
+    assert s.url == f"http://127.0.0.1:{port}/"
+    assert urllib.request.urlopen(s.url, timeout=30).status == 200
+    t0 = time.monotonic()
+    assert s.stop() == 0, s.log
+    assert time.monotonic() - t0 < 20
+    with pytest.raises(OSError):
+        socket.create_connection(("127.0.0.1", port), timeout=2).close()
+
+
+def test_port_taken_falls_back_to_the_next(tmp_path):
+    port = free_port()
+    with socket.socket() as blocker:
+        blocker.bind(("127.0.0.1", port))
+        blocker.listen()
+        s = Server([*SCENE_ARGS, "--port", str(port), "--out-dir", str(tmp_path)], cwd=str(tmp_path))
+        try:
+            assert s.url != f"http://127.0.0.1:{port}/"
+            assert int(s.url.rsplit(":", 1)[1].strip("/")) > port
+        finally:
+            s.stop()
+
+
+def test_bad_launch_option_is_a_one_line_error(tmp_path):
+    env = dict(os.environ)
+    env.pop("PYTHONPATH", None)
+    for args, code in ((["--dt", "-1"], 2), (["--blend", "nope"], 2), (["--out", "x.png"], 2), (["--bogus"], 2)):
+        r = subprocess.run([VIEW_PYTHON, "-m", "volrender._viewer_cli", *SCENE_ARGS, *args], cwd=str(tmp_path),
+                           env=env, capture_output=True, text=True, timeout=120)
+        assert r.returncode == code, (args, r.stdout, r.stderr)
+        assert len(r.stderr.strip().splitlines()) == 1 and r.stderr.startswith("volrender-view: "), r.stderr
+
+
+def test_python_view_html_and_url(tmp_path):
+    code = ("import volrender, urllib.request, sys\n"
+            "h = volrender.view(volrender.load(procedural='sphere:32'), port=%d, blend='mip')\n"
+            "html = h._repr_html_()\n"
+            "assert h.url in html and html.startswith('<iframe'), html\n"
+            "print(urllib.request.urlopen(h.url, timeout=30).status, h.url)\n"
+            "h.stop()\n") % free_port()
+    env = dict(os.environ)
+    env.pop("PYTHONPATH", None)
+    r = subprocess.run([VIEW_PYTHON, "-c", code], cwd=str(tmp_path), env=env, capture_output=True, text=True,
+                       timeout=180)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert r.stdout.startswith("200 http://127.0.0.1:")

@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# The interactive viewer in the browser (docs/viewer.md): installs what is missing (Debian packages
+# through setup.sh; trame, trame-vuetify, trame-rca and the volrender module into a venv in the
+# build folder, the module built by pip through pyproject.toml so it matches the venv's NumPy),
+# then serves and prints the URL on a line of its own. Ctrl-C stops it.
+#   scripts/view.sh [volume options] [render options] [--port N] [--host ADDR] [--open] [--out-dir DIR]
+#   VOLRENDER_VIEW_SETUP_ONLY=1: install and build, do not serve (the test pass's set-up)
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=${VOLRENDER_BUILD:-$root/build}
+venv=$build/viewer-venv
+"$root/scripts/setup.sh" >&2
+if [[ ! -x "$venv/bin/python" ]]; then
+  echo "view: creating $venv" >&2
+  /usr/bin/python3 -m venv "$venv" >&2
+fi
+# Rebuilt when any source of the module is newer than the last install (pip's own build folder
+# in the venv keeps the rebuild incremental).
+stamp=$venv/.volrender-installed
+if [[ ! -f "$stamp" ]] || [[ -n "$(find "$root/python" "$root/host" "$root/kernels" "$root/CMakeLists.txt" \
+      "$root/pyproject.toml" -newer "$stamp" -type f -print -quit)" ]]; then
+  echo "view: building the volrender module into $venv (pip install .[view])" >&2
+  "$venv/bin/pip" install -q --disable-pip-version-check \
+    --config-settings=build-dir="$venv/skbuild" "$root[view]" >&2
+  touch "$stamp"
+fi
+[[ -n "${VOLRENDER_VIEW_SETUP_ONLY:-}" ]] && exit 0
+export POCL_CACHE_DIR=${POCL_CACHE_DIR:-$build/pocl-cache}
+exec "$venv/bin/volrender-view" "$@"
