@@ -3,12 +3,12 @@
 # tests fail, never skip, without a device), the device tests again on every other OpenCL
 # platform that has a device (rusticl on llvmpipe: RUSTICL_ENABLE=llvmpipe; Release build only),
 # the Python module's pytest suite against the same build, the suite under ASan+UBSan, every
-# kernel under Oclgrind, and a short fuzz of every parser.
-#   VOLRENDER_PASSES="release platforms python asan oclgrind fuzz" (default: all)  VOLRENDER_FUZZ_SECONDS=20 (per target)
+# kernel under Oclgrind, a short fuzz of every parser, and the browser viewer in headless Chromium.
+#   VOLRENDER_PASSES="release platforms python viewer asan oclgrind fuzz" (default: all)  VOLRENDER_FUZZ_SECONDS=20 (per target)
 # Every pass runs even after one fails; the script fails if any did. See docs/reliability.md.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-passes=" ${VOLRENDER_PASSES:-release platforms python asan oclgrind fuzz} "
+passes=" ${VOLRENDER_PASSES:-release platforms python viewer asan oclgrind fuzz} "
 "$root/scripts/setup.sh" --test
 "$root/scripts/build.sh"
 export POCL_CACHE_DIR=${POCL_CACHE_DIR:-$root/build/pocl-cache}
@@ -61,6 +61,15 @@ python_tests() {
     VOLRENDER_CACHE_DIR="$root/build/volrender-cache" PYTHONDONTWRITEBYTECODE=1 \
     "$python" -m pytest -q -p no:cacheprovider "$root/python/tests"
 }
+# The browser viewer (docs/viewer.md): pytest on Debian's python3 and Selenium driving Debian's
+# headless Chromium against a server in the viewer's venv; the state's unit tests import
+# build/python's module. The venv and its module are set up before the pass (scripts/view.sh:
+# a fresh machine's first pip build of the module takes minutes; later ones are incremental).
+viewer_tests() {
+  PYTHONPATH="$root/build/python" VOLRENDER_EXE="$root/build/volrender" \
+    VOLRENDER_VIEW_PYTHON="$root/build/viewer-venv/bin/python" VOLRENDER_CACHE_DIR="$root/build/volrender-cache" \
+    PYTHONDONTWRITEBYTECODE=1 /usr/bin/python3 -m pytest -q -p no:cacheprovider --durations=5 "$root/python/viewer_tests"
+}
 
 # Device tests on another platform: the Release suite's [device] cases through vr_tests, with
 # the tests that platform cannot pass for a documented reason (tests/quirks.h, tag
@@ -91,6 +100,12 @@ while IFS= read -r platform; do
   [[ "$passes" == *" platforms "* ]] && excluded_on "$key"
 done < <("$root/build/volrender" devices 2>/dev/null | sed -n 's/^platform [0-9]*: \(.*\) (.*)$/\1/p')
 run_pass python "Python module (pytest, build/python)" python_tests
+if [[ "$passes" == *" viewer "* ]]; then
+  echo
+  echo "== viewer set-up (scripts/view.sh: venv and module in build/viewer-venv)"
+  VOLRENDER_VIEW_SETUP_ONLY=1 "$root/scripts/view.sh" || echo "(viewer set-up failed: the viewer pass will fail)"
+fi
+run_pass viewer "browser viewer (pytest, headless Chromium, build/viewer-venv)" viewer_tests
 run_pass asan "test suite (ASan+UBSan, build-asan)" "$root/scripts/sanitize.sh" "$root/build-asan"
 run_pass oclgrind "kernels under Oclgrind (memory, uninitialised values, data races, API)" "$root/scripts/oclgrind.sh" "$root/build"
 run_pass fuzz "fuzzing every parser for ${VOLRENDER_FUZZ_SECONDS:-20}s (libFuzzer+ASan+UBSan, build-fuzz)" fuzz_all
