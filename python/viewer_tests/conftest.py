@@ -143,6 +143,11 @@ def open_page(d, url):
     return wait_for("a frame", lambda: frame(d))
 
 
+def ensure_page(d, url):
+    if not (d.current_url or "").startswith(url.split("?")[0]):
+        open_page(d, url)
+
+
 def wait_still(d, timeout=60):
     """The still frame of the current state: the newest generation rendered full-size."""
     def ok():

@@ -10,7 +10,7 @@ import urllib.request
 
 import pytest
 
-from conftest import (EXE, SCENE_ARGS, VIEW_PYTHON, Server, differs, frame, free_port, make_browser, open_page,
+from conftest import (EXE, ensure_page, SCENE_ARGS, VIEW_PYTHON, Server, differs, frame, free_port, make_browser, open_page,
                       set_state, state, wait_for, wait_still)
 
 pytestmark = pytest.mark.skipif(not os.path.exists("/usr/bin/chromedriver"),
@@ -27,6 +27,7 @@ def test_page_shows_a_frame(server, browser):
 
 
 def test_drag_orbits(server, browser):
+    ensure_page(browser, server.url)
     from selenium.webdriver import ActionChains
 
     before = wait_still(browser)
@@ -41,6 +42,7 @@ def test_drag_orbits(server, browser):
 
 
 def test_tf_edit_changes_the_frame(server, browser):
+    ensure_page(browser, server.url)
     from selenium.webdriver import ActionChains
 
     before = wait_still(browser)
@@ -72,6 +74,7 @@ def _decoded(png):
 
 
 def test_saved_scene_rendered_by_the_cli_equals_the_still_frame(server, browser, out_dir, tmp_path):
+    ensure_page(browser, server.url)
     wait_still(browser)
     set_state(browser, "o_blend", "composite")
     set_state(browser, "o_gamma", 1.8)  # something other than the launch's state
@@ -91,16 +94,17 @@ def test_saved_scene_rendered_by_the_cli_equals_the_still_frame(server, browser,
 
 
 @pytest.mark.parametrize("key,value", [("o_dt", -1), ("o_blend", "nonsense"), ("o_dt", "NaN"),
-                                       ("o_no_such_option", 3), ("o_iso", [1, 2])])
+                                       ("o_iso", [1, 2]), ("o_colormap", "no-such-map"),
+                                       ("device_choice", "9:9"), ("tf_points", [[0, 0], [0.5, 7]])])
 def test_bad_value_refused_and_server_stays_up(server, browser, key, value):
+    ensure_page(browser, server.url)
     wait_still(browser)
     good = state(browser, key)
     set_state(browser, "error", "")
     set_state(browser, key, value)
     wait_for("the refusal", lambda: (state(browser, "error") or "").startswith("refused"))
     assert browser.find_element("id", "error").is_displayed()
-    if key != "o_no_such_option":
-        wait_for("the last good value back", lambda: state(browser, key) == good)
+    wait_for("the last good value back", lambda: state(browser, key) == good)
     # Still serving: a good change renders.
     before = wait_still(browser)
     g = state(browser, "o_gamma") or 2.2
@@ -110,6 +114,7 @@ def test_bad_value_refused_and_server_stays_up(server, browser, key, value):
 
 
 def test_second_client_shares_the_view(server, browser):
+    ensure_page(browser, server.url)
     other = make_browser(900, 700)
     try:
         open_page(other, server.url)
@@ -151,6 +156,7 @@ def test_no_file_outside_the_web_assets(server):
 
 
 def test_screenshot_writes_the_clis_png(server, browser, out_dir):
+    ensure_page(browser, server.url)
     still = wait_still(browser)
     browser.find_element("id", "screenshot").click()
     msg = wait_for("wrote", lambda: (state(browser, "message") or "").startswith("wrote ") and state(browser, "message"))

@@ -89,6 +89,21 @@ def _jpeg(rgb, quality):
     return buf.getvalue()
 
 
+def _svg(tag):
+    """An SVG element for the TF editor (trame's html module has <svg> but not its children,
+    and its elements do not declare mousemove/dblclick)."""
+    from trame_client.widgets.core import HtmlElement
+
+    class Element(HtmlElement):
+        def __init__(self, children=None, **kwargs):
+            super().__init__(tag, children, **kwargs)
+            self.props += ["x", "y", "width", "height", "fill", "points", "stroke", ("stroke_width", "stroke-width"),
+                           "cx", "cy", "r"]
+            self.events += ["mousemove", "dblclick", "mousedown", "mouseup", "mouseleave"]
+
+    return Element
+
+
 def _data_url(png):
     return "data:image/png;base64," + base64.b64encode(png).decode()
 
@@ -111,6 +126,7 @@ class Viewer:
         self.step = 0
         self.state_model.set_volume(self.volume)
         self.renderer = volrender.Renderer(platform=platform, device=device, backend=backend)
+        self.state_model.check()  # with the volume: the render's own checks (--dt, the camera, ...)
         self._device_choice = self._current_device_choice(backend, platform, device)
         self.size = (768, 768)
         self.scale = 0.5
@@ -479,14 +495,17 @@ class Viewer:
                     state.tf_points = vs.parse_opacity_points(kw[k])
                 self._changed()
 
+        self._last_tf = state.tf_points
+
         @state.change("tf_points")
         def _on_tf(tf_points, **_):
             try:
                 text = vs.format_opacity_points(tf_points)
             except vs.Refused as e:
                 state.error = f"refused: {e}"
-                state.tf_points = vs.parse_opacity_points(sm.options.get("opacity-points"))
+                state.tf_points = self._last_tf
                 return
+            self._last_tf = tf_points
             if text != sm.options.get("opacity-points"):
                 if sm.options.get("classifier") != "tf" and not sm.options.get("colormap"):
                     state[var("classifier")] = "tf"  # the TF editor implies the tf classifier
@@ -516,7 +535,7 @@ class Viewer:
                 state.device_name = self._device_name(self.renderer)
                 state.error = ""
             except (vs.Refused, volrender.Error) as e:
-                state.error = str(e)
+                state.error = f"refused: {e}"
                 state.device_choice = self._device_choice
 
         @state.change("time_step")
@@ -670,26 +689,30 @@ class Viewer:
     def _tf_editor(self, html):
         """An SVG over the log histogram: drag a point, double-click empty space to add one,
         double-click a point to delete it (at least one stays). Coordinates are (density, opacity)
-        in [0, 1]; the server checks every list it gets (format_opacity_points)."""
-        W, H = 300, 110
-        pos = (f"[Math.min(1, Math.max(0, ($event.clientX - $event.currentTarget.getBoundingClientRect().left) / {W})),"
-               f" Math.min(1, Math.max(0, 1 - ($event.clientY - $event.currentTarget.getBoundingClientRect().top) / {H}))]")
+        in [0, 1], drawn inside a margin M so that points on the edges can be grabbed; the
+        server checks every list it gets (format_opacity_points)."""
+        W, H, M = 300, 110, 8
+        box = "$event.currentTarget.getBoundingClientRect()"
+        pos = (f"[Math.min(1, Math.max(0, ($event.clientX - {box}.left - {M}) / {W})),"
+               f" Math.min(1, Math.max(0, 1 - ($event.clientY - {box}.top - {M}) / {H}))]")
         html.Div("opacity transfer function over log histogram", classes="text-caption mt-2")
-        with html.Svg(width=W, height=H, id="tf-editor", style="background: #222; cursor: crosshair; user-select: none",
-                      mousemove=f"if (tf_drag >= 0) {{ const p = {pos}; "
-                                f"tf_points = tf_points.map((q, i) => i === tf_drag ? p : q); }}",
-                      mouseup="tf_drag = -1", mouseleave="tf_drag = -1",
-                      dblclick=f"tf_points = [...tf_points, {pos}].sort((a, b) => a[0] - b[0])"):
-            html.Rect(v_for="(c, i) in histogram", key="i", x=(f"i * {W} / histogram.length",),
-                      y=(f"{H} - c * {H}",), width=(f"{W} / histogram.length",), height=(f"c * {H}",),
-                      fill="#555")
-            html.Polyline(points=(f"tf_points.map(p => (p[0] * {W}) + ',' + ((1 - p[1]) * {H})).join(' ')",),
-                          fill="none", stroke="#fc0", stroke_width=2)
-            html.Circle(v_for="(p, i) in tf_points", key="'p' + i", cx=(f"p[0] * {W}",), cy=(f"(1 - p[1]) * {H}",),
-                        r=6, fill="#fc0", classes="tf-point",
-                        mousedown="tf_drag = i; $event.preventDefault()",
-                        dblclick="if (tf_points.length > 1) { tf_points = tf_points.filter((q, j) => j !== i) }; "
-                                 "$event.stopPropagation()")
+        svg, rect, polyline, circle = _svg("svg"), _svg("rect"), _svg("polyline"), _svg("circle")
+        with svg(width=W + 2 * M, height=H + 2 * M, id="tf-editor",
+                 style="background: #222; cursor: crosshair; user-select: none",
+                 mousemove=f"if (tf_drag >= 0) {{ const p = {pos}; "
+                           f"tf_points = tf_points.map((q, i) => i === tf_drag ? p : q); }}",
+                 mouseup="tf_drag = -1", mouseleave="tf_drag = -1",
+                 dblclick=f"tf_points = [...tf_points, {pos}].sort((a, b) => a[0] - b[0])"):
+            rect(v_for="(c, i) in histogram", key=("i",), x=(f"{M} + i * {W} / histogram.length",),
+                 y=(f"{M} + {H} - c * {H}",), width=(f"{W} / histogram.length",), height=(f"c * {H}",),
+                 fill="#555")
+            polyline(points=(f"tf_points.map(p => ({M} + p[0] * {W}) + ',' + ({M} + (1 - p[1]) * {H})).join(' ')",),
+                     fill="none", stroke="#fc0", stroke_width=2)
+            circle(v_for="(p, i) in tf_points", key=("'p' + i",), cx=(f"{M} + p[0] * {W}",),
+                   cy=(f"{M} + (1 - p[1]) * {H}",), r=6, fill="#fc0", classes="tf-point",
+                   mousedown="tf_drag = i; $event.preventDefault()",
+                   dblclick="if (tf_points.length > 1) { tf_points = tf_points.filter((q, j) => j !== i) }; "
+                            "$event.stopPropagation()")
 
     # ---- serving
     def start(self, host="127.0.0.1", port=DEFAULT_PORT, open_browser=False, exec_mode="main", token=None,
@@ -765,9 +788,13 @@ class Viewer:
         return self.url
 
     def stop(self):
+        """Ends the render thread after its frame in flight: a render still running in a thread
+        when the interpreter exits aborts the process (std::terminate in the renderer's threads)."""
         with self._cond:
             self._running = False
             self._cond.notify_all()
+        if self._thread.is_alive() and self._thread is not threading.current_thread():
+            self._thread.join(timeout=120)
 
     def _require_token(self, wslink_server):
         """Every request (page, assets, WebSocket) carries the token: in the URL, or in the
