@@ -14,13 +14,19 @@ if [[ ! -x "$venv/bin/python" ]]; then
   echo "view: creating $venv" >&2
   /usr/bin/python3 -m venv "$venv" >&2
 fi
-# Rebuilt when any source of the module is newer than the last install (pip's own build folder
-# in the venv keeps the rebuild incremental).
+# The module's build requirements (pyproject.toml's) live in the venv and pip builds without
+# isolation, so the CMake build in the venv keeps its paths and a rebuild is incremental (an
+# isolated build's fresh pybind11 path recompiles the module's sources every time).
+if ! "$venv/bin/python" -c "import scikit_build_core, pybind11" 2>/dev/null; then
+  "$venv/bin/pip" install -q --disable-pip-version-check scikit-build-core==0.10.7 pybind11==2.13.6 >&2
+fi
+# Rebuilt when a source of the module is newer than the last install.
 stamp=$venv/.volrender-installed
-if [[ ! -f "$stamp" ]] || [[ -n "$(find "$root/python" "$root/host" "$root/kernels" "$root/CMakeLists.txt" \
-      "$root/pyproject.toml" -newer "$stamp" -type f -print -quit)" ]]; then
+if [[ ! -f "$stamp" ]] || [[ -n "$(find "$root/python/volrender" "$root/python"/*.cpp "$root/python"/*.h \
+      "$root/python/CMakeLists.txt" "$root/host" "$root/kernels" "$root/CMakeLists.txt" "$root/pyproject.toml" \
+      -newer "$stamp" -type f -print -quit)" ]]; then
   echo "view: building the volrender module into $venv (pip install .[view])" >&2
-  "$venv/bin/pip" install -q --disable-pip-version-check \
+  "$venv/bin/pip" install -q --disable-pip-version-check --no-build-isolation \
     --config-settings=build-dir="$venv/skbuild" "$root[view]" >&2
   touch "$stamp"
 fi

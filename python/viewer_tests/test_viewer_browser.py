@@ -239,3 +239,55 @@ def test_python_view_html_and_url(tmp_path):
                        timeout=180)
     assert r.returncode == 0, r.stdout + r.stderr
     assert r.stdout.startswith("200 http://127.0.0.1:")
+
+
+def test_compare_view_shows_compares_numbers(server, browser):
+    ensure_page(browser, server.url)
+    wait_still(browser)
+    set_state(browser, "compare_numbers", {})
+    set_state(browser, "compare", True)
+    numbers = wait_for("compare's numbers", lambda: state(browser, "compare_numbers") or None, timeout=120)
+    assert numbers.get("within_tolerance") is True, numbers
+    assert "max_abs_error" in numbers or any("error" in k for k in numbers), numbers
+    assert not state(browser, "compare_stale")
+    for key in ("compare_ref", "compare_diff", "compare_dev"):
+        assert (state(browser, key) or "").startswith("data:image/png;base64,")
+    # A change marks the numbers stale until the next still frame's compare.
+    set_state(browser, "o_gamma", 1.3 if state(browser, "o_gamma") != 1.3 else 2.1)
+    wait_for("stale", lambda: state(browser, "compare_stale"))
+    wait_for("fresh again", lambda: not state(browser, "compare_stale"), timeout=120)
+    set_state(browser, "compare", False)
+
+
+def _nrrd(path, array):
+    import numpy as np
+
+    a = np.ascontiguousarray(array, dtype=np.float32)
+    z, y, x = a.shape
+    header = (f"NRRD0004\ntype: float\ndimension: 3\nsizes: {x} {y} {z}\nendian: little\nencoding: raw\n\n")
+    path.write_bytes(header.encode() + a.tobytes())
+
+
+def test_sequence_time_slider(tmp_path):
+    import numpy as np
+
+    zz, yy, xx = np.mgrid[0:24, 0:24, 0:24].astype(np.float32)
+    files = []
+    for i, cx in enumerate((6.0, 17.0)):  # a blob that moves along x
+        f = tmp_path / f"step_{i}.nrrd"
+        _nrrd(f, np.exp(-((xx - cx) ** 2 + (yy - 12) ** 2 + (zz - 12) ** 2) / 20.0))
+        files.append(str(f))
+    s = Server(["--sequence", *files, "--port", str(free_port()), "--out-dir", str(tmp_path)], cwd=str(tmp_path))
+    d = make_browser(1000, 700)
+    try:
+        open_page(d, s.url)
+        assert state(d, "time_steps") == 1
+        before = wait_still(d)
+        set_state(d, "time_step", 1)
+        wait_for("the second file's frame", lambda: (lambda f: f and differs(f, before))(frame(d)))
+        set_state(d, "time_step", 5)  # out of range: refused, the step stays
+        wait_for("the refusal", lambda: (state(d, "error") or "").startswith("refused"))
+        assert state(d, "time_step") == 1
+    finally:
+        d.quit()
+        s.stop()

@@ -6,8 +6,8 @@ import subprocess
 
 import pytest
 
-volrender = pytest.importorskip("volrender")
-from volrender import _viewer_state as vs  # noqa: E402
+import volrender  # build/python's (scripts/test.sh sets PYTHONPATH)
+from volrender import _viewer_state as vs
 
 EXE = os.environ.get("VOLRENDER_EXE", os.path.join(os.path.dirname(__file__), "..", "..", "build", "volrender"))
 

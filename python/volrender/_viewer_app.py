@@ -124,6 +124,10 @@ class Viewer:
         if volume is None:
             self._load_volumes()
         self.step = 0
+        if self.sequence:  # the scene names the step's file and the sequence's window
+            self.state_model.volume_options["volume"] = self.sequence[0]
+            if self.window:
+                self.state_model.volume_options["range"] = list(self.window)
         self.state_model.set_volume(self.volume)
         self.renderer = volrender.Renderer(platform=platform, device=device, backend=backend)
         self.state_model.check()  # with the volume: the render's own checks (--dt, the camera, ...)
@@ -530,6 +534,8 @@ class Viewer:
 
         @state.change("device_choice")
         def _on_device(device_choice, **_):
+            if device_choice == self._device_choice:
+                return  # also the refused value put back
             try:
                 self.set_device(device_choice)
                 state.device_name = self._device_name(self.renderer)
