@@ -81,6 +81,7 @@ def main():
     ap.add_argument("--soak", type=float, default=0.0, help="minutes of two clients dragging and editing the TF")
     ap.add_argument("--size", type=int, default=768)
     ap.add_argument("--json", default="")
+    ap.add_argument("--screenshot", default="", help="a PNG of the page after the measurement")
     ap.add_argument("viewer_args", nargs="*")
     a = ap.parse_args()
     if not 0 <= a.soak <= 120:
@@ -93,9 +94,17 @@ def main():
     result = {}
     try:
         # The drawer is 340 px and the toolbar 64: the view area is then about size x size.
-        d = make_browser(a.size + 340, a.size + 64 + 100)
-        d.set_window_size(a.size + 340, a.size + 64 + 100)
+        d = make_browser(a.size + 340, a.size + 100)
         open_page(d, srv.url)
+        # Size the window so the view is size x size (the drawer, toolbar and footer around it).
+        for _ in range(4):
+            wait_still(d)
+            vw, vh = state(d, "view_w"), state(d, "view_h")
+            if (vw, vh) == (a.size, a.size):
+                break
+            ws = d.get_window_size()
+            d.set_window_size(ws["width"] + a.size - vw, ws["height"] + a.size - vh)
+            time.sleep(1.0)
         d.execute_script(RECORD_JS)
         wait_still(d)
         lat, still = measure(d, a.drags)
@@ -105,6 +114,9 @@ def main():
                   "last_event_to_still_ms_p50": round(statistics.median(still), 1),
                   "last_event_to_still_ms_max": round(max(still), 1)}
         print(json.dumps(result), flush=True)
+        if a.screenshot:
+            wait_still(d)
+            d.get_screenshot_as_file(a.screenshot)
         if a.soak:
             d2 = make_browser(900, 700)
             open_page(d2, srv.url)

@@ -245,7 +245,10 @@ class Viewer:
             self._drag = ("pan" if pan else "orbit", x, y)
             return
         if t.endswith("ButtonRelease"):
-            self._drag = None
+            with self._cond:
+                self._drag = None
+                self.last_event = time.monotonic()  # the still frame follows the release
+                self._cond.notify_all()
             return
         if t == "MouseMove" and self._drag:
             mode, x0, y0 = self._drag
@@ -277,6 +280,11 @@ class Viewer:
                         break
                     if self.gen != self.still_gen:
                         wait = self.last_event + self.still_ms / 1000.0 - now
+                        # No full-size frame while a button is held (a pause in a drag is not
+                        # the end of it): it could not be interrupted, and the next move would
+                        # wait for it. A lost release still gets one after 2 s.
+                        if self._drag is not None:
+                            wait = max(wait, self.last_event + 2.0 - now)
                         if wait <= 0 or not self._interactive:
                             mode = "still"
                             break
@@ -444,6 +452,8 @@ class Viewer:
         # Every client option is a state variable o_NAME holding its scene value (None: default).
         for name, o in opts.items():
             value = sm.options.get(name, sm.volume_options.get(name))
+            if value is None and o["default"] != "":
+                value = self._typed_default(o)  # shown, not set: the scene keeps the CLI's default
             if o["flag"]:
                 value = bool(value)
             state[var(name)] = value
@@ -683,6 +693,18 @@ class Viewer:
                         html.Img(src=("compare_diff",), style="width: 100%")
                         html.Pre("{{ JSON.stringify(compare_numbers, null, 1) }}", id="compare-numbers",
                                  classes="text-caption")
+
+    @staticmethod
+    def _typed_default(o):
+        kind = vs.control_kind(o)
+        try:
+            if kind == "int":
+                return int(o["default"])
+            if kind == "float":
+                return float(o["default"])
+        except ValueError:
+            pass
+        return o["default"]
 
     def _clip_ranges(self):
         lo, hi = list(self.volume.box_min), list(self.volume.box_max)
