@@ -22,6 +22,9 @@ def test_page_shows_a_frame(server, browser):
     assert f["w"] > 16 and f["h"] > 16
     # Not a blank image: the default transfer function shows the sphere over the black background.
     assert max(f["px"]) > 20, "the frame is black"
+    # The launch's scene, untouched by the page's first sync (the TF editor's initial points).
+    time.sleep(1.0)
+    assert state(browser, "o_classifier") == "report" and state(browser, "o_opacity_points") is None
     readout = browser.find_element("id", "readout").text
     assert "ms frame" in readout and "samples/s" in readout
 

@@ -520,7 +520,8 @@ class Viewer:
                 state.tf_points = self._last_tf
                 return
             self._last_tf = tf_points
-            if text != sm.options.get("opacity-points"):
+            current = vs.format_opacity_points(vs.parse_opacity_points(sm.options.get("opacity-points")))
+            if text != current:  # (not on a client's first sync of the initial points)
                 if sm.options.get("classifier") != "tf" and not sm.options.get("colormap"):
                     state[var("classifier")] = "tf"  # the TF editor implies the tf classifier
                     sm.options["classifier"] = "tf"
