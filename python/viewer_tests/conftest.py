@@ -20,7 +20,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 VIEW_PYTHON = os.environ.get("VOLRENDER_VIEW_PYTHON", os.path.join(ROOT, "build", "viewer-venv", "bin", "python"))
 EXE = os.environ.get("VOLRENDER_EXE", os.path.join(ROOT, "build", "volrender"))
 # A small volume keeps each frame cheap on a busy 2-core machine.
-SCENE_ARGS = ["--procedural", "sphere:32"]
+SCENE_ARGS = ["--procedural", "plume:32"]  # not symmetric: an orbit changes the picture
 
 
 def free_port():
@@ -156,7 +156,10 @@ def wait_still(d, timeout=60):
     return wait_for("the still frame", ok, timeout)
 
 
-def differs(a, b, min_mean=1.0):
-    """Mean absolute difference of two 32x32 RGBA signatures above min_mean (of 255)."""
-    n = len(a["px"])
-    return sum(abs(x - y) for x, y in zip(a["px"], b["px"])) / n > min_mean
+def differs(a, b, min_pixels=8, min_step=6):
+    """At least min_pixels of the two 32x32 signatures differ by more than min_step in R+G+B
+    (of 765): a changed picture, not encoder noise."""
+    pa, pb = a["px"], b["px"]
+    changed = sum(1 for i in range(0, len(pa), 4)
+                  if abs(sum(pa[i:i + 3]) - sum(pb[i:i + 3])) > min_step)
+    return changed >= min_pixels

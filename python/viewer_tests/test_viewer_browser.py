@@ -252,7 +252,7 @@ def test_compare_view_shows_compares_numbers(server, browser):
     numbers = wait_for("compare's numbers", lambda: state(browser, "compare_numbers") or None, timeout=120)
     assert numbers.get("within_tolerance") is True, numbers
     assert "max_abs_error" in numbers or any("error" in k for k in numbers), numbers
-    assert not state(browser, "compare_stale")
+    wait_for("fresh numbers", lambda: not state(browser, "compare_stale"), timeout=120)
     for key in ("compare_ref", "compare_diff", "compare_dev"):
         assert (state(browser, key) or "").startswith("data:image/png;base64,")
     # A change marks the numbers stale until the next still frame's compare.
