@@ -42,6 +42,8 @@ def test_drag_orbits(server, browser):
         browser, "still") else None)(frame(browser)))
     assert state(browser, "camera") != camera
     assert differs(after, before)
+    browser.find_element("id", "reset").click()  # Reset view: the launch's camera again
+    wait_for("the launch's camera", lambda: state(browser, "camera") == camera)
 
 
 def test_tf_edit_changes_the_frame(server, browser):
