@@ -26,6 +26,8 @@ if [[ ! -f "$stamp" ]] || [[ -n "$(find "$root/python/volrender" "$root/python"/
       "$root/python/CMakeLists.txt" "$root/host" "$root/kernels" "$root/CMakeLists.txt" "$root/pyproject.toml" \
       -newer "$stamp" -type f -print -quit)" ]]; then
   echo "view: building the volrender module into $venv (pip install .[view])" >&2
+  # Every core: scikit-build-core's Makefile build runs one job otherwise.
+  export CMAKE_BUILD_PARALLEL_LEVEL=${CMAKE_BUILD_PARALLEL_LEVEL:-$(nproc)}
   "$venv/bin/pip" install -q --disable-pip-version-check --no-build-isolation \
     --config-settings=build-dir="$venv/skbuild" "$root[view]" >&2
   touch "$stamp"
