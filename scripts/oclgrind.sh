@@ -82,6 +82,10 @@ if render_help=$("$exe" render --help 2>/dev/null); then
   has "--colormap" && commands+=("$scene --colormap viridis --out $out/r.png"
                                  "$scene --colormap gray --composite backward --shadows rays --out $out/r.pfm")
   has "--gradient-opacity" && commands+=("$scene --colormap magma --gradient-opacity --no-shading --out $out/r.pfm")
+  # Pre-integrated classification (VR_MODE_PREINTEGRATE): the table lookup, the partial end
+  # segments, both orders, jitter, the depth and the leaps past empty cubes.
+  has "--preintegrate" && commands+=("$scene --colormap magma --opacity-points 0:0,0.4:0,0.5:0.8,1:0.3 --preintegrate --jitter --out $out/r.exr"
+                                     "$scene --colormap viridis --preintegrate --composite backward --shadows rays --gradient-opacity --out $out/r.pfm")
   if has "--blend"; then
     for blend in mip minip average isosurface; do commands+=("$scene --blend $blend --out $out/r.pfm"); done
   fi
@@ -136,6 +140,19 @@ judge() {  # label rc log output expect
     printf 'oclgrind: ok %3ds  %s\n' $((SECONDS - t0)) "$label"
   fi
 }
+# Oclgrind 21.10 can abort while it tears down after a clean run of the test suite (exit 134,
+# glibc's "corrupted double-linked list", after Catch's "All tests passed", with an empty log;
+# the same cases on PoCL under ASan are clean): seen for the paged atlas case, and since the
+# ray-march program holds the three stage files also for two small [stage] cases. That abort
+# alone is not a failure: exit_abort_only RC OUTPUT gives 0 then, else RC.
+exit_abort_only() {
+  local rc=$1 output=$2
+  if ((rc == 134)) && grep -q "^All tests passed" "$output" && grep -q "corrupted double-linked list" "$output"; then
+    echo 0
+  else
+    echo "$rc"
+  fi
+}
 # 2. The real kernels: each command must exit 0 and leave an empty log.
 for cmd in "${commands[@]}"; do
   n=$((n + 1))
@@ -161,10 +178,11 @@ for cmd in "${commands[@]}"; do
   judge "$(basename "$bin") ${cmd//$out\//}" "$rc" "$log" "$logs/$n.out" "$expect"
 done
 # 3. The stage kernels of kernels/test_entry.cl (sampling and gradients, TF lookup, shadow
-#    transmittance, the report's classifier, ray-box), through the test suite's [stage] cases, one
-#    process per case: with all five in one process Oclgrind 21.10 reports uninitialised values in
-#    gradient_norm_max and then aborts at exit ("corrupted double-linked list"; each case alone,
-#    and the same process on PoCL under ASan, is clean).
+#    transmittance, the report's classifier, ray-box, the three ray-march stages, the
+#    pre-integrated segment), through the test suite's [stage] cases, one process per case: with
+#    all of them in one process Oclgrind 21.10 reports uninitialised values in gradient_norm_max
+#    and then aborts at exit ("corrupted double-linked list"; each case alone, and the same
+#    process on PoCL under ASan, is clean).
 if [[ -x "$build/vr_tests" ]]; then
   while IFS= read -r case_name; do
     [[ -n "$case_name" ]] || continue
@@ -174,6 +192,7 @@ if [[ -x "$build/vr_tests" ]]; then
     rc=0
     # A comma in a Catch test spec separates names: escaped, it is part of the name.
     oclgrind "${checks[@]}" --log "$log" "$build/vr_tests" "${case_name//,/\\,}" >"$logs/$n.out" 2>&1 || rc=$?
+    rc=$(exit_abort_only "$rc" "$logs/$n.out")
     judge "vr_tests \"$case_name\"" "$rc" "$log" "$logs/$n.out" 'run on: Oclgrind'
   done < <("$build/vr_tests" "[stage]" --list-test-names-only 2>/dev/null | grep -v '^$')
 fi
@@ -192,7 +211,7 @@ if grep -q "^an atlas split" <<<"$paged_case"; then
   rc=0
   oclgrind --check-api --data-races --build-options -cl-opt-disable --log "$log" "$build/vr_tests" "an atlas split*" \
     >"$logs/$n.out" 2>&1 || rc=$?
-  ((rc == 134)) && grep -q "^All tests passed" "$logs/$n.out" && grep -q "corrupted double-linked list" "$logs/$n.out" && rc=0
+  rc=$(exit_abort_only "$rc" "$logs/$n.out")
   judge "vr_tests \"an atlas split*\" (paged brick atlas)" "$rc" "$log" "$logs/$n.out" 'run on: Oclgrind'
 fi
 echo "oclgrind: $n commands in $((SECONDS - start))s, logs in $logs"
