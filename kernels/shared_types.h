@@ -49,6 +49,7 @@ static_assert(sizeof(vr_int4) == 16 && alignof(vr_int4) == 16, "int4 layout");
 #define VR_SHADOWS_VOLUME 2 /* a precomputed light transmittance grid, sampled trilinearly */
 #define VR_CLASSIFIER_REPORT 0
 #define VR_CLASSIFIER_TF 1
+#define VR_CLASSIFIER_MEDIA 2 /* a participating medium: extinction, single scattering, emission */
 #define VR_BLEND_COMPOSITE 0
 #define VR_BLEND_MIP 1
 #define VR_BLEND_MINIP 2

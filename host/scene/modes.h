@@ -18,7 +18,8 @@ namespace vr {
 #define VR_COMPOSITE_MODES(X) X(forward, "forward", VR_COMPOSITE_FORWARD) X(backward, "backward", VR_COMPOSITE_BACKWARD)
 #define VR_SHADOW_MODES(X) \
   X(none, "none", VR_SHADOWS_NONE) X(rays, "rays", VR_SHADOWS_RAYS) X(volume, "volume", VR_SHADOWS_VOLUME)
-#define VR_CLASSIFIER_MODES(X) X(report, "report", VR_CLASSIFIER_REPORT) X(tf, "tf", VR_CLASSIFIER_TF)
+#define VR_CLASSIFIER_MODES(X) X(report, "report", VR_CLASSIFIER_REPORT) X(tf, "tf", VR_CLASSIFIER_TF) \
+  X(media, "media", VR_CLASSIFIER_MEDIA)
 #define VR_BLEND_MODES(X)                                                                                  \
   X(composite, "composite", VR_BLEND_COMPOSITE) X(mip, "mip", VR_BLEND_MIP) X(minip, "minip", VR_BLEND_MINIP) \
   X(average, "average", VR_BLEND_AVERAGE) X(isosurface, "isosurface", VR_BLEND_ISOSURFACE)

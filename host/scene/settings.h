@@ -6,6 +6,7 @@
 #pragma once
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -71,6 +72,26 @@ struct RenderSettings {
   // classified from a table over (front, back) density, the TF integrated along the linear
   // density ramp between them (docs/transfer-functions.md).
   bool preintegrate = false;
+
+  // --classifier media (docs/media.md): a participating medium of extinction
+  // sigma_t = density * (absorb + scatter) per world unit, per RGB channel; single scattering of
+  // the light with a Henyey-Greenstein phase (4 pi p = 1 for g = 0), `ambient` as in-scattered
+  // white radiance, the shadows' extinction sigma_t too (kappa does not apply); emission from a
+  // channel: t = clamp((value - lo) / (hi - lo), 0, 1) emits scale * t * colour(t) per world unit,
+  // the colour a colormap preset's at t or, for "blackbody", the chromaticity of
+  // K0 + t (K1 - K0) kelvin in linear sRGB at luminance 1.
+  struct Media {
+    glm::vec3 absorb{1.0f}, scatter{9.0f};
+    float phase_g = 0.0f;
+    std::string emission;  // the channel that emits; empty: none
+    glm::vec2 emission_range{0.0f, 1.0f};
+    std::string emission_map = "blackbody";  // or a colormap preset's name
+    glm::vec2 blackbody_kelvin{800.0f, 2500.0f};
+    float emission_scale = 1.0f;
+  } media;
+  // --light-dir: a directional light arriving from this direction (a unit vector towards the
+  // light) instead of the point light; for every classifier.
+  std::optional<glm::vec3> light_direction;
 
   Blend blend = Blend::composite;
   float iso_value = 0.5f;  // mapped density units, like TF densities

@@ -54,6 +54,12 @@ size_t checked_voxel_count(const std::string& what, long long nx, long long ny, 
   return size_t(count);
 }
 
+std::string Volume::channel_names() const {
+  std::string names;
+  for (const Channel& c : channels) names += (names.empty() ? "" : ", ") + c.name;
+  return names.empty() ? "none" : names;
+}
+
 glm::vec2 value_range(const std::vector<float>& values) {
   if (values.empty()) return glm::vec2(0.0f);
   const auto [lo, hi] = std::minmax_element(values.begin(), values.end());

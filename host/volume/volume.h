@@ -32,12 +32,26 @@ struct VolumeSource {
   std::string mapping = "as stored";  // how stored values became densities
 };
 
+// A named scalar field on the density's grid (--channel NAME=FILE, a .vdb's other float grids,
+// Python's Volume(channels=...)): its stored values, never mapped, x-fastest like the density
+// (docs/media.md). --classifier media reads its --emission channel from here.
+struct Channel {
+  std::string name;
+  std::vector<float> values;
+  VolumeSource source;  // where it came from; raw_min/raw_max: its range
+};
+
 struct Volume {
   glm::ivec3 dims{0};
   glm::vec3 spacing{1.0f};  // world units
   glm::vec3 origin{0.0f};   // world units
   std::vector<float> density;
   VolumeSource source;
+  // Further channels on the same grid, in the order given; names are unique and never "density".
+  std::vector<Channel> channels;
+  // An RGB colour per voxel (a .vdb's `color` grid), x-fastest; empty without one. It tints the
+  // scattering albedo of --classifier media.
+  std::vector<glm::vec3> color;
   // A region of a larger grid (LoadOptions::region): the whole grid's dims and world origin and
   // where this region starts in it; spacing is the whole grid's.
   struct Whole {
@@ -53,6 +67,14 @@ struct Volume {
   glm::vec3 box_min() const { return origin; }
   glm::vec3 box_max() const { return origin + glm::vec3(dims - 1) * spacing; }
   glm::vec3 box_size() const { return glm::vec3(dims - 1) * spacing; }
+  // The channel of that name, or nullptr.
+  const Channel* find_channel(const std::string& name) const {
+    for (const Channel& c : channels)
+      if (c.name == name) return &c;
+    return nullptr;
+  }
+  // The channels' names joined by ", " ("none" without any), for messages.
+  std::string channel_names() const;
 };
 
 // Sets spacing and origin in world units from source.file_spacing/file_origin (see above).
