@@ -397,6 +397,11 @@ inline float brick_sample_trilinear(VolumeSource bricks, __constant RenderParams
   return brick_interpolate(bricks, P, vol_cell(&P->volume, p));
 }
 
+/* 1: the light is directional (--light-dir), arriving from RenderParams.light_direction. */
+#ifndef VR_LIGHT_DIRECTIONAL
+#define VR_LIGHT_DIRECTIONAL 0
+#endif
+
 /* A trilinear density sample at p in either storage (shadow rays, the light volume). */
 inline float volume_sample_trilinear(VolumeSource density, __constant RenderParams* P, float3 p) {
 #if VR_MODE_STORAGE == VR_STORAGE_BRICKS
@@ -406,22 +411,37 @@ inline float volume_sample_trilinear(VolumeSource density, __constant RenderPara
 #endif
 }
 
-/* Beer-Lambert transmittance from p towards the light: shadow samples at p + j*step*L,
- * j = 1, 2, ... while inside the (clipped) box and before the light; T = prod exp(-kappa*rho_j*step),
- * evaluated as one exp of the summed optical depth. */
-inline float shadow_transmittance(VolumeSource density, __constant RenderParams* P, float3 p, uint* samples) {
+/* The density integral towards the light, divided by the step: the sum of the shadow samples'
+ * densities at p + j*step*L (p: the sample clamped into the clipped box), j = 1, 2, ... while inside the (clipped) box and before a point
+ * light (a directional one, VR_LIGHT_DIRECTIONAL, lies beyond the box). */
+inline float shadow_density_sum(VolumeSource density, __constant RenderParams* P, float3 sample, uint* samples) {
+  /* From the sample clamped into the box: a sample on a face (the first one of a ray entering
+   * there) may lie a rounding error outside it, which would leave a shadow ray parallel to that
+   * face unshadowed or not by chance. */
+  const float3 p = clamp(sample, P->clip_min.xyz, P->clip_max.xyz);
+#if VR_LIGHT_DIRECTIONAL
+  const float3 L = P->light_direction.xyz;
+  const float dist = INFINITY;
+#else
   const float3 to_light = P->light_position.xyz - p;
   const float dist = length(to_light);
-  if (dist <= 0.0f) return 1.0f;
+  if (dist <= 0.0f) return 0.0f;
   const float3 L = to_light / dist;
+#endif
   float t_near, t_far;
-  if (!ray_box_intersect(p, L, P->clip_min.xyz, P->clip_max.xyz, &t_near, &t_far)) return 1.0f;
+  if (!ray_box_intersect(p, L, P->clip_min.xyz, P->clip_max.xyz, &t_near, &t_far)) return 0.0f;
   const float step = P->shadow_dt;
   /* Integer trip count: sample j is taken iff j*step <= min(t_far, dist). */
   const int count = (int)floor(fmin(t_far, dist) / step);
-  float depth = 0.0f;
-  for (int j = 1; j <= count; ++j) depth += volume_sample_trilinear(density, P, p + ((float)j * step) * L);
+  float sum = 0.0f;
+  for (int j = 1; j <= count; ++j) sum += volume_sample_trilinear(density, P, p + ((float)j * step) * L);
   *samples += (uint)max(count, 0);
-  return exp(-P->kappa * step * depth);
+  return sum;
+}
+
+/* Beer-Lambert transmittance from p towards the light: T = prod exp(-kappa*rho_j*step) over the
+ * shadow samples, evaluated as one exp of the summed optical depth. */
+inline float shadow_transmittance(VolumeSource density, __constant RenderParams* P, float3 p, uint* samples) {
+  return exp(-P->kappa * P->shadow_dt * shadow_density_sum(density, P, p, samples));
 }
 

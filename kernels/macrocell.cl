@@ -2,7 +2,9 @@
  * build_macrocells: min and max density of every macrocell (empty-space skipping); the host
  * turns them into an occupancy flag per cell for the current classifier.
  * build_light_volume: Beer-Lambert transmittance towards the light at every light-grid voxel,
- * with the shadow rays' own integrator (VR_SHADOWS_VOLUME samples it instead of marching). */
+ * with the shadow rays' own integrator (VR_SHADOWS_VOLUME samples it instead of marching); with
+ * VR_LIGHT_OPTICAL_DEPTH (media, whose extinction is RGB) the optical depth in density x length,
+ * which the media stage turns into RGB transmittance per channel. */
 
 __kernel void build_macrocells(__global const float* density, __constant VolumeDesc* vol, const int4 cells,
                                __global float2* min_max) {
@@ -35,5 +37,10 @@ __kernel void build_light_volume(__global const float* volume_buffer, __constant
   if (i >= n.x || j >= n.y || k >= n.z) return;
   const float3 p = P->light_grid.origin.xyz + (float3)((float)i, (float)j, (float)k) * P->light_grid.spacing.xyz;
   uint unused = 0;
-  transmittance[(size_t)i + (size_t)n.x * ((size_t)j + (size_t)n.y * (size_t)k)] = shadow_transmittance(density, P, p, &unused);
+  const size_t voxel = (size_t)i + (size_t)n.x * ((size_t)j + (size_t)n.y * (size_t)k);
+#if VR_LIGHT_OPTICAL_DEPTH
+  transmittance[voxel] = P->shadow_dt * shadow_density_sum(density, P, p, &unused);
+#else
+  transmittance[voxel] = shadow_transmittance(density, P, p, &unused);
+#endif
 }

@@ -212,19 +212,29 @@ inline float report_extinction(__global const float4* lut, __constant RenderPara
 }
 
 /* The cosines of Phong shading for unit normal N at p: N.L and R.V, with L the unit vector
- * towards the light (-view_dir for a sample at the light), V = -view_dir and
+ * towards the light (towards_light), V = -view_dir and
  * R = 2 (N.L) N - L. With the light at the eye (VR_LIGHT_AT_EYE: a headlight with a perspective
  * camera) p lies on a ray from the light, so L = V and R.V = 2 (N.V)^2 - 1: no normalisation
  * per sample. */
+/* The unit vector from p towards the light: the directional light's (VR_LIGHT_DIRECTIONAL), or
+ * towards the point light; a sample at the point light itself is lit along the view ray (no
+ * 0/0). */
+inline float3 towards_light(__constant RenderParams* P, float3 p, float3 view_dir) {
+#if VR_LIGHT_DIRECTIONAL
+  return P->light_direction.xyz;
+#else
+  const float3 to_light = P->light_position.xyz - p;
+  const float length2 = dot(to_light, to_light);
+  return length2 > 0.0f ? to_light * rsqrt(length2) : -view_dir;
+#endif
+}
+
 inline float2 phong_cosines(__constant RenderParams* P, float3 p, float3 view_dir, float3 N) {
 #if VR_LIGHT_AT_EYE
   const float n_dot_l = -dot(N, view_dir);
   return (float2)(n_dot_l, 2.0f * n_dot_l * n_dot_l - 1.0f);
 #else
-  /* A sample at the light itself is lit along the view ray (no 0/0). */
-  const float3 to_light = P->light_position.xyz - p;
-  const float length2 = dot(to_light, to_light);
-  const float3 L = length2 > 0.0f ? to_light * rsqrt(length2) : -view_dir;
+  const float3 L = towards_light(P, p, view_dir);
   const float n_dot_l = dot(N, L);
   return (float2)(n_dot_l, dot(2.0f * n_dot_l * N - L, -view_dir));
 #endif

@@ -1,5 +1,6 @@
 /* Ray-march kernel: one work-item per pixel sets up its ray through the (clipped) box, hands it
- * to the stage of the blend mode (march_composite.cl, march_projection.cl, march_isosurface.cl)
+ * to the stage of the blend mode (march_composite.cl, march_projection.cl, march_isosurface.cl;
+ * a participating medium's compositing: march_media.cl)
  * and writes what the stage returns.
  * Output per pixel: (premultiplied colour C, accumulated opacity A) and the samples taken; the
  * host composites C, A over the background. With VR_MODE_DEPTH, also a depth per pixel.
@@ -77,6 +78,12 @@ __kernel void render_image(__global const float* volume_buffer, __global const f
 #if VR_MODE_PREINTEGRATE
                            , __global const float4* preint_table
 #endif
+#if VR_MEDIA_EMISSION
+                           , __global const float* emission_values
+#endif
+#if VR_MEDIA_TINT
+                           , __global const float4* albedo_tint
+#endif
 #if VR_MODE_DENSITY == VR_DENSITY_IMAGE
                            /* the same densities as `density`, which shadow rays and on-the-fly
                             * gradients still read */
@@ -100,7 +107,9 @@ __kernel void render_image(__global const float* volume_buffer, __global const f
    * writes its empty value for the ranks' reduction. */
   MarchResult r = march_nothing();
   if (ray.hit) {
-#if VR_MODE_BLEND == VR_BLEND_COMPOSITE
+#if VR_MODE_BLEND == VR_BLEND_COMPOSITE && VR_MODE_CLASSIFIER == VR_CLASSIFIER_MEDIA
+    r = march_media(density, lut, macro_leap_codes, light_volume, P, &ray VR_IMAGE_ARG VR_MEDIA_ARG);
+#elif VR_MODE_BLEND == VR_BLEND_COMPOSITE
     r = march_composite(density, gradient_density, lut, macro_leap_codes, light_volume, P, &ray VR_IMAGE_ARG VR_PREINT_ARG);
 #elif VR_MODE_BLEND == VR_BLEND_ISOSURFACE
     r = march_isosurface(density, gradient_density, lut, light_volume, P, &ray VR_IMAGE_ARG);

@@ -170,6 +170,16 @@ typedef struct RenderParams {
    * z: with VR_BRICK_PAGED, log2 of the slots a page holds (the atlas is then in the pages). */
   vr_int4 brick_grid;
   vr_int4 brick_layout;
+  /* VR_LIGHT_DIRECTIONAL (--light-dir): the unit vector towards the light; w unused. */
+  vr_float4 light_direction;
+  /* VR_CLASSIFIER_MEDIA (docs/media.md), per unit density per world unit, RGB (w unused): the
+   * extinction sigma_t / density = absorb + scatter, and the scattering sigma_s / density. */
+  vr_float4 media_extinction;
+  vr_float4 media_scatter;
+  vr_float phase_g;        /* Henyey-Greenstein asymmetry in (-1, 1) */
+  vr_float emission_scale; /* emitted radiance per world unit at t = 1 */
+  vr_float emission_lo;    /* the channel value at t = 0 */
+  vr_float emission_inv_width; /* 1 / (hi - lo): t = clamp((value - lo) * this, 0, 1) */
 } RenderParams;
 
 /* The owned box's bound at a face of the whole volume: finite, so the comparisons hold under any
@@ -183,7 +193,9 @@ VR_NAMESPACE_END
 static_assert(sizeof(vr::gpu::VolumeDesc) == 112, "VolumeDesc layout");
 static_assert(offsetof(vr::gpu::VolumeDesc, max_gradient_norm) == 96, "VolumeDesc layout");
 static_assert(sizeof(vr::gpu::CameraDesc) == 80, "CameraDesc layout");
-static_assert(sizeof(vr::gpu::RenderParams) == 544, "RenderParams layout");
+static_assert(sizeof(vr::gpu::RenderParams) == 608, "RenderParams layout");
+static_assert(offsetof(vr::gpu::RenderParams, light_direction) == 544, "RenderParams layout");
+static_assert(offsetof(vr::gpu::RenderParams, phase_g) == 592, "RenderParams layout");
 static_assert(offsetof(vr::gpu::RenderParams, own_min) == 448, "RenderParams layout");
 static_assert(offsetof(vr::gpu::RenderParams, brick_grid) == 512, "RenderParams layout");
 static_assert(offsetof(vr::gpu::RenderParams, light_grid) == 336, "RenderParams layout");

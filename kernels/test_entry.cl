@@ -35,6 +35,9 @@ __kernel void layout_probe(__global int* out) {
   out[15] = VR_PROBE_OFFSET(RenderParams, frame_index);
   out[16] = VR_PROBE_OFFSET(RenderParams, macro_dims);
   out[17] = VR_PROBE_OFFSET(RenderParams, light_grid);
+  out[18] = VR_PROBE_OFFSET(RenderParams, light_direction);
+  out[19] = VR_PROBE_OFFSET(RenderParams, media_scatter);
+  out[20] = VR_PROBE_OFFSET(RenderParams, emission_inv_width);
 }
 
 /* Trilinear and nearest density, and the stored and on-the-fly gradient, at points[i]:

@@ -20,7 +20,7 @@ TEST_CASE("shared struct layout matches on host and device", "[device][layout]")
   probe.launch(ctx, 1, &global, nullptr);
   cl_int got[32] = {};
   out.read(ctx, got, sizeof(got));
-  const int want[18] = {
+  const int want[21] = {
       int(sizeof(VolumeDesc)),          int(offsetof(VolumeDesc, origin)),
       int(offsetof(VolumeDesc, box_max)), int(offsetof(VolumeDesc, max_gradient_norm)),
       int(sizeof(CameraDesc)),          int(offsetof(CameraDesc, tan_half_fov)),
@@ -29,8 +29,10 @@ TEST_CASE("shared struct layout matches on host and device", "[device][layout]")
       int(offsetof(RenderParams, light_color)), int(offsetof(RenderParams, dt)),
       int(offsetof(RenderParams, shading_flags)), int(offsetof(RenderParams, early_termination)),
       int(offsetof(RenderParams, clip_max)), int(offsetof(RenderParams, frame_index)),
-      int(offsetof(RenderParams, macro_dims)), int(offsetof(RenderParams, light_grid))};
-  for (int i = 0; i < 18; ++i) {
+      int(offsetof(RenderParams, macro_dims)), int(offsetof(RenderParams, light_grid)),
+      int(offsetof(RenderParams, light_direction)), int(offsetof(RenderParams, media_scatter)),
+      int(offsetof(RenderParams, emission_inv_width))};
+  for (int i = 0; i < 21; ++i) {
     INFO("layout probe entry " << i);
     CHECK(got[i] == want[i]);
   }

@@ -44,6 +44,28 @@ ClipRange parse_clip(const std::string& text) {
   return c;
 }
 
+// --classifier media's flags (docs/media.md).
+void add_media_options(CLI::App& cmd, RenderOptions& o) {
+  RenderSettings::Media& m = o.settings.media;
+  add_vec3(cmd, "--absorb", o.absorb, "media: absorption R,G,B per unit density per world unit (default 1,1,1)");
+  add_vec3(cmd, "--scatter", o.scatter, "media: scattering R,G,B per unit density per world unit (default 9,9,9)");
+  cmd.add_option("--phase-g", m.phase_g, "media: Henyey-Greenstein asymmetry in (-1, 1), 0 isotropic")
+      ->capture_default_str();
+  cmd.add_option("--emission", m.emission, "media: the channel that emits (--channel, or a .vdb grid)");
+  cmd.add_option("--emission-range", o.emission_range,
+                 "media: LO,HI of the emitting channel's stored values mapped to t in [0, 1] (default 0,1)")
+      ->delimiter(',')
+      ->expected(2);
+  cmd.add_option("--emission-map", m.emission_map,
+                 "media: emission colour over t: blackbody or a colormap preset (" + colormap_names_joined("|") + ")")
+      ->capture_default_str();
+  cmd.add_option("--blackbody-kelvin", o.blackbody_kelvin, "media: temperatures K0,K1 of t = 0 and 1 (default 800,2500)")
+      ->delimiter(',')
+      ->expected(2);
+  cmd.add_option("--emission-scale", m.emission_scale, "media: emitted radiance per world unit at t = 1")
+      ->capture_default_str();
+}
+
 }  // namespace
 
 void add_render_options(CLI::App& cmd, RenderOptions& o) {
@@ -94,6 +116,11 @@ void add_render_options(CLI::App& cmd, RenderOptions& o) {
                      ->delimiter(',')
                      ->expected(3);
   light->excludes(offset);
+  auto* light_dir = cmd.add_option("--light-dir", o.light_dir,
+                                   "directional light arriving from X,Y,Z (towards the light), instead of the point light")
+                        ->delimiter(',')
+                        ->expected(3);
+  light_dir->excludes(light)->excludes(offset);
   add_vec3(cmd, "--light-color", o.light_color, "light colour R,G,B (default 1,1,1)");
   add_vec3(cmd, "--background", o.background, "background colour R,G,B, linear (default 0,0,0)");
   add_vec3(cmd, "--camera-pos", o.camera_pos, "camera position X,Y,Z (default: fitted view from -z)");
@@ -110,7 +137,9 @@ void add_render_options(CLI::App& cmd, RenderOptions& o) {
   cmd.add_option("--distance", o.distance, "orbit: camera distance from the box centre (default: fitted)");
   cmd.add_option("--clip", o.clips, "keep AXIS:MIN:MAX (x|y|z, world units); repeatable");
 
-  cmd.add_option("--classifier", o.classifier, "report (the report's formula) or tf (1D transfer function)")
+  cmd.add_option("--classifier", o.classifier,
+                 "report (the report's formula), tf (1D transfer function) or media (absorbing, scattering and "
+                 "emitting medium)")
       ->check(CLI::IsMember(mode_names<Classifier>()))
       ->capture_default_str();
   cmd.add_option("--tf", o.tf_file, "transfer-function JSON (our schema or a ParaView colour-map export); implies --classifier tf");
@@ -130,6 +159,7 @@ void add_render_options(CLI::App& cmd, RenderOptions& o) {
   cmd.add_flag("--preintegrate", s.preintegrate,
                "tf + composite: classify each segment between two samples from a pre-integrated (front, back) "
                "density table: sharp TFs at a larger --dt");
+  add_media_options(cmd, o);
   cmd.add_option("--blend", o.blend, "composite, mip, minip, average or isosurface")
       ->check(CLI::IsMember(mode_names<Blend>()))
       ->capture_default_str();
@@ -159,6 +189,11 @@ RenderSettings RenderOptions::resolve() const {
   if (!light.empty()) s.light_position = to_vec3(light);
   if (!light_offset.empty()) s.light_offset = to_vec3(light_offset);
   if (!light_color.empty()) s.light_color = to_vec3(light_color);
+  if (!light_dir.empty()) s.light_direction = to_vec3(light_dir);
+  if (!absorb.empty()) s.media.absorb = to_vec3(absorb);
+  if (!scatter.empty()) s.media.scatter = to_vec3(scatter);
+  if (!emission_range.empty()) s.media.emission_range = {emission_range[0], emission_range[1]};
+  if (!blackbody_kelvin.empty()) s.media.blackbody_kelvin = {blackbody_kelvin[0], blackbody_kelvin[1]};
   if (!camera_pos.empty()) s.camera.position = to_vec3(camera_pos);
   if (!look_at.empty()) s.camera.look_at = to_vec3(look_at);
   if (!up.empty()) s.camera.up = to_vec3(up);
@@ -173,7 +208,12 @@ RenderSettings RenderOptions::resolve() const {
   s.two_sided = !one_sided;
   s.blend = parse_mode<Blend>(blend);
   // A TF source selects the tf classifier; --classifier tf alone uses viridis with the default ramp.
-  if (classifier == "tf" || !tf_file.empty() || !colormap.empty()) {
+  if (classifier == "media") {
+    if (!tf_file.empty() || !colormap.empty() || !opacity_points.empty())
+      throw InputError("--classifier media takes no --tf, --colormap or --opacity-points (a medium's colours come "
+                       "from --absorb, --scatter and --emission-map)");
+    s.classifier = Classifier::media;
+  } else if (classifier == "tf" || !tf_file.empty() || !colormap.empty()) {
     s.classifier = Classifier::tf;
     if (!tf_file.empty() && !colormap.empty()) throw InputError("--tf and --colormap exclude each other");
     if (!tf_file.empty()) {

@@ -21,6 +21,7 @@ struct RenderOptions {
   std::string tf_file, colormap, opacity_points;
   std::vector<std::string> clips;
   std::vector<float> light, light_offset, light_color, background, camera_pos, look_at, up;
+  std::vector<float> light_dir, absorb, scatter, emission_range, blackbody_kelvin;
   std::optional<float> azimuth, elevation, distance, ortho_height;
   bool one_sided = false, no_shading = false, no_skipping = false;
   float gamma = 2.2f;

@@ -222,7 +222,9 @@ glm::vec4 march_ray(const SampledVolume& v, const RenderSettings& s, glm::vec3 o
       case Blend::minip:
       case Blend::average: r = march_projection(v, s, ray); break;
       case Blend::isosurface: r = march_isosurface(v, s, ray, light); break;
-      case Blend::composite: r = march_composite(v, s, ray, light); break;
+      case Blend::composite:
+        r = s.classifier == Classifier::media ? march_media(v, s, ray, light) : march_composite(v, s, ray, light);
+        break;
     }
   }
   if (depth) *depth = r.depth;

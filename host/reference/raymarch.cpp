@@ -130,6 +130,31 @@ float sample_density(const SampledVolume& v, const RenderSettings& s, glm::vec3 
   return s.interp == Interp::nearest ? sample_nearest(v, p).w : sample_trilinear(v, p);
 }
 
+namespace {
+// The voxel nearest p (rounding half up), clamped into the grid.
+size_t nearest_index(const Volume& vol, glm::vec3 p) {
+  glm::ivec3 idx;
+  for (int a = 0; a < 3; ++a) {
+    const int n = vol.dims[a];
+    const float u = n > 1 ? (p[a] - vol.origin[a]) / vol.spacing[a] : 0.0f;
+    idx[a] = std::min(std::max(int(std::floor(u + 0.5f)), 0), n - 1);
+  }
+  return vol.index(idx.x, idx.y, idx.z);
+}
+}  // namespace
+
+float sample_channel(const SampledVolume& v, const RenderSettings& s, const Channel& channel, glm::vec3 p) {
+  if (s.interp == Interp::nearest) return channel.values[nearest_index(v.volume, p)];
+  return trilinear<float>(corners(v.volume, p),
+                          [&](int i, int j, int k) { return channel.values[v.volume.index(i, j, k)]; });
+}
+
+glm::vec3 sample_color(const SampledVolume& v, const RenderSettings& s, glm::vec3 p) {
+  if (s.interp == Interp::nearest) return v.volume.color[nearest_index(v.volume, p)];
+  return trilinear<glm::vec3>(corners(v.volume, p),
+                              [&](int i, int j, int k) { return v.volume.color[v.volume.index(i, j, k)]; });
+}
+
 glm::vec3 sample_gradient(const SampledVolume& v, const RenderSettings& s, glm::vec3 p) {
   return glm::vec3(s.interp == Interp::nearest ? sample_nearest(v, p) : sample_trilinear_gradient(v, p));
 }
@@ -198,6 +223,8 @@ std::vector<bool> empty_macrocells(const Volume& vol, const RenderSettings& s) {
   const glm::ivec3 cells = macrocell_count(vol.dims);
   std::vector<bool> empty(size_t(cells.x) * size_t(cells.y) * size_t(cells.z));
   const int B = VR_MACROCELL_SIZE;
+  const Channel* emission =
+      s.classifier == Classifier::media && !s.media.emission.empty() ? vol.find_channel(s.media.emission) : nullptr;
   for (int cz = 0; cz < cells.z; ++cz)
     for (int cy = 0; cy < cells.y; ++cy)
       for (int cx = 0; cx < cells.x; ++cx) {
@@ -208,7 +235,14 @@ std::vector<bool> empty_macrocells(const Volume& vol, const RenderSettings& s) {
               lo = std::min(lo, vol.at(i, j, k));
               hi = std::max(hi, vol.at(i, j, k));
             }
-        const bool contributes = s.classifier == Classifier::tf ? max_alpha(*s.tf, lo, hi) > 0.0f : hi > 0.0f;
+        bool contributes = s.classifier == Classifier::tf ? max_alpha(*s.tf, lo, hi) > 0.0f : hi > 0.0f;
+        if (emission) {
+          // Media: a cell whose channel exceeds the emission range's low end emits.
+          for (int k = std::max(cz * B - 1, 0); k <= std::min((cz + 1) * B + 1, vol.dims.z - 1); ++k)
+            for (int j = std::max(cy * B - 1, 0); j <= std::min((cy + 1) * B + 1, vol.dims.y - 1); ++j)
+              for (int i = std::max(cx * B - 1, 0); i <= std::min((cx + 1) * B + 1, vol.dims.x - 1); ++i)
+                if (emission->values[vol.index(i, j, k)] > s.media.emission_range.x) contributes = true;
+        }
         empty[size_t(cx) + size_t(cells.x) * (size_t(cy) + size_t(cells.y) * size_t(cz))] = !contributes;
       }
   return empty;
@@ -226,7 +260,9 @@ Volume light_volume(const SampledVolume& sampled, const RenderSettings& s, glm::
   for (int k = 0; k < grid.dims.z; ++k)
     for (int j = 0; j < grid.dims.y; ++j)
       for (int i = 0; i < grid.dims.x; ++i)
-        grid.density[grid.index(i, j, k)] = shadow_transmittance(v, s, grid.position(i, j, k), light);
+        grid.density[grid.index(i, j, k)] =
+            s.classifier == Classifier::media ? float(shadow_optical_depth(v, s, grid.position(i, j, k), light))
+                                              : shadow_transmittance(v, s, grid.position(i, j, k), light);
   return grid;
 }
 
@@ -236,14 +272,7 @@ glm::vec4 sample_trilinear_gradient(const SampledVolume& v, glm::vec3 p) {
 }
 
 glm::vec4 sample_nearest(const SampledVolume& v, glm::vec3 p) {
-  glm::ivec3 idx;
-  for (int a = 0; a < 3; ++a) {
-    const int n = v.volume.dims[a];
-    const float u = n > 1 ? (p[a] - v.volume.origin[a]) / v.volume.spacing[a] : 0.0f;
-    // Rounding half up picks the nearest corner; clamping keeps it inside the grid.
-    idx[a] = std::min(std::max(int(std::floor(u + 0.5f)), 0), n - 1);
-  }
-  return v.gradient_density[v.volume.index(idx.x, idx.y, idx.z)];
+  return v.gradient_density[nearest_index(v.volume, p)];
 }
 
 glm::vec3 jet_colormap(float x) {
@@ -261,12 +290,28 @@ glm::vec3 jet_colormap(float x) {
   return {r, g, b};
 }
 
-float shadow_transmittance(const SampledVolume& v, const RenderSettings& s, glm::vec3 p, glm::vec3 light) {
-  const float dist = glm::length(light - p);
-  if (!(dist > 0.0f)) return 1.0f;
-  const glm::vec3 L = (light - p) / dist;
-  glm::vec3 lo, hi;
+namespace {
+// The direction of a shadow ray from p and how far it may go: towards the point light and up to
+// it, or along --light-dir without end; false for a sample at the point light itself.
+bool shadow_ray(const RenderSettings& s, glm::vec3 p, glm::vec3 light, glm::vec3& L, float& dist) {
+  if (s.light_direction) {
+    L = glm::normalize(*s.light_direction);
+    dist = INFINITY;
+    return true;
+  }
+  dist = glm::length(light - p);
+  if (!(dist > 0.0f)) return false;
+  L = (light - p) / dist;
+  return true;
+}
+}  // namespace
+
+float shadow_transmittance(const SampledVolume& v, const RenderSettings& s, glm::vec3 sample, glm::vec3 light) {
+  glm::vec3 L, lo, hi;
+  float dist;
   clipped(v, s, lo, hi);
+  const glm::vec3 p = glm::clamp(sample, lo, hi);  // a sample on a face may lie a rounding error outside
+  if (!shadow_ray(s, p, light, L, dist)) return 1.0f;
   float T = 1.0f;
   for (int j = 1;; ++j) {
     const float t = float(j) * s.shadow_dt;
@@ -279,6 +324,23 @@ float shadow_transmittance(const SampledVolume& v, const RenderSettings& s, glm:
   return T;
 }
 
+double shadow_optical_depth(const SampledVolume& v, const RenderSettings& s, glm::vec3 sample, glm::vec3 light) {
+  glm::vec3 L, lo, hi;
+  float dist;
+  clipped(v, s, lo, hi);
+  const glm::vec3 p = glm::clamp(sample, lo, hi);
+  if (!shadow_ray(s, p, light, L, dist)) return 0.0;
+  double depth = 0.0;
+  for (int j = 1;; ++j) {
+    const float t = float(j) * s.shadow_dt;
+    const glm::vec3 q = p + t * L;
+    if (t > dist || !inside(lo, hi, q)) break;
+    depth += double(sample_trilinear(v, q)) * double(s.shadow_dt);
+    if (v.counts) ++v.counts->shadow;
+  }
+  return depth;
+}
+
 float light_transmittance(const SampledVolume& v, const RenderSettings& s, glm::vec3 p, glm::vec3 light) {
   if (s.shadows == Shadows::rays) return shadow_transmittance(v, s, p, light);
   if (s.shadows == Shadows::volume) {
@@ -288,9 +350,8 @@ float light_transmittance(const SampledVolume& v, const RenderSettings& s, glm::
   return 1.0f;
 }
 
-// Unit vector from p towards the light. A sample at the light itself (the first sample of a
-// headlight camera inside the volume) is lit along the view ray, as every sample of a headlight is.
-glm::vec3 towards_light(glm::vec3 light, glm::vec3 p, glm::vec3 view_dir) {
+glm::vec3 towards_light(const RenderSettings& s, glm::vec3 light, glm::vec3 p, glm::vec3 view_dir) {
+  if (s.light_direction) return glm::normalize(*s.light_direction);
   const glm::vec3 v = light - p;
   const float length = glm::length(v);
   return length > 0.0f ? v / length : -view_dir;
@@ -310,7 +371,7 @@ glm::vec4 classify_report(const SampledVolume& v, const RenderSettings& s, glm::
   const glm::vec3 material = jet_colormap(density);
   glm::vec3 phong = s.ambient * material;  // ambient light on the material's colour
   if (gn > VR_MIN_GRADIENT_NORM) {
-    const glm::vec3 N = gradient / gn, L = towards_light(light, p, view_dir), V = -view_dir;
+    const glm::vec3 N = gradient / gn, L = towards_light(s, light, p, view_dir), V = -view_dir;
     const float ndl = glm::dot(N, L);
     const glm::vec3 R = 2.0f * ndl * N - L;
     const float T = light_transmittance(v, s, p, light);
@@ -362,7 +423,7 @@ glm::vec3 shade_surface(const RenderSettings& s, glm::vec3 p, glm::vec3 view_dir
   const glm::vec3 V = -view_dir;
   glm::vec3 N = -gradient / gn;  // VTK: the normal is the negative gradient
   if (s.two_sided && glm::dot(N, V) < 0.0f) N = -N;
-  const glm::vec3 L = towards_light(light, p, view_dir);
+  const glm::vec3 L = towards_light(s, light, p, view_dir);
   const float ndl = glm::dot(N, L);
   if (ndl <= 0.0f) return colour;  // facing away from the light: no diffuse, no specular
   const glm::vec3 R = 2.0f * ndl * N - L;

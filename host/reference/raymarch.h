@@ -46,7 +46,8 @@ struct SampledVolume {
 // Per macrocell: true when no sample inside can contribute to a composite render.
 std::vector<bool> empty_macrocells(const Volume& volume, const RenderSettings& s);
 
-// The light transmittance grid of --shadows volume: T at light-grid points by shadow rays.
+// The light transmittance grid of --shadows volume: T at light-grid points by shadow rays (for
+// media the optical depth, shadow_optical_depth).
 Volume light_volume(const SampledVolume& v, const RenderSettings& s, glm::vec3 light);
 
 // Slab intersection of the ray o + t d with the volume's box; false on a miss.
@@ -62,6 +63,15 @@ glm::vec3 jet_colormap(float x);
 
 // Beer-Lambert transmittance from p to the light (report 2.6), inside the clipped box.
 float shadow_transmittance(const SampledVolume& v, const RenderSettings& s, glm::vec3 p, glm::vec3 light);
+
+// The optical depth in density x length from p to the light (the integral shadow_transmittance
+// takes the exponential of, without kappa): media's RGB extinction multiplies it per channel.
+double shadow_optical_depth(const SampledVolume& v, const RenderSettings& s, glm::vec3 p, glm::vec3 light);
+
+// Unit vector from p towards the light: along --light-dir, or to the point light; a sample at
+// the light itself (the first sample of a headlight camera inside the volume) is lit along the
+// view ray, as every sample of a headlight is.
+glm::vec3 towards_light(const RenderSettings& s, glm::vec3 light, glm::vec3 p, glm::vec3 view_dir);
 
 // The light reaching p: a shadow ray, a light-volume lookup, or 1 without shadows.
 float light_transmittance(const SampledVolume& v, const RenderSettings& s, glm::vec3 p, glm::vec3 light);
@@ -102,6 +112,9 @@ size_t macrocell_index(const Volume& volume, glm::vec3 p);
 float tf_alpha(const TransferFunction& tf, float density);
 // Density, and gradient, at p by the scene's interpolation.
 float sample_density(const SampledVolume& v, const RenderSettings& s, glm::vec3 p);
+// A channel of the volume, and its colour (Volume::color), at p by the scene's interpolation.
+float sample_channel(const SampledVolume& v, const RenderSettings& s, const Channel& channel, glm::vec3 p);
+glm::vec3 sample_color(const SampledVolume& v, const RenderSettings& s, glm::vec3 p);
 glm::vec3 sample_gradient(const SampledVolume& v, const RenderSettings& s, glm::vec3 p);
 // A projected or isosurface value's straight colour and opacity (the TF's, opacity-corrected
 // when compositing, or the colormap's with opacity 1).
@@ -149,6 +162,11 @@ glm::vec4 classify_segment(const RenderSettings& s, float rho_front, float rho_b
 MarchResult march_projection(const SampledVolume& v, const RenderSettings& s, const RaySamples& ray);
 // The first isosurface hit, refined (the depth: the refined hit).
 MarchResult march_isosurface(const SampledVolume& v, const RenderSettings& s, const RaySamples& ray, glm::vec3 light);
+
+// A participating medium (--classifier media, docs/media.md; media.cpp): each sample a step of
+// constant extinction, single scattering and emission, integrated exactly per RGB channel; C is
+// the radiance towards the eye, A one minus the mean transmittance.
+MarchResult march_media(const SampledVolume& v, const RenderSettings& s, const RaySamples& ray, glm::vec3 light);
 
 // Accumulated (C, A) of one ray through the stage of its blend mode; with `depth`, also the
 // stage's depth.

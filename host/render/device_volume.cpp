@@ -40,6 +40,7 @@ DeviceVolume::DeviceVolume(const cl::Context& ctx, const Volume& volume, Gradien
   planned_brick_bytes_ = plan.planned_brick_bytes;
   brick_layout_ = plan.brick_layout;
   if (plan.storage == Storage::bricks) {
+    color_left_out_ = !volume.color.empty();
     build_bricks(volume, std::move(*plan.bricks));
     return;
   }
@@ -47,7 +48,33 @@ DeviceVolume::DeviceVolume(const cl::Context& ctx, const Volume& volume, Gradien
   const cl::Program program(ctx, {"shared_types.h", "common.cl", "gradient.cl"});
   if (gradients_ == GradientStorage::stored) compute_gradients(program, volume.dims);
   reduce_max_gradient_norm(program, volume.voxel_count(), norm_local_size);
-  build_macrocells(volume.dims);
+  macro_dims_ = macrocell_dims(volume.dims);
+  macro_min_max_ = build_macrocells(density_);
+  upload_channels(volume);
+}
+
+void DeviceVolume::upload_channels(const Volume& volume) {
+  const size_t count = volume.voxel_count();
+  for (const Channel& c : volume.channels) {
+    if (c.values.size() != count) throw std::logic_error("channel " + c.name + " is not on the density's grid");
+    DeviceChannel dc{c.name, cl::Buffer(ctx_, count * sizeof(float), CL_MEM_READ_ONLY, "channel volume"), {}};
+    dc.values.write(ctx_, c.values.data(), count * sizeof(float));
+    dc.macrocell_min_max = build_macrocells(dc.values);
+    channels_.push_back(std::move(dc));
+  }
+  if (volume.color.empty()) return;
+  if (volume.color.size() != count) throw std::logic_error("colour is not on the density's grid");
+  // float4 per voxel: the kernels' interpolation reads aligned vectors (vol_interpolate4).
+  std::vector<cl_float4> rgb(count);
+  for (size_t i = 0; i < count; ++i) rgb[i] = {{volume.color[i].x, volume.color[i].y, volume.color[i].z, 0.0f}};
+  color_ = cl::Buffer(ctx_, count * sizeof(cl_float4), CL_MEM_READ_ONLY, "colour volume");
+  color_.write(ctx_, rgb.data(), count * sizeof(cl_float4));
+}
+
+const DeviceVolume::DeviceChannel* DeviceVolume::channel(const std::string& name) const {
+  for (const DeviceChannel& c : channels_)
+    if (c.name == name) return &c;
+  return nullptr;
 }
 
 void DeviceVolume::upload_dense(const Volume& volume, bool image_falls_back) {
@@ -120,15 +147,14 @@ void DeviceVolume::reduce_max_gradient_norm(const cl::Program& program, size_t c
   desc_buffer_.write(ctx_, &desc_, sizeof(desc_));
 }
 
-void DeviceVolume::build_macrocells(glm::ivec3 dims) {
+std::vector<glm::vec2> DeviceVolume::build_macrocells(const cl::Buffer& values) {
   // Macrocell min/max for empty-space skipping; small, so it is read back and classified on the
   // host per render (the rule depends on the classifier).
-  macro_dims_ = macrocell_dims(dims);
   const size_t cells = size_t(macro_dims_.x) * size_t(macro_dims_.y) * size_t(macro_dims_.z);
   cl::Buffer min_max(ctx_, cells * sizeof(cl_float2), CL_MEM_WRITE_ONLY, "macrocells");
   const cl::Program macro_program(ctx_, {"shared_types.h", "common.cl", "macrocell.cl"});
   cl::Kernel build(macro_program, "build_macrocells");
-  build.set_arg(0, density_);
+  build.set_arg(0, values);
   build.set_arg(1, desc_buffer_);
   const cl_int4 grid = {{macro_dims_.x, macro_dims_.y, macro_dims_.z, kMacrocellSize}};
   build.set_arg(2, grid);
@@ -136,9 +162,10 @@ void DeviceVolume::build_macrocells(glm::ivec3 dims) {
   const size_t cglobal[3] = {size_t(macro_dims_.x), size_t(macro_dims_.y), size_t(macro_dims_.z)};
   cl_event ev = nullptr;
   cl::launch_default(ctx_, build, 3, cglobal, &ev);
-  times_.macrocell_ms = cl::event_milliseconds(ev);
-  macro_min_max_.resize(cells);
-  min_max.read(ctx_, macro_min_max_.data(), cells * sizeof(cl_float2));
+  times_.macrocell_ms += cl::event_milliseconds(ev);
+  std::vector<glm::vec2> out(cells);
+  min_max.read(ctx_, out.data(), cells * sizeof(cl_float2));
+  return out;
 }
 
 // One brick layer's build on the device: the density planes it reads, its slots, its norms, the
@@ -287,8 +314,10 @@ size_t DeviceVolume::device_bytes() const {
     for (const cl::Buffer& page : brick_pages_) bytes += page.bytes();
     return bytes;
   }
+  size_t channel_bytes = color_.get() ? color_.bytes() : 0;
+  for (const DeviceChannel& c : channels_) channel_bytes += c.values.bytes();
   return density_.bytes() * (fetch_ == DensityFetch::image ? 2 : 1) +
-         (gradients_ == GradientStorage::stored ? gradient_density_.bytes() : 0);
+         (gradients_ == GradientStorage::stored ? gradient_density_.bytes() : 0) + channel_bytes;
 }
 
 std::vector<float> DeviceVolume::download_gradient_density() const {

@@ -71,6 +71,21 @@ class DeviceVolume {
   // Min and max density per macrocell (built on the device), x-fastest over macrocell_dims().
   const std::vector<glm::vec2>& macrocell_min_max() const { return macro_min_max_; }
   glm::ivec3 macrocell_grid() const { return macro_dims_; }
+  // The volume's channels and colour (Volume::channels, Volume::color), with dense storage only
+  // (bricks carry the density alone: volume_plan.h keeps a volume with channels dense unless
+  // bricks are asked for). A channel's min and max per macrocell let empty-space skipping see
+  // emission.
+  struct DeviceChannel {
+    std::string name;
+    cl::Buffer values;
+    std::vector<glm::vec2> macrocell_min_max;
+  };
+  // The channel of that name on the device, or nullptr (none such, or brick storage).
+  const DeviceChannel* channel(const std::string& name) const;
+  // The colour as float4 per voxel; empty (no buffer) without one or with bricks.
+  const cl::Buffer& color() const { return color_; }
+  // Whether the volume had a colour that brick storage left on the host.
+  bool color_left_out() const { return color_left_out_; }
   // Device memory of the volume's buffers in bytes.
   size_t device_bytes() const;
   // Reads the packed (gx, gy, gz, density) buffer back (stored gradients only).
@@ -94,7 +109,9 @@ class DeviceVolume {
   void upload_dense(const Volume& volume, bool image_falls_back);
   void compute_gradients(const cl::Program& program, glm::ivec3 dims);
   void reduce_max_gradient_norm(const cl::Program& program, size_t voxels, size_t local_size);
-  void build_macrocells(glm::ivec3 dims);
+  // Min and max of `values` (a float buffer on the volume's grid) per macrocell.
+  std::vector<glm::vec2> build_macrocells(const cl::Buffer& values);
+  void upload_channels(const Volume& volume);
   void build_bricks(const Volume& volume, BrickPlan plan);
   struct BrickSlabs;  // the device buffers of one layer's build (device_volume.cpp)
   void allocate_bricks(const BrickPlan& plan);
@@ -106,6 +123,9 @@ class DeviceVolume {
   size_t norm_local_size_ = 0;
   glm::ivec3 macro_dims_{1};
   std::vector<glm::vec2> macro_min_max_;
+  std::vector<DeviceChannel> channels_;
+  cl::Buffer color_;
+  bool color_left_out_ = false;
 };
 
 }  // namespace vr

@@ -1,8 +1,9 @@
 // The macrocell leap codes of empty-space skipping (render/macrocells.h) on the device, kept
 // from frame to frame: they depend on the volume, whether skipping is on, the classifier and its
-// table only (and --preintegrate, which widens the density range a cell's segments can reach), so
+// table (media: its emitting channel) only (and --preintegrate, which widens the density range a cell's segments can reach), so
 // a camera move reuses them and a TF edit rebuilds them.
 #pragma once
+#include <string>
 #include <vector>
 
 #include <glm/vec4.hpp>
@@ -27,8 +28,11 @@ class LeapCodeCache {
  private:
   cl::Buffer buffer_;
   unsigned long long volume_ = 0;
-  bool skipping_ = false, tf_ = false, preintegrate_ = false;
+  bool skipping_ = false, preintegrate_ = false;
+  Classifier classifier_ = Classifier::report;
   std::vector<glm::vec4> lut_;  // only for the tf classifier
+  std::string emission_;        // media: the emitting channel and the value above which it emits
+  float emission_lo_ = 0.0f;
 };
 
 }  // namespace vr

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "kernels/shared_types.h"
+#include "render/emission_table.h"
 #include "util/error.h"
 
 namespace vr {
@@ -53,6 +54,10 @@ float corrected_opacity(float alpha, float dt, float unit_distance) {
 }
 
 std::vector<glm::vec4> make_device_lut(const RenderSettings& s) {
+  // Media: the emission colours over t in [0, 1] (zeros when nothing emits: the kernel reads none).
+  if (s.classifier == Classifier::media)
+    return s.media.emission.empty() ? std::vector<glm::vec4>(size_t(s.lut_size), glm::vec4(0.0f))
+                                    : make_emission_table(s.media, s.lut_size);
   if (s.classifier == Classifier::report) {
     // The report's exp(-rho dt) over rho in [0,1], so the kernel calls no exp per sample.
     std::vector<glm::vec4> table(size_t(s.lut_size), glm::vec4(0.0f));

@@ -48,7 +48,8 @@ float corrected_opacity(float alpha, float dt, float unit_distance);
 
 // The device lookup table, lut_size entries over density [0,1]: for the tf classifier the TF,
 // its opacity corrected for dt when compositing (projections use the TF's own opacity); for the
-// report's classifier exp(-density dt) in .x.
+// report's classifier exp(-density dt) in .x; for media the emission colours over t in [0, 1]
+// (render/emission_table.h).
 std::vector<glm::vec4> make_device_lut(const RenderSettings& settings);
 
 // --- The pre-integration table (--preintegrate).

@@ -62,8 +62,12 @@ std::vector<std::pair<std::string, std::string>> mode_defines(const RenderSettin
           {"VR_MODE_PREINTEGRATE", num(s.preintegrate ? 1 : 0)},
           {"VR_MODE_BRICK", num(s.brick ? 1 : 0)},
           // The light at the eye of a perspective camera: shading takes L = -view direction.
-          {"VR_LIGHT_AT_EYE",
-           num(c.projection == Projection::perspective && light_position(s, c) == c.position ? 1 : 0)},
+          {"VR_LIGHT_AT_EYE", num(!s.light_direction && c.projection == Projection::perspective &&
+                                          light_position(s, c) == c.position
+                                      ? 1
+                                      : 0)},
+          {"VR_LIGHT_DIRECTIONAL", num(s.light_direction ? 1 : 0)},
+          {"VR_MEDIA_EMISSION", num(s.classifier == Classifier::media && !s.media.emission.empty() ? 1 : 0)},
           {"VR_SHININESS", num(s.shininess)},
           {"VR_SPECULAR_POWER", num(s.specular_power)}};
 }
@@ -109,6 +113,18 @@ gpu::RenderParams make_render_params(const RenderSettings& s, const Camera& c, c
   const glm::vec3 l = light_position(s, c);
   p.light_position = {{l.x, l.y, l.z, 0.0f}};
   p.light_color = {{s.light_color.x, s.light_color.y, s.light_color.z, 0.0f}};
+  if (s.light_direction) {
+    const glm::vec3 dir = glm::normalize(*s.light_direction);
+    p.light_direction = {{dir.x, dir.y, dir.z, 0.0f}};
+  }
+  const RenderSettings::Media& m = s.media;
+  const glm::vec3 extinction = m.absorb + m.scatter;
+  p.media_extinction = {{extinction.x, extinction.y, extinction.z, 0.0f}};
+  p.media_scatter = {{m.scatter.x, m.scatter.y, m.scatter.z, 0.0f}};
+  p.phase_g = m.phase_g;
+  p.emission_scale = m.emission_scale;
+  p.emission_lo = m.emission_range.x;
+  p.emission_inv_width = 1.0f / (m.emission_range.y - m.emission_range.x);
   p.dt = s.dt;
   p.shadow_dt = s.shadow_dt;
   p.gain = s.gain;

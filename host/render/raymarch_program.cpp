@@ -9,7 +9,7 @@ namespace vr {
 const std::vector<std::string>& raymarch_program_files() {
   static const std::vector<std::string> files = {"shared_types.h",       "common.cl",          "ray_sample.cl",
                                                  "preintegrate.cl",      "march_composite.cl",   "march_projection.cl", "march_isosurface.cl",
-                                                 "raymarch.cl"};
+                                                 "march_media.cl",       "raymarch.cl"};
   return files;
 }
 
@@ -25,23 +25,37 @@ namespace {
 bool paged(const DeviceVolume& volume) {
   return volume.storage() == Storage::bricks && volume.brick_layout().pages > 0;
 }
+
+// A medium tinted by the volume's colour (VR_MEDIA_TINT), which only dense storage carries.
+bool tinted(const RenderSettings& settings, const DeviceVolume& volume) {
+  return settings.classifier == Classifier::media && volume.color().get() != nullptr;
+}
 }  // namespace
 
 ProgramDefines raymarch_defines(const RenderSettings& settings, const Camera& camera, const DeviceVolume& volume) {
   ProgramDefines d{mode_defines(settings, camera, volume.gradient_storage(), volume.density_fetch(), volume.storage())};
   if (paged(volume)) d.list.emplace_back("VR_BRICK_PAGED", "1");
+  if (tinted(settings, volume)) d.list.emplace_back("VR_MEDIA_TINT", "1");
   return d;
 }
 
-ProgramDefines light_volume_defines(const DeviceVolume& volume) {
+ProgramDefines light_volume_defines(const RenderSettings& settings, const DeviceVolume& volume) {
   ProgramDefines d{{{"VR_MODE_STORAGE", std::to_string(mode_define(volume.storage()))},
-                    {"VR_MODE_GRADIENTS", std::to_string(mode_define(volume.gradient_storage()))}}};
+                    {"VR_MODE_GRADIENTS", std::to_string(mode_define(volume.gradient_storage()))},
+                    {"VR_LIGHT_DIRECTIONAL", settings.light_direction ? "1" : "0"},
+                    // Media's extinction is RGB: the grid holds the optical depth (macrocell.cl).
+                    {"VR_LIGHT_OPTICAL_DEPTH", settings.classifier == Classifier::media ? "1" : "0"}}};
   if (paged(volume)) d.list.emplace_back("VR_BRICK_PAGED", "1");
   return d;
 }
 
 RenderImageBuild render_image_build(const RenderSettings& settings, const DeviceVolume& volume) {
-  return {settings.depth, volume.density_fetch() == DensityFetch::image, paged(volume), settings.preintegrate};
+  return {settings.depth,
+          volume.density_fetch() == DensityFetch::image,
+          paged(volume),
+          settings.preintegrate,
+          settings.classifier == Classifier::media && !settings.media.emission.empty(),
+          tinted(settings, volume)};
 }
 
 std::array<cl_mem, VR_BRICK_MAX_PAGES> brick_page_args(const DeviceVolume& volume) {
@@ -65,6 +79,8 @@ const std::vector<RenderImageParam>& render_image_params() {
       {"sample_counts", In::every_build, [](A a) { return a.sample_counts; }},
       {"depth_out", In::depth, [](A a) { return a.depth_out; }},
       {"preint_table", In::preintegrated, [](A a) { return a.preint_table; }},
+      {"emission_values", In::emission, [](A a) { return a.emission_values; }},
+      {"albedo_tint", In::tint, [](A a) { return a.albedo_tint; }},
       {"density_image", In::density_image, [](A a) { return a.density_image; }},
       {"page0", In::brick_pages, [](A a) { return a.pages[0]; }},
       {"page1", In::brick_pages, [](A a) { return a.pages[1]; }},
@@ -87,6 +103,8 @@ bool declared(const RenderImageParam& p, const RenderImageBuild& build) {
     case RenderImageParam::In::density_image: return build.density_image;
     case RenderImageParam::In::brick_pages: return build.brick_pages;
     case RenderImageParam::In::preintegrated: return build.preintegrated;
+    case RenderImageParam::In::emission: return build.emission;
+    case RenderImageParam::In::tint: return build.tint;
   }
   return false;
 }

@@ -30,8 +30,9 @@ struct ProgramDefines {
 // render_image's build for a scene and a device volume: mode_defines (render/params.h) and, for a
 // paged brick atlas, VR_BRICK_PAGED.
 ProgramDefines raymarch_defines(const RenderSettings& settings, const Camera& camera, const DeviceVolume& volume);
-// build_light_volume's build (kernels/macrocell.cl): one per storage and gradient layout.
-ProgramDefines light_volume_defines(const DeviceVolume& volume);
+// build_light_volume's build (kernels/macrocell.cl): one per storage and gradient layout, light
+// kind, and what the grid holds (transmittance, or the optical depth under media).
+ProgramDefines light_volume_defines(const RenderSettings& settings, const DeviceVolume& volume);
 
 // Which optional parameters a build of render_image declares.
 struct RenderImageBuild {
@@ -39,6 +40,8 @@ struct RenderImageBuild {
   bool density_image = false;  // VR_DENSITY_IMAGE: density_image
   bool brick_pages = false;    // VR_BRICK_PAGED: page0 .. page7
   bool preintegrated = false;  // VR_MODE_PREINTEGRATE: preint_table
+  bool emission = false;       // VR_MEDIA_EMISSION: emission_values
+  bool tint = false;           // VR_MEDIA_TINT: albedo_tint
 };
 RenderImageBuild render_image_build(const RenderSettings& settings, const DeviceVolume& volume);
 
@@ -46,7 +49,8 @@ RenderImageBuild render_image_build(const RenderSettings& settings, const Device
 struct RenderImageArgs {
   cl_mem volume_buffer = nullptr, gradient_density = nullptr, lut = nullptr, macro_leap_codes = nullptr,
          light_volume = nullptr, params = nullptr, image = nullptr, sample_counts = nullptr;
-  cl_mem depth_out = nullptr, density_image = nullptr, preint_table = nullptr;
+  cl_mem depth_out = nullptr, density_image = nullptr, preint_table = nullptr, emission_values = nullptr,
+         albedo_tint = nullptr;
   std::array<cl_mem, VR_BRICK_MAX_PAGES> pages{};
 };
 
@@ -57,7 +61,7 @@ std::array<cl_mem, VR_BRICK_MAX_PAGES> brick_page_args(const DeviceVolume& volum
 
 // One parameter: its name in kernels/raymarch.cl, the builds that declare it, its value.
 struct RenderImageParam {
-  enum class In { every_build, depth, density_image, brick_pages, preintegrated };
+  enum class In { every_build, depth, density_image, brick_pages, preintegrated, emission, tint };
   const char* name;
   In in;
   cl_mem (*value)(const RenderImageArgs&);

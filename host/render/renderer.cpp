@@ -11,6 +11,7 @@
 #include "cl/launch_shape.h"
 #include "render/lut.h"
 #include "render/params.h"
+#include "util/error.h"
 #include "util/interrupt.h"
 
 namespace vr {
@@ -59,16 +60,19 @@ void DeviceRenderer::classify_projection(const DeviceVolume& volume, Image& raw,
   image.read(ctx_, raw.pixels.data(), pixels * sizeof(cl_float4));
 }
 
-const cl::Buffer& DeviceRenderer::light_volume(const DeviceVolume& volume, const gpu::RenderParams& p) {
+const cl::Buffer& DeviceRenderer::light_volume(const DeviceVolume& volume, const RenderSettings& settings,
+                                               const gpu::RenderParams& p) {
   const auto& g = p.light_grid;
-  char key[512];
-  std::snprintf(key, sizeof(key), "%llu %d %d %d %a %a %a %a %a %a %a %a %a %a %a", volume.serial(),
+  const ProgramDefines defines = light_volume_defines(settings, volume);
+  char numbers[512];
+  std::snprintf(numbers, sizeof(numbers), "%llu %d %d %d %a %a %a %a %a %a %a %a %a %a %a %a %a %a", volume.serial(),
                 g.dims.s[0], g.dims.s[1], g.dims.s[2], double(p.light_position.s[0]), double(p.light_position.s[1]),
-                double(p.light_position.s[2]), double(p.shadow_dt), double(p.kappa), double(p.clip_min.s[0]),
+                double(p.light_position.s[2]), double(p.light_direction.s[0]), double(p.light_direction.s[1]),
+                double(p.light_direction.s[2]), double(p.shadow_dt), double(p.kappa), double(p.clip_min.s[0]),
                 double(p.clip_min.s[1]), double(p.clip_min.s[2]), double(p.clip_max.s[0]), double(p.clip_max.s[1]),
                 double(p.clip_max.s[2]));
+  const std::string key = defines.key() + numbers;
   if (light_volume_key_ == key) return light_volume_;
-  const ProgramDefines defines = light_volume_defines(volume);
   if (!light_builder_ || light_builder_key_ != defines.key()) {
     cl::Program program(ctx_, {"shared_types.h", "common.cl", "macrocell.cl"}, defines.list);
     cl::Kernel kernel(program, "build_light_volume");
@@ -149,7 +153,7 @@ RenderImageArgs DeviceRenderer::upload_frame(const DeviceVolume& volume, const R
   times_.leap_codes_ms = leap_cost.host_ms;
   times_.upload_ms += leap_cost.upload_ms;
   if (settings.shadows == Shadows::volume) {
-    a.light_volume = light_volume(volume, in.params).get();
+    a.light_volume = light_volume(volume, settings, in.params).get();
   } else {
     if (!dummy_light_buffer_.get()) {
       const float dummy_light = 1.0f;
@@ -179,6 +183,18 @@ RenderImageArgs DeviceRenderer::upload_frame(const DeviceVolume& volume, const R
   if (settings.depth) a.depth_out = reuse(depth_buffer_, pixels * sizeof(cl_float), CL_MEM_WRITE_ONLY, "depth").get();
   if (volume.density_fetch() == DensityFetch::image) a.density_image = volume.density_image().get();
   a.pages = brick_page_args(volume);
+  if (settings.classifier == Classifier::media) {
+    const std::string& name = settings.media.emission;
+    if (!name.empty()) {
+      const DeviceVolume::DeviceChannel* channel = volume.channel(name);
+      if (!channel)
+        throw InputError("--emission " + name + ": channels are on the device with dense storage only (--storage dense)");
+      a.emission_values = channel->values.get();
+    }
+    if (volume.color_left_out())
+      throw InputError("--classifier media: the volume's colour is on the device with dense storage only (--storage dense)");
+    a.albedo_tint = volume.color().get();
+  }
   return a;
 }
 

@@ -87,7 +87,8 @@ class DeviceRenderer {
   // opacity unit distance change.
   const cl::Buffer& preintegration_table(const RenderSettings& settings, const std::vector<glm::vec4>& lut);
   // The light transmittance grid for --shadows volume, rebuilt only when its inputs change.
-  const cl::Buffer& light_volume(const DeviceVolume& volume, const gpu::RenderParams& params);
+  const cl::Buffer& light_volume(const DeviceVolume& volume, const RenderSettings& settings,
+                                 const gpu::RenderParams& params);
   // `buffer` when it has `bytes` already, else a new one (per-frame buffers are kept from frame
   // to frame: fresh allocations each frame cost page faults in the kernel and the readback).
   cl::Buffer& reuse(cl::Buffer& buffer, size_t bytes, cl_mem_flags flags, const char* what);

@@ -89,8 +89,11 @@ DeviceVolumePlan plan_device_volume(const cl::DeviceInfo& device, const Volume& 
   if (r.storage == Storage::bricks && p.fetch == DensityFetch::image)
     throw InputError("--storage bricks and --density-fetch image exclude each other (bricks read densities from "
                      "their atlas buffer, not from a 3-D image)");
-  // Bricks are weighed unless an image is asked for.
-  if (r.storage != Storage::dense && r.fetch != DensityFetch::image) weigh_bricks(p, device, volume, r);
+  // Bricks are weighed unless an image is asked for, or unless the volume has channels or a
+  // colour and no storage is asked for: those live in dense storage only (device_volume.h).
+  const bool channels = !volume.channels.empty() || !volume.color.empty();
+  if (r.storage != Storage::dense && r.fetch != DensityFetch::image && !(channels && r.storage == Storage::automatic))
+    weigh_bricks(p, device, volume, r);
   return p;
 }
 

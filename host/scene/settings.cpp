@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "scene/colormaps.h"
 #include "util/error.h"
 
 namespace vr {
@@ -27,6 +28,15 @@ void require_finite(const RenderSettings& s) {
       for (int a = 0; a < 3; ++a) values.emplace_back(name, (*p)[a]);
   };
   add3("--light", s.light_position);
+  add3("--light-dir", s.light_direction);
+  add3("--absorb", s.media.absorb);
+  add3("--scatter", s.media.scatter);
+  values.insert(values.end(), {{"--phase-g", s.media.phase_g},
+                               {"--emission-scale", s.media.emission_scale},
+                               {"--emission-range", s.media.emission_range.x},
+                               {"--emission-range", s.media.emission_range.y},
+                               {"--blackbody-kelvin", s.media.blackbody_kelvin.x},
+                               {"--blackbody-kelvin", s.media.blackbody_kelvin.y}});
   add3("--light-offset", s.light_offset);
   add3("--light-color", s.light_color);
   add3("--camera-pos", c.position);
@@ -41,6 +51,36 @@ void require_finite(const RenderSettings& s) {
   }
   for (const auto& [name, x] : values)
     if (!std::isfinite(x)) throw InputError(std::string(name) + " must be finite");
+}
+// --light-dir, and --classifier media's coefficients, emission and the modes it does not take.
+void validate_media(const RenderSettings& s, const Volume& v) {
+  if (s.light_direction && !(glm::length(*s.light_direction) > 0.0f))
+    throw InputError("--light-dir must be a non-zero vector (towards the light)");
+  if (s.light_direction && (s.headlight || s.light_position))
+    throw InputError("--light-dir excludes --light and --headlight (one light: directional or a point)");
+  if (s.classifier != Classifier::media) return;
+  const RenderSettings::Media& m = s.media;
+  for (int a = 0; a < 3; ++a)
+    if (!(m.absorb[a] >= 0.0f) || !(m.scatter[a] >= 0.0f))
+      throw InputError("--absorb and --scatter must be non-negative (per unit density per world unit)");
+  if (!(m.phase_g > -1.0f && m.phase_g < 1.0f)) throw InputError("--phase-g must be in (-1, 1) (0: isotropic)");
+  if (!(m.emission_scale >= 0.0f)) throw InputError("--emission-scale must be non-negative");
+  if (!(m.emission_range.x < m.emission_range.y))
+    throw InputError("--emission-range LO,HI needs LO < HI");
+  if (!(m.blackbody_kelvin.x > 0.0f && m.blackbody_kelvin.y > 0.0f))
+    throw InputError("--blackbody-kelvin K0,K1 must be positive temperatures");
+  if (m.emission_map != "blackbody" && !find_colormap(m.emission_map))
+    throw InputError("--emission-map " + m.emission_map + ": expected blackbody or a colormap preset (" +
+                     colormap_names_joined(", ") + ")");
+  if (!m.emission.empty() && !v.find_channel(m.emission))
+    throw InputError("--emission " + m.emission + ": the volume has no such channel (its channels: " +
+                     v.channel_names() + ")");
+  if (s.blend != Blend::composite)
+    throw InputError("--classifier media needs --blend composite (a medium is integrated along the ray; MIP, "
+                     "MinIP, average and isosurface project one value)");
+  if (s.brick)
+    throw InputError("--classifier media with --distribute bricks is not supported (bricks composite one opacity "
+                     "per pixel, a medium's transmittance is RGB)");
 }
 }  // namespace
 
@@ -87,6 +127,7 @@ void validate(const RenderSettings& s, const Volume& v) {
   if (s.preintegrate && s.brick)
     throw InputError("--preintegrate with --distribute bricks is not supported yet (a segment between two bricks' "
                      "samples belongs to neither)");
+  validate_media(s, v);
   for (const auto& c : s.clips)
     if (c.axis < 0 || c.axis > 2 || !(c.min <= c.max)) throw InputError("--clip needs AXIS:MIN:MAX with MIN <= MAX");
 }
