@@ -135,3 +135,9 @@ __kernel void stage_preint_segment(__global const float4* table, __global const 
   const size_t i = get_global_id(0);
   out[i] = preintegrated_segment(table, lut, lut_size, in[i].x, in[i].y, in[i].z);
 }
+
+/* 4 pi times the Henyey-Greenstein phase (march_media.cl) at (g, cos theta) = g_cos[i]. */
+__kernel void stage_hg_phase(__global const float2* g_cos, __global float* out) {
+  const size_t i = get_global_id(0);
+  out[i] = hg_phase_4pi(g_cos[i].x, g_cos[i].y);
+}

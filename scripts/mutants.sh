@@ -233,6 +233,52 @@ mutant preint-entry-segment march_composite.cl "[preint]" \
   'rho_prev, t, rho, 1.0f,' \
   "the segment from the ray's entry to its first sample taken as a whole step"
 
+# Participating media (march_media.cl, common.cl, macrocell.cl)
+mutant media-step-weight march_media.cl "[media]" \
+  'const float3 weight = select(-expm1(-x) / sigma_t, (float3)(P->dt), sigma_t <= 0.0f);' \
+  'const float3 weight = select(-expm1(-x) / sigma_t, (float3)(0.0f), sigma_t <= 0.0f);' \
+  "a step without extinction emits nothing (its length dropped)"
+mutant media-transmittance march_media.cl "[media]" \
+  '*step_T = exp(-x);' \
+  '*step_T = exp(-0.5f * x);' \
+  "a step attenuates by half its optical depth"
+mutant media-phase march_media.cl "[media]" \
+  'const float phase = hg_phase_4pi(P->phase_g, dot(L, d));' \
+  'const float phase = hg_phase_4pi(P->phase_g, -dot(L, d));' \
+  "the scattering angle taken from the other side (forward scattering as backward)"
+mutant media-hg-exponent march_media.cl "[media]" \
+  'return (1.0f - g * g) / (denom * sqrt(denom));' \
+  'return (1.0f - g * g) / denom;' \
+  "the phase function's denominator to the power 1 instead of 3/2"
+mutant media-light-channel march_media.cl "[media]" \
+  'return exp(-P->media_extinction.xyz * (P->shadow_dt * shadow_density_sum(density, P, p, samples)));' \
+  'return (float3)(exp(-P->media_extinction.x * (P->shadow_dt * shadow_density_sum(density, P, p, samples))));' \
+  "shadow rays attenuate every channel with the red extinction"
+mutant media-alpha march_media.cl "[media]" \
+  'r.A = 1.0f - (T.x + T.y + T.z) / 3.0f;' \
+  'r.A = 1.0f - fmin(fmin(T.x, T.y), T.z);' \
+  "the opacity from the smallest transmittance instead of the mean"
+mutant media-emission-range march_media.cl "[media]" \
+  'const float t = clamp((value - P->emission_lo) * P->emission_inv_width, 0.0f, 1.0f);' \
+  'const float t = clamp(value * P->emission_inv_width, 0.0f, 1.0f);' \
+  "the emission range's low end ignored"
+mutant media-tint march_media.cl "[media]" \
+  'const float3 sigma_s = rho * P->media_scatter.xyz * tint;' \
+  'const float3 sigma_s = rho * P->media_scatter.xyz;' \
+  "the colour grid does not tint the scattering"
+mutant media-light-volume macrocell.cl "[media]" \
+  'transmittance[voxel] = P->shadow_dt * shadow_density_sum(density, P, p, &unused);' \
+  'transmittance[voxel] = shadow_density_sum(density, P, p, &unused);' \
+  "the light volume's optical depth without the shadow step"
+mutant light-dir-shadow common.cl "[media]" \
+  'const float3 L = P->light_direction.xyz;' \
+  'const float3 L = -P->light_direction.xyz;' \
+  "directional shadow rays march away from the light"
+mutant media-backward march_media.cl "[media]" \
+  'C = added + step_T * C;' \
+  'C = added + C;' \
+  "back-to-front media compositing without the step's attenuation"
+
 # Preprocessing (gradient.cl, macrocell.cl)
 mutant macrocell-apron macrocell.cl "empty-space skipping leaves the image unchanged to the bit" \
   'const int x0 = max(cx * B - 1, 0), y0 = max(cy * B - 1, 0), z0 = max(cz * B - 1, 0);' \

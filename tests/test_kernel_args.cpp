@@ -24,6 +24,13 @@ cl::Program program_with_arg_info(const RenderImageBuild& b) {
     defines.emplace_back("VR_MODE_STORAGE", std::to_string(VR_STORAGE_BRICKS));
     defines.emplace_back("VR_BRICK_PAGED", "1");
   }
+  if (b.preintegrated) {
+    defines.emplace_back("VR_MODE_PREINTEGRATE", "1");
+    defines.emplace_back("VR_MODE_CLASSIFIER", std::to_string(VR_CLASSIFIER_TF));
+  }
+  if (b.emission || b.tint) defines.emplace_back("VR_MODE_CLASSIFIER", std::to_string(VR_CLASSIFIER_MEDIA));
+  if (b.emission) defines.emplace_back("VR_MEDIA_EMISSION", "1");
+  if (b.tint) defines.emplace_back("VR_MEDIA_TINT", "1");
   std::string source;
   for (const auto& [name, value] : defines) source += "#define " + name + " " + value + "\n";
   for (const std::string& f : raymarch_program_files()) source += "#line 1 \"" + f + "\"\n" + cl::kernel_source(f) + "\n";
@@ -56,11 +63,19 @@ std::string joined(const std::vector<std::string>& names) {
 TEST_CASE("render_image's parameter table names the kernel's arguments in order in every build", "[device][args]") {
   const bool images = test::device_context().device().image_support;
   int builds = 0;
-  for (int mask = 0; mask < 8; ++mask) {
-    const RenderImageBuild b{(mask & 1) != 0, (mask & 2) != 0, (mask & 4) != 0};
+  // Every combination of depth, density image and brick pages; then the optional parameters of
+  // pre-integration and media (emission, tint) alone and with the others.
+  std::vector<RenderImageBuild> variants;
+  for (int mask = 0; mask < 8; ++mask) variants.push_back({(mask & 1) != 0, (mask & 2) != 0, (mask & 4) != 0});
+  variants.push_back({true, false, false, true});
+  variants.push_back({false, true, false, false, true});
+  variants.push_back({false, false, false, false, false, true});
+  variants.push_back({true, true, false, false, true, true});
+  for (const RenderImageBuild& b : variants) {
     if (b.density_image && b.brick_pages) continue;  // refused by the host and by the kernel (#error)
     if (b.density_image && !images) continue;         // no image3d_t on this device
-    INFO("depth " << b.depth << ", density image " << b.density_image << ", brick pages " << b.brick_pages);
+    INFO("depth " << b.depth << ", density image " << b.density_image << ", brick pages " << b.brick_pages
+                  << ", pre-integrated " << b.preintegrated << ", emission " << b.emission << ", tint " << b.tint);
     const cl::Program program = program_with_arg_info(b);
     const cl::Kernel kernel(program, "render_image");
     const std::vector<std::string> want = render_image_param_names(b), got = kernel_arg_names(kernel);
@@ -68,7 +83,7 @@ TEST_CASE("render_image's parameter table names the kernel's arguments in order 
     CHECK(got == want);
     ++builds;
   }
-  CHECK(builds >= (images ? 6 : 4));
+  CHECK(builds >= (images ? 10 : 7));
 }
 
 TEST_CASE("binding render_image's arguments refuses a parameter without a value", "[device][args]") {

@@ -165,6 +165,8 @@ const CheckScene kScenes[] = {
     {"on-the-fly", "--procedural plume:32 --gradients on-the-fly --shadows rays --light-offset 5,0,0"},
     {"on-the-fly-tf", "TF --gradients on-the-fly --interp nearest --gradient-opacity"},
     {"image-fetch", "--procedural plume:32 --density-fetch image --shadows rays --light-offset 5,0,0"},
+    {"media", "--procedural plume:32 --classifier media --shadows rays --light-dir 1,1,0.5 --absorb 1,2,3"},
+    {"media-light-volume", "--procedural plume:32 --classifier media --shadows volume --phase-g 0.5 --composite backward"},
 };
 
 Scene load_check_scene(const CheckScene& c) {

@@ -7,16 +7,17 @@
 #include "reference/raymarch.h"
 
 namespace vr::reference {
+
 namespace {
-
 constexpr double kPi = 3.14159265358979323846;
+}  // namespace
 
-// The Henyey-Greenstein phase function p(cos theta), normalised over the sphere; the medium uses
-// 4 pi p, which is 1 when isotropic.
 double henyey_greenstein(double g, double cos_theta) {
   const double denom = 1.0 + g * g - 2.0 * g * cos_theta;
   return (1.0 - g * g) / (4.0 * kPi * std::pow(denom, 1.5));
 }
+
+namespace {
 
 // The light's RGB transmittance at p through the medium: exp(-(absorb + scatter) x optical depth).
 glm::dvec3 light_reaching(const SampledVolume& v, const RenderSettings& s, glm::vec3 p, glm::vec3 light) {

@@ -167,6 +167,9 @@ MarchResult march_isosurface(const SampledVolume& v, const RenderSettings& s, co
 // constant extinction, single scattering and emission, integrated exactly per RGB channel; C is
 // the radiance towards the eye, A one minus the mean transmittance.
 MarchResult march_media(const SampledVolume& v, const RenderSettings& s, const RaySamples& ray, glm::vec3 light);
+// The Henyey-Greenstein phase function p(cos theta), normalised over the sphere (the medium
+// scatters with 4 pi p, which is 1 when isotropic, as OpenVDB's VolumeRender).
+double henyey_greenstein(double g, double cos_theta);
 
 // Accumulated (C, A) of one ray through the stage of its blend mode; with `depth`, also the
 // stage's depth.
