@@ -18,7 +18,8 @@ constexpr double kBoltzmann = 1.380649e-23;     // k_B, J / K
 
 // Planck's law: spectral radiance of a black body, W sr^-1 m^-3, at a wavelength in metres.
 double planck(double metres, double kelvin) {
-  const double a = 2.0 * kPlanck * kLightSpeed * kLightSpeed / std::pow(metres, 5.0);
+  const double l2 = metres * metres;
+  const double a = 2.0 * kPlanck * kLightSpeed * kLightSpeed / (l2 * l2 * metres);
   return a / (std::exp(kPlanck * kLightSpeed / (metres * kBoltzmann * kelvin)) - 1.0);
 }
 
