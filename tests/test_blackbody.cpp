@@ -244,7 +244,7 @@ TEST_CASE("Emission table: bad maps, sizes and temperatures are input errors", "
   CHECK_THROWS_AS(make_emission_table(media_with("blackbody"), 1), InputError);
   CHECK_THROWS_AS(make_emission_table(media_with("viridis"), kMaxLutSize + 1), InputError);
   CHECK(make_emission_table(media_with("viridis"), 2).size() == 2);
-  for (const float k : {0.0f, -5.0f, 99.0f, NAN, INFINITY}) {
+  for (const float k : {0.0f, -5.0f, -INFINITY, NAN, INFINITY}) {
     INFO(k << " K");
     CHECK_THROWS_AS(make_emission_table(media_with("blackbody", 1000.0f, k), 8), InputError);
     CHECK_THROWS_AS(vr::blackbody_xyz(k), InputError);
@@ -253,6 +253,33 @@ TEST_CASE("Emission table: bad maps, sizes and temperatures are input errors", "
   }
   // A preset ignores the temperatures.
   CHECK_NOTHROW(make_emission_table(media_with("magma", 0.0f, NAN), 8));
-  CHECK_NOTHROW(vr::blackbody_xyz(100.0));
-  CHECK_NOTHROW(vr::reference::blackbody_xyz(100.0));
+}
+
+TEST_CASE("Blackbody: any positive temperature, however cool or hot", "[blackbody]") {
+  // As K -> 0 the spectrum (within 360..830 nm) concentrates at 830 nm: its chromaticity, from
+  // the table. Nothing overflows or underflows into NaN on the way, down to float's least value.
+  const double* red_end = cmf_at(cie1931::kLastNm);
+  const double red_x = red_end[0] / (red_end[0] + red_end[1] + red_end[2]);
+  const double red_y = red_end[1] / (red_end[0] + red_end[1] + red_end[2]);
+  for (const double k : {1e-45, 1e-3, 1.0, 10.0, 100.0, 1e5, 1e9}) {
+    for (const glm::dvec3 xyz : {vr::blackbody_xyz(k), vr::reference::blackbody_xyz(k)}) {
+      INFO(k << " K: " << xyz.x << " " << xyz.y << " " << xyz.z);
+      REQUIRE(std::isfinite(xyz.x + xyz.y + xyz.z));
+      if (k <= 10.0) {
+        const double sum = xyz.x + xyz.y + xyz.z;
+        CHECK(xyz.x / sum == Approx(red_x).margin(1e-4));
+        CHECK(xyz.y / sum == Approx(red_y).margin(1e-4));
+      }
+    }
+    const glm::vec3 dev = vr::blackbody_rgb(k), ref = vr::reference::blackbody_rgb(k);
+    INFO(k << " K: device " << dev.x << " " << dev.y << " " << dev.z << ", reference " << ref.x << " " << ref.y << " "
+           << ref.z);
+    CHECK(luminance(dev) == Approx(1.0).margin(1e-6));
+    CHECK(luminance(ref) == Approx(1.0).margin(1e-6));
+    const float largest = std::max({ref.x, ref.y, ref.z});
+    for (int c = 0; c < 3; ++c) CHECK(dev[c] == Approx(ref[c]).margin(1e-3 * largest));
+  }
+  // A cool body is pure red after the gamut rule: r = 1 / 0.2126.
+  CHECK(vr::blackbody_rgb(100.0).x == Approx(1.0 / 0.2126).epsilon(1e-6));
+  CHECK(vr::blackbody_rgb(100.0).y == 0.0f);
 }

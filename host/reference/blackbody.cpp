@@ -16,11 +16,17 @@ constexpr double kPlanck = 6.62607015e-34;      // h, J s
 constexpr double kLightSpeed = 299792458.0;     // c, m / s
 constexpr double kBoltzmann = 1.380649e-23;     // k_B, J / K
 
-// Planck's law: spectral radiance of a black body, W sr^-1 m^-3, at a wavelength in metres.
-double planck(double metres, double kelvin) {
+// Planck's law, the spectral radiance of a black body at a wavelength in metres,
+// 2 h c^2 / lambda^5 / (exp(u) - 1) with u = h c / (lambda k_B T), in W sr^-1 m^-3 times
+// exp(-u_ref): that factor, the same at every wavelength, cancels in the Y = 1 scaling and keeps
+// the exponential from overflowing for a cool body when u_ref is the smallest u (the longest
+// wavelength's): then exp(u_ref - u) <= 1. exp(u) - 1 = exp(u) (1 - exp(-u)).
+double planck_scaled(double metres, double kelvin, double u_ref) {
   const double l2 = metres * metres;
   const double a = 2.0 * kPlanck * kLightSpeed * kLightSpeed / (l2 * l2 * metres);
-  return a / (std::exp(kPlanck * kLightSpeed / (metres * kBoltzmann * kelvin)) - 1.0);
+  const double u = kPlanck * kLightSpeed / (metres * kBoltzmann * kelvin);
+  const double one_minus = u > 40.0 ? 1.0 : 1.0 - std::exp(-u);  // exp(-40) is below double's epsilon
+  return a * std::exp(u_ref - u) / one_minus;
 }
 
 // IEC 61966-2-1:1999's XYZ (D65, Y = 1) to linear sRGB matrix, row by row as the standard prints it.
@@ -55,14 +61,15 @@ glm::dvec3 preset_display(const Colormap& map, double x) {
 }  // namespace
 
 glm::dvec3 blackbody_xyz(double kelvin) {
-  if (!(kelvin >= 100.0) || !std::isfinite(kelvin))
-    throw InputError("black-body temperature " + std::to_string(kelvin) + " K: below 100 K or not finite");
+  if (!(kelvin > 0.0) || !std::isfinite(kelvin))
+    throw InputError("black-body temperature " + std::to_string(kelvin) + " K: not a finite positive temperature");
+  const double u_ref = kPlanck * kLightSpeed / (cie1931::kLastNm * 1e-9 * kBoltzmann * kelvin);
   // Trapezoid rule over the table's 1 nm rows (weight 1/2 at both ends; the step cancels).
   double X = 0.0, Y = 0.0, Z = 0.0;
   for (int nm = cie1931::kFirstNm; nm <= cie1931::kLastNm; ++nm) {
     const double w = (nm == cie1931::kFirstNm || nm == cie1931::kLastNm) ? 0.5 : 1.0;
     const double* bar = cie1931::kObserver[nm - cie1931::kFirstNm];
-    const double e = w * planck(nm * 1e-9, kelvin);
+    const double e = w * planck_scaled(nm * 1e-9, kelvin, u_ref);
     X += e * bar[0];
     Y += e * bar[1];
     Z += e * bar[2];

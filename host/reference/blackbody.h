@@ -8,7 +8,7 @@
 // by name only) and the written specification (render/emission_table.h's header comment):
 //   blackbody: XYZ of Planck's law at K against the CIE 1931 2-degree observer, Y = 1; linear
 //   sRGB; negative components clamped to 0, then divided by the luminance
-//   0.2126 r + 0.7152 g + 0.0722 b; K finite and >= 100 K.
+//   0.2126 r + 0.7152 g + 0.0722 b; K finite and positive.
 //   a preset: its sRGB-encoded control points interpolated linearly, then decoded to linear RGB
 //   (IEC 61966-2-1's curve). (The device table decodes at the control points and every 1/255
 //   and interpolates in linear RGB, the transfer function's curve: within about 1e-4 of this.)
@@ -19,7 +19,7 @@
 
 namespace vr::reference {
 
-// A black body's XYZ at `kelvin`, scaled to Y = 1. Throws InputError below 100 K or when not finite.
+// A black body's XYZ at `kelvin`, scaled to Y = 1. Throws InputError unless finite and positive.
 glm::dvec3 blackbody_xyz(double kelvin);
 
 // Its linear sRGB colour after the gamut rule, luminance 1.

@@ -18,10 +18,14 @@ namespace {
 constexpr double kC2NanometreKelvin = 1.438776877e7;
 constexpr int kStepNm = 5;  // the quadrature's step: every 5th row of the 1 nm table
 
-// Planck's spectral radiance at `nm` up to the factor 2 h c^2 (which the Y = 1 scaling removes).
+// Planck's spectral radiance at `nm`, 2 h c^2 / (nm^5 (exp(c2 / (nm K)) - 1)), up to a factor
+// common to every wavelength (which the Y = 1 scaling removes): divided by 2 h c^2 and
+// multiplied by exp(c2 / (830 nm K)), so that no exponential overflows however cool the body,
+// the longest wavelength's term stays near 1 and shorter ones underflow harmlessly to 0.
 double planck_relative(double nm, double kelvin) {
   const double nm5 = nm * nm * nm * nm * nm;
-  return 1.0 / (nm5 * std::expm1(kC2NanometreKelvin / (nm * kelvin)));
+  const double x = kC2NanometreKelvin / (nm * kelvin), x_longest = kC2NanometreKelvin / (cie1931::kLastNm * kelvin);
+  return std::exp(x_longest - x) / (nm5 * -std::expm1(-x));
 }
 
 // XYZ -> linear sRGB, derived from IEC 61966-2-1's chromaticities: the primaries' XYZ (at
@@ -55,9 +59,8 @@ std::string kelvin_text(double kelvin) {
 }  // namespace
 
 glm::dvec3 blackbody_xyz(double kelvin) {
-  if (!std::isfinite(kelvin) || kelvin < kMinBlackbodyKelvin)
-    throw InputError("black-body temperature " + kelvin_text(kelvin) + " K: expected a finite temperature of at least " +
-                     kelvin_text(kMinBlackbodyKelvin) + " K");
+  if (!std::isfinite(kelvin) || !(kelvin > 0.0))
+    throw InputError("black-body temperature " + kelvin_text(kelvin) + " K: expected a finite positive temperature");
   glm::dvec3 xyz(0.0);
   for (int row = 0; row < cie1931::kSamples; row += kStepNm) {
     const double b = planck_relative(static_cast<double>(cie1931::kFirstNm + row), kelvin);

@@ -13,7 +13,8 @@
 //      the sRGB triangle beyond its red-green edge) is clamped to 0; then rgb is divided by its
 //      luminance 0.2126 r + 0.7152 g + 0.0722 b, so every colour has luminance exactly 1 by
 //      these weights.
-// K must be finite and at least kMinBlackbodyKelvin. For a colormap preset's name, colour(t) is
+// K must be finite and positive (however cool, the chromaticity tends to that of 830 nm,
+// x = 0.7347, y = 0.2653). For a colormap preset's name, colour(t) is
 // the preset's colour at t in linear RGB, decoded from its sRGB values as the transfer function
 // decodes them (scene/transfer_function.h: transfer_function_from_colormap), not normalised.
 //
@@ -31,11 +32,8 @@
 
 namespace vr {
 
-// Below this the integrand underflows at every wavelength (and nothing visible is emitted).
-inline constexpr double kMinBlackbodyKelvin = 100.0;
-
 // Step 1: a black body's XYZ at `kelvin`, scaled to Y = 1 (its chromaticity is x = X/(X+Y+Z),
-// y = 1/(X+Y+Z)). Throws InputError for a temperature that is not finite or below the minimum.
+// y = 1/(X+Y+Z)). Throws InputError for a temperature that is not finite and positive.
 glm::dvec3 blackbody_xyz(double kelvin);
 
 // Steps 1-3: the black body's linear sRGB colour at luminance 1.
