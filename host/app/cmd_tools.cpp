@@ -1,4 +1,4 @@
-// Image tools for checking and presenting renders: `volrender diff` (two PFMs) and
+// Image tools for checking and presenting renders: `volrender diff` (two PFMs or EXRs) and
 // `volrender montage` (a captioned contact sheet of PNGs).
 #include <cstdio>
 #include <memory>
@@ -11,16 +11,16 @@
 namespace vr::app {
 
 void add_diff_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("diff", "Compare two PFM images: error metrics and a heat map");
+  auto* cmd = app.add_subcommand("diff", "Compare two linear RGB images (.pfm, .exr): error metrics and a heat map");
   auto a = std::make_shared<std::string>(), b = std::make_shared<std::string>(), out = std::make_shared<std::string>();
   auto scale = std::make_shared<double>(4.0 / 255.0);
-  cmd->add_option("A", *a, "first .pfm")->required();
-  cmd->add_option("B", *b, "second .pfm")->required();
+  cmd->add_option("A", *a, "first .pfm or .exr (RGB; an EXR's premultiplied colour is the PFM's over black)")->required();
+  cmd->add_option("B", *b, "second .pfm or .exr")->required();
   cmd->add_option("--out", *out, "heat map PNG of |A - B| (max channel)");
   cmd->add_option("--scale", *scale, "difference shown at full scale (red)")->capture_default_str();
   cmd->callback([a, b, out, scale] {
     int wa, ha, wb, hb;
-    const auto ia = read_pfm(*a, wa, ha), ib = read_pfm(*b, wb, hb);
+    const auto ia = read_linear_rgb(*a, wa, ha), ib = read_linear_rgb(*b, wb, hb);
     if (wa != wb || ha != hb) throw InputError(*b + ": size differs from " + *a);
     Image A(wa, ha), B(wb, hb);
     for (size_t i = 0; i < ia.size(); ++i) {

@@ -8,6 +8,7 @@
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfIO.h>
 #include <OpenEXR/ImfOutputFile.h>
+#include <OpenEXR/ImfRgbaFile.h>
 
 #include "image/encoders.h"
 #include "util/error.h"
@@ -77,3 +78,28 @@ std::string encode_exr(const Image& img, ExrType type) {
 }
 
 }  // namespace vr::detail
+
+namespace vr {
+
+std::vector<glm::vec3> read_exr_rgb(const std::string& path, int& width, int& height) {
+  try {
+    Imf::RgbaInputFile file(path.c_str());
+    const Imath::Box2i w = file.dataWindow();
+    width = w.max.x - w.min.x + 1;
+    height = w.max.y - w.min.y + 1;
+    if (width <= 0 || height <= 0 || size_t(width) * size_t(height) > (size_t(1) << 28))
+      throw InputError(path + ": EXR of impossible size");
+    std::vector<Imf::Rgba> px(size_t(width) * size_t(height));
+    file.setFrameBuffer(px.data() - w.min.x - size_t(w.min.y) * size_t(width), 1, size_t(width));
+    file.readPixels(w.min.y, w.max.y);
+    std::vector<glm::vec3> rgb(px.size());
+    for (size_t i = 0; i < px.size(); ++i) rgb[i] = {float(px[i].r), float(px[i].g), float(px[i].b)};
+    return rgb;
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw InputError(path + ": not a readable EXR (" + e.what() + ")");
+  }
+}
+
+}  // namespace vr

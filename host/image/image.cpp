@@ -138,6 +138,12 @@ std::vector<float> read_pfm_floats(const std::string& path, int channels, int& w
 
 }  // namespace
 
+std::vector<glm::vec3> read_linear_rgb(const std::string& path, int& width, int& height) {
+  const std::string ext = path.size() >= 4 ? path.substr(path.size() - 4) : std::string();
+  if (ext == ".exr" || ext == ".EXR") return read_exr_rgb(path, width, height);
+  return read_pfm(path, width, height);
+}
+
 std::vector<glm::vec3> read_pfm(const std::string& path, int& width, int& height) {
   const std::vector<float> v = read_pfm_floats(path, 3, width, height);
   std::vector<glm::vec3> rgb(v.size() / 3);

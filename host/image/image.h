@@ -61,6 +61,11 @@ std::vector<unsigned char> encode_rgb8(const Image& image, const EncodeOptions& 
 
 // Reads a PFM written by write_image (colour "PF" only); throws InputError on malformed files.
 std::vector<glm::vec3> read_pfm(const std::string& path, int& width, int& height);
+// Reads the R, G, B channels of an OpenEXR file (ours, or another renderer's such as OpenVDB's
+// vdb_render), top row first; throws InputError when it cannot.
+std::vector<glm::vec3> read_exr_rgb(const std::string& path, int& width, int& height);
+// A .pfm or .exr by its extension: the linear RGB `volrender diff` compares.
+std::vector<glm::vec3> read_linear_rgb(const std::string& path, int& width, int& height);
 // Reads a one-channel PFM ("Pf") as written by write_depth_pfm.
 std::vector<float> read_pfm_gray(const std::string& path, int& width, int& height);
 
