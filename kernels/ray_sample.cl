@@ -3,8 +3,8 @@
  * classifiers (the report's colormap + Phong, a 1-D transfer function with VTK-style shading) and
  * the types the stages pass: RaySpan in, MarchResult out.
  * Program text (host/render/raymarch_program.cpp, one list): shared_types.h, common.cl, this file,
- * preintegrate.cl, march_composite.cl, march_projection.cl, march_isosurface.cl, raymarch.cl. The host appends all
- * three stages to every program, and render_image's one `#if VR_MODE_BLEND` calls one of them
+ * preintegrate.cl, march_composite.cl, march_projection.cl, march_isosurface.cl, march_media.cl, raymarch.cl. The host
+ * appends all four stages to every program, and render_image's one `#if VR_MODE_BLEND` calls one of them
  * (the others are static and never emitted), so the text is the same for every mode and the
  * stage tests reach each stage from one program.
  * Modes are compile-time switches (VR_MODE_*, set by the host), so the sample loops have no mode

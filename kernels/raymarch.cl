@@ -4,7 +4,7 @@
  * and writes what the stage returns.
  * Output per pixel: (premultiplied colour C, accumulated opacity A) and the samples taken; the
  * host composites C, A over the background. With VR_MODE_DEPTH, also a depth per pixel.
- * The program text puts ray_sample.cl and the three stages before this file (ray_sample.cl's
+ * The program text puts ray_sample.cl and the four stages before this file (ray_sample.cl's
  * header gives the order). */
 
 /* Per-pixel jitter in [0,1) from an integer hash of (pixel, frame): the same bits on every

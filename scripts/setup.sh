@@ -3,7 +3,7 @@
 # non-interactive, works as root (or through sudo).
 #   scripts/setup.sh          build and run dependencies (ffmpeg: the encoder of video output)
 #   scripts/setup.sh --test   also the test tools (Oclgrind, clang with libFuzzer/sanitizer runtimes,
-#                             OpenEXR's exrheader) and Mesa's OpenCL ICD (rusticl on llvmpipe: a
+#                             OpenEXR's exrheader, OpenVDB's vdb_render: docs/media.md) and Mesa's OpenCL ICD (rusticl on llvmpipe: a
 #                             second implementation the device tests run on), and the viewer's
 #                             test browser (Debian's chromium, chromium-driver, python3-selenium; docs/viewer.md)
 set -euo pipefail
@@ -14,7 +14,7 @@ packages=(g++ make cmake pkg-config ocl-icd-opencl-dev opencl-headers pocl-openc
           libopenvdb-dev libnanovdb-dev libboost-iostreams-dev
           openmpi-bin libopenmpi-dev)  # OpenMPI: volrender-mpi and its tests (docs/mpi.md)
 if [[ "${1:-}" == "--test" ]]; then
-  packages+=(oclgrind clang libclang-rt-14-dev openexr python3-pytest mesa-opencl-icd
+  packages+=(oclgrind clang libclang-rt-14-dev openexr python3-pytest mesa-opencl-icd libopenvdb-tools
             chromium chromium-driver python3-selenium)
 fi
 

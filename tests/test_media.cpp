@@ -5,6 +5,8 @@
 // device against reference in every media mode with skipping that changes no bit, and the bad
 // input that is refused with one line.
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -316,4 +318,32 @@ TEST_CASE("media: bad input exits 2 with one line and writes nothing", "[cli][me
     CHECK(r.err.find(message) != std::string::npos);
     CHECK(!std::filesystem::exists(out));
   }
+}
+
+TEST_CASE("media matches OpenVDB's vdb_render where the models overlap (mean difference <= 0.02)", "[device][cli][media][vdb]") {
+  // docs/media.md: the default scene's smoke as a .vdb with voxel size 1, the same camera,
+  // directional light, coefficients per voxel and steps; vdb_render's shadow gain 0 and cutoff
+  // near 0. scripts/media_compare.sh does the same at 512x512 with timings.
+  REQUIRE(std::system("command -v vdb_render >/dev/null") == 0);  // scripts/setup.sh --test installs it
+  const test::TempDir dir;
+  const std::string vdb = dir / "plume.vdb", ours = dir / "ours.pfm", theirs = dir / "theirs.exr";
+  REQUIRE(run_volrender("convert '" VOLRENDER_SOURCE_DIR "/data/smoke_plume.nrrd' " + vdb).exit_code == 0);
+  const auto r = run_volrender("render --volume " + vdb + " --world physical --classifier media --absorb 0.1,0.1,0.1 "
+                               "--scatter 1.5,1.5,1.5 --ambient 0 --light-dir 0.3,0.3,0 --light-color 0.7,0.7,0.7 "
+                               "--shadows rays --dt 1 --shadow-dt 3 --early-termination 1 --camera-pos 48,72,-200 "
+                               "--look-at 48,72,48 --fov 40 --width 64 --height 64 --quiet --out " + ours);
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const std::string cmd = "vdb_render " + vdb + " " + theirs + " -res 64x64 -translate 48,72,-200 -lookat 48,72,48 "
+                          "-fov 40 -absorb 0.1,0.1,0.1 -scatter 1.5,1.5,1.5 -gain 0 -cutoff 1e-6 "
+                          "-light 0.3,0.3,0,0.7,0.7,0.7 -step 1 -shadowstep 3 -cpus 1 >/dev/null 2>&1";
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  const auto d = run_volrender("diff " + ours + " " + theirs);
+  INFO(d.out << d.err);
+  REQUIRE(d.exit_code == 0);
+  const auto at = d.out.find("mean_abs_error: ");
+  REQUIRE(at != std::string::npos);
+  const double mean = std::stod(d.out.substr(at + 16));
+  CHECK(mean <= 0.02);
+  CHECK(mean > 0.0);  // two renderers, two step placements: equal bits would mean one ran twice
 }
