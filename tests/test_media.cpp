@@ -119,7 +119,9 @@ TEST_CASE("media: head-on single scattering of a directional light through a sla
   // channel, the same for every depth (light and view attenuation add up to the slab's length).
   RenderSettings s = slab_settings();
   s.light_direction = glm::vec3(0.0f, 0.0f, 1.0f);
-  s.dt = s.shadow_dt = 1.0f / 512.0f;
+  // 1/256 each: rusticl 22.3 on llvmpipe returned wrong images for dt = shadow_dt = 1/512 (about 260 000
+  // shadow samples a pixel; PoCL did not), an observation left in issue 26's notes.
+  s.dt = s.shadow_dt = 1.0f / 256.0f;
   // Coloured absorption: each channel's light is attenuated by its own extinction.
   const double rho = 0.5, scatter = 1.2;
   const glm::dvec3 absorb(0.2, 0.6, 1.4);
@@ -137,9 +139,9 @@ TEST_CASE("media: head-on single scattering of a directional light through a sla
       const glm::dvec3 expected = rho * scatter * phase * glm::exp(-sigma_t);
       INFO(mode_name(shadows) << ", g = " << g);
       const Both p = render_both(v, s);
-      // The discretisation of a step a side (dt = shadow_dt = 1/512, sigma_t <= 1.3): < 1 %.
+      // The discretisation of a step a side (dt = shadow_dt = 1/256, sigma_t <= 1.3): < 2 %.
       for (const glm::vec4& got : {p.device, p.reference})
-        for (int c = 0; c < 3; ++c) CHECK(got[c] == Approx(expected[c]).epsilon(0.01));
+        for (int c = 0; c < 3; ++c) CHECK(got[c] == Approx(expected[c]).epsilon(0.02));
       CHECK(p.device.x == Approx(p.reference.x).epsilon(1e-4));
       if (g == 0.0f) isotropic = p.device.x;
       // The phase alone scales the image: every sample sees the same angle.
