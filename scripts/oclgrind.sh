@@ -86,6 +86,12 @@ if render_help=$("$exe" render --help 2>/dev/null); then
   # segments, both orders, jitter, the depth and the leaps past empty cubes.
   has "--preintegrate" && commands+=("$scene --colormap magma --opacity-points 0:0,0.4:0,0.5:0.8,1:0.3 --preintegrate --jitter --out $out/r.exr"
                                      "$scene --colormap viridis --preintegrate --composite backward --shadows rays --gradient-opacity --out $out/r.pfm")
+  # Participating media (march_media.cl): shadow rays to a directional light, the light volume
+  # of optical depths, backward with a phase.
+  has "--absorb" && commands+=(
+    "$scene --classifier media --shadows rays --light-dir 1,1,0.3 --out $out/r.pfm"
+    "$scene --classifier media --shadows volume --light-volume-size 4 --phase-g 0.5 --composite backward --out $out/r.pfm"
+    "$scene --classifier media --interp nearest --jitter --early-termination 0.9 --out $out/r.exr")
   if has "--blend"; then
     for blend in mip minip average isosurface; do commands+=("$scene --blend $blend --out $out/r.pfm"); done
   fi
