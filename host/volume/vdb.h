@@ -1,7 +1,7 @@
 // OpenVDB (.vdb) and NanoVDB (.nvdb) files: the grid listing of `volrender info`, the extent of
 // a sequence's frames, and the `.vdb` writer of `convert`. The readers behind load_stored_grid()
 // are formats::read_vdb / read_nvdb (formats.h). OpenVDB's and NanoVDB's headers are included in
-// host/volume/vdb/ only (the format's readers, layout checks, listing and writer, a file each):
+// host/volume/vdb/ only (the formats' readers, the layout checks, the shared grid code with the listing, the writer):
 // they are heavy, and keeping them out of every other translation unit keeps the build of the
 // rest fast.
 #pragma once

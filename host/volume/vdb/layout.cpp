@@ -3,15 +3,16 @@
 // anywhere. So before OpenVDB sees a file, check_vdb_layout() walks the header, the file's
 // metadata, every grid descriptor and each grid's own metadata and transform name with our own
 // bounds checks; NanoVDB files get the same (check_nvdb_layout(), then each grid's node tables
-// and its checksum, check_nano_grid()).
+// and its checksum, check_nano_grid() in nanovdb_read.cpp).
 #include "volume/vdb/layout.h"
 
 #include <algorithm>
 #include <map>
 
-#include <openvdb/openvdb.h>
+// version.h, not openvdb.h: the file format's constants without the grid and tree headers
+// (the build of this file stays light; the grid types come in through check_vdb_layout()'s caller).
+#include <openvdb/version.h>
 
-#include <nanovdb/util/GridChecksum.h>
 #include <nanovdb/util/IO.h>
 
 #include "util/error.h"
@@ -56,7 +57,7 @@ bool known_map_type(const std::string& name) {
 }
 }  // namespace
 
-void check_vdb_layout(const std::string& path) {
+void check_vdb_layout(const std::string& path, GridTypeKnown type_known) {
   FileBytes bytes(path);
   ByteReader<FileBytes> r(path, bytes);
   if (bytes.size() < 8 || r.get<int64_t>("the magic number") != kVdbMagic) r.fail("not an OpenVDB file (bad magic number)");
@@ -79,7 +80,7 @@ void check_vdb_layout(const std::string& path) {
     if (type.size() > suffix.size() && type.compare(type.size() - suffix.size(), suffix.size(), suffix) == 0)
       type.resize(type.size() - suffix.size());
     r.string("a grid descriptor");  // instance parent name
-    if (!openvdb::GridBase::isRegistered(type))
+    if (!type_known(type))
       r.fail("grid '" + io::excerpt(name) + "' has the unknown grid type '" + io::excerpt(type) + "'");
     const int64_t grid_pos = r.get<int64_t>("a grid descriptor"), block_pos = r.get<int64_t>("a grid descriptor"),
                   end_pos = r.get<int64_t>("a grid descriptor");
@@ -135,61 +136,5 @@ void check_nvdb_layout(const std::string& path, const std::string& file_bytes) {
   }
 }
 
-template <class T>
-void check_nano_grid(const std::string& path, const nanovdb::NanoGrid<T>& grid, uint64_t buffer_size) {
-  auto bad = [&](const std::string& what) { throw InputError(path + ": NanoVDB grid '" + io::excerpt(grid.gridName()) + "': " + what); };
-  if (!grid.isValid() || grid.gridSize() != buffer_size) bad("bad grid header (corrupted?)");
-  const auto& tree = grid.tree();
-  const uint64_t tree_at = sizeof(nanovdb::GridData);  // the tree follows the grid header (no blind data before it)
-  if (grid.blindDataCount() != 0 && grid.data()->mBlindMetadataOffset < int64_t(tree_at)) bad("bad blind data offset (corrupted?)");
-  const uint64_t room = buffer_size - tree_at;
-  auto within = [&](uint64_t offset, uint64_t count, uint64_t size) {
-    return offset <= room && count <= (room - offset) / std::max<uint64_t>(size, 1);
-  };
-  const auto* td = tree.data();
-  for (int level = 0; level < 4; ++level)
-    if (td->mNodeOffset[level] % NANOVDB_DATA_ALIGNMENT) bad("a misaligned node table (corrupted?)");
-  using Leaf = nanovdb::NanoLeaf<T>;
-  using Lower = nanovdb::NanoLower<T>;
-  using Upper = nanovdb::NanoUpper<T>;
-  using Root = nanovdb::NanoRoot<T>;
-  if ((td->mNodeCount[0] && !within(td->mNodeOffset[0], td->mNodeCount[0], sizeof(Leaf))) ||
-      (td->mNodeCount[1] && !within(td->mNodeOffset[1], td->mNodeCount[1], sizeof(Lower))) ||
-      (td->mNodeCount[2] && !within(td->mNodeOffset[2], td->mNodeCount[2], sizeof(Upper))) ||
-      !within(td->mNodeOffset[3], 1, sizeof(Root)))
-    bad("node tables outside the grid (corrupted?)");
-  const Root& root = tree.root();
-  if (!within(td->mNodeOffset[3], 1, Root::memUsage(root.tileCount()))) bad("root table outside the grid (corrupted?)");
-  if (!grid.isBreadthFirst()) bad("not in breadth-first layout (NanoVDB's own writers always produce it)");
-  // The checksum NanoVDB writes by default covers the header and root only, not the nodes: every
-  // child offset must land on a node of the next level's table, else nanoToOpenVDB would follow
-  // it anywhere.
-  auto lands_in = [&](const void* from, int64_t offset, const void* table, uint32_t count, size_t node_size) {
-    const auto at = reinterpret_cast<intptr_t>(from) + intptr_t(offset), begin = reinterpret_cast<intptr_t>(table);
-    return count > 0 && at >= begin && at < begin + intptr_t(uint64_t(count) * node_size) && (at - begin) % intptr_t(node_size) == 0;
-  };
-  const char* tree_base = reinterpret_cast<const char*>(td);
-  const void* uppers = tree_base + td->mNodeOffset[2];
-  const void* lowers = tree_base + td->mNodeOffset[1];
-  const void* leaves = tree_base + td->mNodeOffset[0];
-  const auto* rd = root.data();
-  for (uint32_t i = 0; i < rd->mTableSize; ++i)
-    if (rd->tile(i)->isChild() && !lands_in(rd, rd->tile(i)->child, uppers, td->mNodeCount[2], sizeof(Upper)))
-      bad("a root tile points outside the node table (corrupted?)");
-  auto check_children = [&](const auto* nodes, uint32_t count, const void* children, uint32_t child_count, size_t child_size) {
-    for (uint32_t n = 0; n < count; ++n) {
-      const auto* d = nodes[n].data();
-      for (uint32_t c = 0; c < d->mChildMask.bitCount(); ++c)
-        if (d->mChildMask.isOn(c) && !lands_in(d, d->mTable[c].child, children, child_count, child_size))
-          bad("a node points outside the node table (corrupted?)");
-    }
-  };
-  check_children(reinterpret_cast<const Upper*>(uppers), td->mNodeCount[2], lowers, td->mNodeCount[1], sizeof(Lower));
-  check_children(reinterpret_cast<const Lower*>(lowers), td->mNodeCount[1], leaves, td->mNodeCount[0], sizeof(Leaf));
-  if (!nanovdb::validateChecksum(grid, nanovdb::ChecksumMode::Full)) bad("checksum mismatch (corrupted)");
-}
-
-template void check_nano_grid<float>(const std::string&, const nanovdb::NanoGrid<float>&, uint64_t);
-template void check_nano_grid<double>(const std::string&, const nanovdb::NanoGrid<double>&, uint64_t);
 
 }  // namespace vr::vdb

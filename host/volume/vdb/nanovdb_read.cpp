@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include <nanovdb/NanoVDB.h>
+#include <nanovdb/util/GridChecksum.h>
 #include <nanovdb/util/IO.h>
 #include <nanovdb/util/NanoToOpenVDB.h>
 
@@ -48,6 +49,62 @@ std::string nano_class_name(nanovdb::GridClass c) {
     case nanovdb::GridClass::Staggered: return class_name(openvdb::GRID_STAGGERED);
     default: return class_name(openvdb::GRID_UNKNOWN);
   }
+}
+
+// The node tables of a NanoVDB grid lie within its buffer, every child offset lands on a node of
+// the next level, and its checksum (when it has one) covers the nodes. For T = float, double.
+template <class T>
+void check_nano_grid(const std::string& path, const nanovdb::NanoGrid<T>& grid, uint64_t buffer_size) {
+  auto bad = [&](const std::string& what) { throw InputError(path + ": NanoVDB grid '" + io::excerpt(grid.gridName()) + "': " + what); };
+  if (!grid.isValid() || grid.gridSize() != buffer_size) bad("bad grid header (corrupted?)");
+  const auto& tree = grid.tree();
+  const uint64_t tree_at = sizeof(nanovdb::GridData);  // the tree follows the grid header (no blind data before it)
+  if (grid.blindDataCount() != 0 && grid.data()->mBlindMetadataOffset < int64_t(tree_at)) bad("bad blind data offset (corrupted?)");
+  const uint64_t room = buffer_size - tree_at;
+  auto within = [&](uint64_t offset, uint64_t count, uint64_t size) {
+    return offset <= room && count <= (room - offset) / std::max<uint64_t>(size, 1);
+  };
+  const auto* td = tree.data();
+  for (int level = 0; level < 4; ++level)
+    if (td->mNodeOffset[level] % NANOVDB_DATA_ALIGNMENT) bad("a misaligned node table (corrupted?)");
+  using Leaf = nanovdb::NanoLeaf<T>;
+  using Lower = nanovdb::NanoLower<T>;
+  using Upper = nanovdb::NanoUpper<T>;
+  using Root = nanovdb::NanoRoot<T>;
+  if ((td->mNodeCount[0] && !within(td->mNodeOffset[0], td->mNodeCount[0], sizeof(Leaf))) ||
+      (td->mNodeCount[1] && !within(td->mNodeOffset[1], td->mNodeCount[1], sizeof(Lower))) ||
+      (td->mNodeCount[2] && !within(td->mNodeOffset[2], td->mNodeCount[2], sizeof(Upper))) ||
+      !within(td->mNodeOffset[3], 1, sizeof(Root)))
+    bad("node tables outside the grid (corrupted?)");
+  const Root& root = tree.root();
+  if (!within(td->mNodeOffset[3], 1, Root::memUsage(root.tileCount()))) bad("root table outside the grid (corrupted?)");
+  if (!grid.isBreadthFirst()) bad("not in breadth-first layout (NanoVDB's own writers always produce it)");
+  // The checksum NanoVDB writes by default covers the header and root only, not the nodes: every
+  // child offset must land on a node of the next level's table, else nanoToOpenVDB would follow
+  // it anywhere.
+  auto lands_in = [&](const void* from, int64_t offset, const void* table, uint32_t count, size_t node_size) {
+    const auto at = reinterpret_cast<intptr_t>(from) + intptr_t(offset), begin = reinterpret_cast<intptr_t>(table);
+    return count > 0 && at >= begin && at < begin + intptr_t(uint64_t(count) * node_size) && (at - begin) % intptr_t(node_size) == 0;
+  };
+  const char* tree_base = reinterpret_cast<const char*>(td);
+  const void* uppers = tree_base + td->mNodeOffset[2];
+  const void* lowers = tree_base + td->mNodeOffset[1];
+  const void* leaves = tree_base + td->mNodeOffset[0];
+  const auto* rd = root.data();
+  for (uint32_t i = 0; i < rd->mTableSize; ++i)
+    if (rd->tile(i)->isChild() && !lands_in(rd, rd->tile(i)->child, uppers, td->mNodeCount[2], sizeof(Upper)))
+      bad("a root tile points outside the node table (corrupted?)");
+  auto check_children = [&](const auto* nodes, uint32_t count, const void* children, uint32_t child_count, size_t child_size) {
+    for (uint32_t n = 0; n < count; ++n) {
+      const auto* d = nodes[n].data();
+      for (uint32_t c = 0; c < d->mChildMask.bitCount(); ++c)
+        if (d->mChildMask.isOn(c) && !lands_in(d, d->mTable[c].child, children, child_count, child_size))
+          bad("a node points outside the node table (corrupted?)");
+    }
+  };
+  check_children(reinterpret_cast<const Upper*>(uppers), td->mNodeCount[2], lowers, td->mNodeCount[1], sizeof(Lower));
+  check_children(reinterpret_cast<const Lower*>(lowers), td->mNodeCount[1], leaves, td->mNodeCount[0], sizeof(Leaf));
+  if (!nanovdb::validateChecksum(grid, nanovdb::ChecksumMode::Full)) bad("checksum mismatch (corrupted)");
 }
 
 // The handle's grid as type T, or null. Not GridHandle::grid<T>(), which walks the buffer by

@@ -36,7 +36,7 @@ void check_grid_statistics(const std::string& path, const openvdb::GridBase& g, 
 // allocated twice, for the string and for the KeyError message quoting it).
 FileGrids read_vdb_file(const std::string& path, const LoadOptions& options, bool choose) {
   initialize_openvdb();
-  check_vdb_layout(path);
+  check_vdb_layout(path, &openvdb::GridBase::isRegistered);
   return guarded(path, [&] {
     FileGrids out;
     std::vector<std::string> names;  // File::getGrids()'s order; "name[N]" for a repeated name
@@ -78,7 +78,7 @@ namespace {
 // written with grid statistics off): the caller reads the whole file then.
 std::optional<StoredGrid> read_vdb_region(const std::string& path, const LoadOptions& options, uint64_t* active_read) {
   initialize_openvdb();
-  check_vdb_layout(path);  // the guard against OpenVDB's trust (top of file)
+  check_vdb_layout(path, &openvdb::GridBase::isRegistered);  // the guard against OpenVDB's trust (top of file)
   openvdb::io::File file(path);
   file.open(/*delayLoad=*/false);
   const openvdb::GridPtrVecPtr metas = file.readAllGridMetadata();
