@@ -151,9 +151,10 @@ if(VOLRENDER_TESTS)
   include(CTest)
   include(Catch)
   file(GLOB VR_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*.cpp)
-  # The VDB tests write their files with OpenVDB: only they see its headers (as vr_vdb above).
-  list(FILTER VR_TEST_SOURCES EXCLUDE REGEX "/tests/test_vdb\\.cpp$")
-  add_library(vr_test_vdb OBJECT tests/test_vdb.cpp)
+  # The VDB and channel tests write their files with OpenVDB: only they see its headers (as
+  # vr_vdb above).
+  list(FILTER VR_TEST_SOURCES EXCLUDE REGEX "/tests/test_(vdb|channels)\\.cpp$")
+  add_library(vr_test_vdb OBJECT tests/test_vdb.cpp tests/test_channels.cpp)
   target_link_libraries(vr_test_vdb PRIVATE vr_core Catch2::Catch2 OpenVDB::openvdb OpenVDB::nanovdb)
   target_compile_definitions(vr_test_vdb PRIVATE VOLRENDER_EXE="$<TARGET_FILE:volrender>" VOLRENDER_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_executable(vr_tests ${VR_TEST_SOURCES} $<TARGET_OBJECTS:vr_test_vdb>)

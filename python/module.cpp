@@ -266,10 +266,8 @@ std::optional<DType> dtype_of(const py::dtype& d) {
   return std::nullopt;
 }
 
-PyVolume make_volume(const py::object& array, const std::array<double, 3>& spacing, const std::array<double, 3>& origin,
-                     const std::optional<std::array<double, 2>>& range, bool as_stored, const std::string& world,
-                     std::optional<float> nan_as, unsigned long long max_voxels) {
-  const std::string what = "volrender.Volume";
+// A 3-D NumPy array as a stored grid named `what` (its element type and x-fastest bytes).
+StoredGrid grid_of_array(const std::string& what, const py::object& array, const LoadOptions& o) {
   py::module_ np = py::module_::import("numpy");
   py::array a = np.attr("asarray")(array);
   if (a.ndim() != 3) {
@@ -281,13 +279,6 @@ PyVolume make_volume(const py::object& array, const std::array<double, 3>& spaci
     throw InputError(what + ": array dtype " + py::str(a.dtype()).cast<std::string>() +
                      " is not one of float32, float64, uint8, int8, uint16, int16, uint32, int32 "
                      "(convert it with .astype(numpy.float32))");
-  if (world != "normalized" && world != "physical") throw InputError(what + ": world must be 'normalized' or 'physical'");
-  if (range && as_stored) throw InputError(what + ": range and as_stored exclude each other");
-  LoadOptions o;
-  o.limits.max_voxels = size_t(max_voxels);
-  o.world = world == "physical" ? WorldUnits::physical : WorldUnits::normalized;
-  o.range = range;
-  o.nan_as = nan_as;
   StoredGrid g;
   g.name = what;
   g.format = "numpy";
@@ -296,15 +287,47 @@ PyVolume make_volume(const py::object& array, const std::array<double, 3>& spaci
   g.dims = {int(std::min<py::ssize_t>(a.shape(2), 1 << 30)), int(std::min<py::ssize_t>(a.shape(1), 1 << 30)),
             int(std::min<py::ssize_t>(a.shape(0), 1 << 30))};
   checked_voxel_count(what, a.shape(2), a.shape(1), a.shape(0), o.limits);  // before any copy
-  g.spacing = {spacing[0], spacing[1], spacing[2]};
-  g.origin = {origin[0], origin[1], origin[2]};
-  g.values_are_densities = as_stored;
   // C order and native byte order (a Fortran-ordered, strided or big-endian array is copied).
   py::array c = np.attr("ascontiguousarray")(a, "dtype"_a = a.dtype().attr("newbyteorder")("="));
   g.bytes.resize(size_t(c.nbytes()));
   std::memcpy(g.bytes.data(), c.data(), g.bytes.size());
+  return g;
+}
+
+PyVolume make_volume(const py::object& array, const std::array<double, 3>& spacing, const std::array<double, 3>& origin,
+                     const std::optional<std::array<double, 2>>& range, bool as_stored, const std::string& world,
+                     std::optional<float> nan_as, unsigned long long max_voxels, const py::object& channels) {
+  const std::string what = "volrender.Volume";
+  if (world != "normalized" && world != "physical") throw InputError(what + ": world must be 'normalized' or 'physical'");
+  if (range && as_stored) throw InputError(what + ": range and as_stored exclude each other");
+  LoadOptions o;
+  o.limits.max_voxels = size_t(max_voxels);
+  o.world = world == "physical" ? WorldUnits::physical : WorldUnits::normalized;
+  o.range = range;
+  o.nan_as = nan_as;
+  StoredGrid g = grid_of_array(what, array, o);
+  g.spacing = {spacing[0], spacing[1], spacing[2]};
+  g.origin = {origin[0], origin[1], origin[2]};
+  g.values_are_densities = as_stored;
+  // Channels (docs/media.md): the density's shape, their values kept as stored.
+  std::vector<std::pair<std::string, StoredGrid>> extra;
+  if (!channels.is_none()) {
+    if (!py::isinstance<py::dict>(channels)) throw InputError(what + ": channels must be a dict {name: array}");
+    for (const auto& [key, value] : channels.cast<py::dict>()) {
+      if (!py::isinstance<py::str>(key)) throw InputError(what + ": channels: every name must be a str");
+      const std::string name = key.cast<std::string>();
+      StoredGrid c = grid_of_array(what + ": channel '" + name + "'", py::reinterpret_borrow<py::object>(value), o);
+      if (c.dims != g.dims)
+        throw InputError(what + ": channel '" + name + "' has shape (" + std::to_string(c.dims.z) + ", " + std::to_string(c.dims.y) +
+                         ", " + std::to_string(c.dims.x) + "), the density (" + std::to_string(g.dims.z) + ", " +
+                         std::to_string(g.dims.y) + ", " + std::to_string(g.dims.x) + ")");
+      c.spacing = g.spacing;
+      c.origin = g.origin;
+      extra.emplace_back(name, std::move(c));
+    }
+  }
   py::gil_scoped_release nogil;
-  return PyVolume{std::make_shared<const Volume>(volume_from_memory(std::move(g), o))};
+  return PyVolume{std::make_shared<const Volume>(volume_from_memory(std::move(g), o, std::move(extra)))};
 }
 
 PyVolume load(const py::object& path, const py::dict& kwargs) {
@@ -315,11 +338,25 @@ PyVolume load(const py::object& path, const py::dict& kwargs) {
   return PyVolume{std::make_shared<const Volume>(c->volume.load())};
 }
 
-py::array_t<float> densities(const PyVolume& pv) {
-  const Volume& v = *pv.v;
+// Values on the volume's grid as a [z, y, x] float32 array (a copy).
+py::array_t<float> zyx_array(const Volume& v, const std::vector<float>& values) {
   py::array_t<float> out({size_t(v.dims.z), size_t(v.dims.y), size_t(v.dims.x)});
-  std::memcpy(out.mutable_data(), v.density.data(), v.density.size() * sizeof(float));
+  std::memcpy(out.mutable_data(), values.data(), values.size() * sizeof(float));
   return out;
+}
+
+py::array_t<float> densities(const PyVolume& pv) { return zyx_array(*pv.v, pv.v->density); }
+
+py::dict channel_arrays(const PyVolume& pv) {
+  py::dict d;
+  for (const vr::Channel& c : pv.v->channels) d[py::str(c.name)] = zyx_array(*pv.v, c.values);
+  return d;
+}
+
+py::array_t<float> channel_array(const PyVolume& pv, const std::string& name) {
+  const vr::Channel* c = pv.v->find_channel(name);
+  if (!c) throw InputError("volrender.Volume: no channel named '" + name + "' (channels: " + pv.v->channel_names() + ")");
+  return zyx_array(*pv.v, c->values);
 }
 
 // ---- images
@@ -518,10 +555,13 @@ PYBIND11_MODULE(_volrender, m) {
   py::class_<PyVolume>(m, "Volume",
                        "A volume from a 3-D NumPy array indexed [z, y, x] (float32, float64, uint8, int8, uint16, "
                        "int16, uint32 or int32; any memory order). spacing and origin are (x, y, z); values map "
-                       "min..max to [0, 1] unless range=(lo, hi) (a clamped window) or as_stored=True. Immutable.")
+                       "min..max to [0, 1] unless range=(lo, hi) (a clamped window) or as_stored=True. "
+                       "channels={name: array} adds named channels of the same shape, their values kept as stored "
+                       "(float32; docs/media.md). Immutable.")
       .def(py::init(&make_volume), "array"_a, "spacing"_a = std::array<double, 3>{1, 1, 1},
            "origin"_a = std::array<double, 3>{0, 0, 0}, "range"_a = py::none(), "as_stored"_a = false,
-           "world"_a = "normalized", "nan_as"_a = py::none(), "max_voxels"_a = vr::VolumeLimits{}.max_voxels)
+           "world"_a = "normalized", "nan_as"_a = py::none(), "max_voxels"_a = vr::VolumeLimits{}.max_voxels,
+           "channels"_a = py::none())
       .def_property_readonly("shape", [](const PyVolume& v) { return py::make_tuple(v.v->dims.z, v.v->dims.y, v.v->dims.x); })
       .def_property_readonly("dims", [](const PyVolume& v) { return py::make_tuple(v.v->dims.x, v.v->dims.y, v.v->dims.z); })
       .def_property_readonly("spacing", [](const PyVolume& v) { return vec3(v.v->spacing); })
@@ -536,6 +576,13 @@ PYBIND11_MODULE(_volrender, m) {
                         "range"_a = py::make_tuple(s.raw_min, s.raw_max), "mapping"_a = s.mapping);
       })
       .def("densities", &densities, "The mapped float32 densities, indexed [z, y, x] (a copy).")
+      .def("channels", &channel_arrays, "Every channel as {name: float32 array indexed [z, y, x]}, values as stored (copies).")
+      .def("channel", &channel_array, "name"_a, "One channel's float32 values, indexed [z, y, x] (a copy); InputError if none.")
+      .def_property_readonly("channel_names", [](const PyVolume& pv) {
+        py::list names;
+        for (const vr::Channel& c : pv.v->channels) names.append(c.name);
+        return names;
+      })
       .def("__repr__", [](const PyVolume& pv) {
         const auto& v = *pv.v;
         return "<volrender.Volume " + std::to_string(v.dims.x) + "x" + std::to_string(v.dims.y) + "x" +

@@ -20,6 +20,10 @@ BrickScene prepare_bricks(const VolumeOptions& volume, const DeviceOptions& devi
   if (s.shadows != Shadows::none)
     throw InputError("--distribute bricks: shadows (--shadows rays|volume) are not implemented across bricks (the light "
                      "crosses other ranks' bricks): render without shadows or use --distribute frames");
+  // A brick is a region read of the density only (docs/media.md).
+  if (!volume.channel.empty() || (s.classifier == Classifier::media && !s.media.emission.empty()))
+    throw InputError("--distribute bricks: channels are not carried by --distribute bricks (--channel, --emission): "
+                     "use --distribute frames");
   LoadOptions o = volume.load_options();
   o.region = [&scene, &group](glm::ivec3 dims, glm::dvec3 spacing) {
     scene.bricks = kd_split(dims, spacing, group.size());

@@ -42,7 +42,9 @@ void add_info_command(CLI::App& app) {
       std::printf("rendered_grid: %s\n", list.chosen.empty() ? ("none: " + list.not_chosen).c_str() : list.chosen.c_str());
       std::fflush(stdout);
     }
-    const Volume v = vol->load();
+    VolumeOptions with_color = *vol;
+    with_color.read_color = true;  // a VDB file's colour grid, as --classifier media reads it
+    const Volume v = with_color.load();
     const ChosenBackend chosen = choose_backend(*dev);
     Backend* const backend = chosen.backend.get();
     RenderSettings layout;
@@ -63,6 +65,16 @@ void add_info_command(CLI::App& app) {
     std::printf("range: %.9g %.9g\n", s.raw_min, s.raw_max);
     std::printf("mapping: %s\n", s.mapping.c_str());
     std::printf("density_range: %.9g %.9g\n", dr.x, dr.y);
+    // The channels' stored values (docs/media.md), each with its range and where it came from.
+    std::printf("channels: %zu\n", v.channels.size());
+    for (const Channel& c : v.channels)
+      std::printf("channel %s: range %.9g %.9g, %s from %s, %s\n", c.name.c_str(), c.source.raw_min, c.source.raw_max,
+                  c.source.dtype.c_str(), c.source.name.c_str(), c.source.mapping.c_str());
+    if (!v.color.empty()) {
+      glm::vec3 lo = v.color[0], hi = v.color[0];
+      for (const glm::vec3& c : v.color) lo = glm::min(lo, c), hi = glm::max(hi, c);
+      std::printf("color: range %.9g %.9g %.9g .. %.9g %.9g %.9g\n", lo.x, lo.y, lo.z, hi.x, hi.y, hi.z);
+    }
     std::printf("max_gradient_norm: %.9g\n", gmax);
     std::printf("backend: %s\ndevice: %s\n", dev->backend.c_str(), device.c_str());
     if (chosen.device) {

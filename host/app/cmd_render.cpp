@@ -103,7 +103,8 @@ void render_frames(const SceneArgs& a, const Volume& first, RenderSettings s, co
     if (sequence && f > 0) {
       // The window (and VDB box) plan_sequence() chose is in a.volume: every file maps the same way.
       loaded = Volume{};  // at most two volumes in memory: the first file's and this one
-      loaded = load_volume_file(a.run.sequence[size_t(f)], a.volume.load_options());
+      // for_render: a VDB frame's own --emission grid and colour, as load_scene() read the first's.
+      loaded = load_volume_file(a.run.sequence[size_t(f)], a.volume.for_render(s).load_options());
       v = &loaded;
       backend->prepare(*v, s);
     }

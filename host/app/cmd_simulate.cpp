@@ -1,6 +1,8 @@
 // `volrender simulate`: the smoke solver (host/scene/smoke_model.h) on the device or the
-// reference, its density every K steps as numbered gzip NRRD files (NAME_0000.nrrd ...) with the
-// parameters in each header, progress on stderr and the step time on stdout.
+// reference, its density and temperature every K steps (docs/media.md): as numbered gzip NRRD
+// files, one per channel (NAME_0000.nrrd, NAME_temperature_0000.nrrd ...) with the parameters in
+// each header, or as numbered .vdb files holding both grids (NAME_0000.vdb ...); progress on
+// stderr and the step time on stdout.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -17,7 +19,9 @@
 #include "sim/smoke_solver.h"
 #include "util/error.h"
 #include "util/interrupt.h"
+#include "util/path.h"
 #include "volume/header_io.h"
+#include "volume/vdb.h"
 #include "volume/write.h"
 
 namespace vr::app {
@@ -86,9 +90,18 @@ void check_physics(const sim::SmokeParams& p) {
   check(std::isfinite(p.emit_noise) && p.emit_noise >= 0 && p.emit_noise <= 2, "--emit-noise must be in [0, 2]");
 }
 
-void check_output(const std::string& out) {
-  const std::string ext = out.size() > 5 ? io::lower(out.substr(out.size() - 5)) : "";
-  check(ext == ".nrrd", out + ": simulate writes gzip NRRD: the output must end in .nrrd");
+// The second channel's frames beside the density's: NAME.nrrd -> NAME_temperature.nrrd, numbered
+// like the density's (NAME_temperature_0000.nrrd).
+std::string temperature_path(const std::string& out) {
+  return without_extension(out) + "_temperature." + lower_extension(out);
+}
+
+bool vdb_output(const std::string& out) { return lower_extension(out) == "vdb"; }
+
+void check_output(const std::string& out, const std::string& dtype) {
+  const std::string ext = lower_extension(out);
+  check(ext == "nrrd" || ext == "vdb", out + ": simulate writes gzip NRRD or OpenVDB: the output must end in .nrrd or .vdb");
+  check(ext != "vdb" || dtype == "float32", out + ": a .vdb holds float grids: --dtype " + dtype + " applies to .nrrd output only");
   // An output folder that cannot be written fails now, not after the first frame's steps.
   const std::string dir = io::directory_of(out);
   check(::access(dir.empty() ? "." : dir.c_str(), W_OK) == 0, out + ": cannot write into the folder '" + (dir.empty() ? "." : dir) + "'");
@@ -99,7 +112,7 @@ void check_output(const std::string& out) {
 int validate_options(SimulateOptions& o) {
   const int every = check_grid_and_steps(o);
   check_physics(o.params);
-  check_output(o.out);
+  check_output(o.out, o.dtype);
   return every;
 }
 
@@ -122,6 +135,7 @@ struct Simulation {
     if (solver) solver->finish();
   }
   std::vector<float> density() const { return solver ? solver->download_density() : state.density; }
+  std::vector<float> temperature() const { return solver ? solver->download_temperature() : state.temperature; }
 };
 
 std::unique_ptr<Simulation> make_simulation(const DeviceOptions& device, const sim::SmokeParams& p) {
@@ -167,6 +181,29 @@ NrrdKeyValues header_keys(const SimulateOptions& o, int every, DType dtype) {
   };
 }
 
+// One frame: density and temperature (float32 as computed) as two NRRD files, or one .vdb with a
+// grid each, on the same cells (spacing 1, the first cell's centre at 0.5).
+void write_frame(const Simulation& run, const SimulateOptions& o, int f, DType dtype, const NrrdKeyValues& keys) {
+  const glm::ivec3 dims = o.params.dims;
+  if (vdb_output(o.out)) {
+    Volume v;
+    v.dims = dims;
+    v.source.file_spacing = glm::dvec3(1.0);
+    v.source.file_origin = glm::dvec3(0.5);
+    v.density = run.density();
+    v.channels.push_back(Channel{"temperature", run.temperature(), {}});
+    write_vdb(frame_path(o.out, f), v, 0.0);
+    return;
+  }
+  const std::string path = frame_path(o.out, f), tpath = frame_path(temperature_path(o.out), f);
+  NrrdKeyValues tkeys = keys;
+  for (auto& [key, value] : tkeys)
+    if (key == "density") key = "channel", value = "temperature (as stored; its density is " + frame_path(o.out, f) + ")";
+  // The temperature first: a frame's density file is there only with its temperature beside it.
+  write_nrrd(tpath, frame_grid(tpath, run.temperature(), dims, DType::float32), true, tkeys);
+  write_nrrd(path, frame_grid(path, run.density(), dims, dtype), true, keys);
+}
+
 struct StepTimes {
   std::vector<double> part_seconds;  // per part, summed over the steps
   double step_seconds = 0;           // all of them
@@ -191,11 +228,10 @@ StepTimes run_steps(Simulation& run, const SimulateOptions& o, int every, DType 
     }
     if ((s + 1) % every == 0) {
       const int f = (s + 1) / every - 1;
-      const std::string path = frame_path(o.out, f);
       NrrdKeyValues keys = fixed;
       keys.push_back({"step", std::to_string(s + 1)});
       keys.push_back({"time", number(double(s + 1) * double(p.dt))});
-      write_nrrd(path, frame_grid(path, run.density(), p.dims, dtype), true, keys);
+      write_frame(run, o, f, dtype, keys);
     }
     const int width = 40, done = (s + 1) * width / o.steps;
     std::fprintf(stderr, "\rsimulate [%s%s] step %d/%d", std::string(size_t(done), '#').c_str(),
@@ -212,6 +248,11 @@ void print_summary(Simulation& run, const SimulateOptions& o, int every, const S
   const double per_step = t.step_seconds / o.steps;
   std::printf("wrote %d frame%s: %s .. %s\n", frames, frames == 1 ? "" : "s", frame_path(o.out, 0).c_str(),
               frame_path(o.out, frames - 1).c_str());
+  if (vdb_output(o.out))
+    std::printf("grids: density, temperature\n");
+  else
+    std::printf("temperature: %s .. %s\n", frame_path(temperature_path(o.out), 0).c_str(),
+                frame_path(temperature_path(o.out), frames - 1).c_str());
   std::printf("grid: %dx%dx%d cells, %d steps, dt %s, %d pressure sweeps a step\n", p.dims.x, p.dims.y, p.dims.z, o.steps,
               number(p.dt).c_str(), p.pressure_iterations);
   std::printf("backend: %s\n", run.where.c_str());
@@ -240,11 +281,14 @@ void run_simulate(SimulateOptions& o) {
 }  // namespace
 
 void add_simulate_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("simulate", "Simulate a smoke plume (Fedkiw, Stam, Jensen 2001) into numbered gzip NRRD files");
+  auto* cmd = app.add_subcommand("simulate", "Simulate a smoke plume (Fedkiw, Stam, Jensen 2001) into numbered gzip NRRD or .vdb files");
   auto o = std::make_shared<SimulateOptions>();
   sim::SmokeParams& p = o->params;
   add_device_options(*cmd, o->device);
-  cmd->add_option("--out", o->out, "output NAME.nrrd: frames NAME_0000.nrrd, NAME_0001.nrrd ...")->required();
+  cmd->add_option("--out", o->out,
+                  "output NAME.nrrd: frames NAME_0000.nrrd ... and their temperature NAME_temperature_0000.nrrd ...; or "
+                  "NAME.vdb: frames NAME_0000.vdb ... with the grids density and temperature")
+      ->required();
   cmd->add_option("--steps", o->steps, "time steps to simulate")->check(CLI::Range(1, 1000000))->capture_default_str();
   cmd->add_option("--every", o->every, "write a frame every K steps (default: the last step only)")->check(CLI::Range(1, 1000000));
   cmd->add_option("--dims", o->dims, "grid X,Y,Z in cells (y up)")->delimiter(',')->expected(3)->capture_default_str();
@@ -261,7 +305,7 @@ void add_simulate_command(CLI::App& app) {
   cmd->add_option("--emit-inflow", p.emit_inflow, "upward inflow velocity in the emitter")->capture_default_str();
   cmd->add_option("--emit-temperature", p.emit_temperature, "temperature in the emitter")->capture_default_str();
   cmd->add_option("--emit-noise", p.emit_noise, "relative inflow perturbation per column and step, in [0,2]")->capture_default_str();
-  cmd->add_option("--dtype", o->dtype, "stored density: float32, or uint16/uint8 quantised (0..1 to the full range)")
+  cmd->add_option("--dtype", o->dtype, "stored density (.nrrd): float32, or uint16/uint8 quantised (0..1 to the full range)")
       ->check(CLI::IsMember({"float32", "uint16", "uint8"}))->capture_default_str();
   cmd->callback([o] { run_simulate(*o); });
 }

@@ -12,6 +12,7 @@
 #include "util/error.h"
 #include "volume/default_scene.h"
 #include "volume/procedural.h"
+#include "volume/vdb.h"
 
 namespace vr::app {
 
@@ -77,6 +78,11 @@ void add_volume_options(CLI::App& cmd, VolumeOptions& opt) {
   // A file's layout and value mapping mean nothing to a procedural volume: say so rather than
   // ignore them (--range on --procedural used to render unmapped values without a word).
   for (CLI::Option* file_only : add_volume_file_options(cmd, opt)) file_only->excludes(proc);
+  // Here, not among the file options: `convert` writes one grid and takes none.
+  cmd.add_option("--channel", opt.channel,
+                 "another channel on the volume's grid, NAME=FILE (stored values, the volume's dims and placement), "
+                 "or NAME: the grid of that name of a .vdb/.nvdb volume (repeatable; docs/media.md)")
+      ->excludes(proc);
 }
 
 CLI::Option* add_procedural_options(CLI::App& cmd, VolumeOptions& opt) {
@@ -126,12 +132,30 @@ LoadOptions VolumeOptions::load_options() const {
         throw InputError("--vdb-box I0,J0,K0,I1,J1,K1: each minimum must be at most its maximum");
     o.index_box = std::array<int, 6>{vdb_box[0], vdb_box[1], vdb_box[2], vdb_box[3], vdb_box[4], vdb_box[5]};
   }
+  for (const std::string& c : channel) {
+    const size_t eq = c.find('=');
+    o.channels.push_back(eq == std::string::npos ? ChannelSpec{c, ""} : ChannelSpec{c.substr(0, eq), c.substr(eq + 1)});
+    if (eq != std::string::npos && o.channels.back().file.empty()) throw InputError("--channel " + c + ": FILE is empty (NAME=FILE)");
+  }
+  o.read_color = read_color;
+  return o;
+}
+
+VolumeOptions VolumeOptions::for_render(const RenderSettings& settings) const {
+  VolumeOptions o = *this;
+  if (settings.classifier != Classifier::media) return o;
+  o.read_color = true;
+  const std::string& emission = settings.media.emission;
+  bool given = false;
+  for (const std::string& c : channel) given = given || c.substr(0, c.find('=')) == emission;
+  if (!emission.empty() && !given && is_vdb_path(volume_file)) o.channel.push_back(emission);
   return o;
 }
 
 Volume VolumeOptions::load() const {
   const LoadOptions o = load_options();
   if (!volume_file.empty()) return load_volume_file(volume_file, o);
+  if (!channel.empty()) throw InputError("--channel needs a --volume file (the default scene has no channels)");
   if (procedural.empty()) return load_default_scene(o);
   const std::string& spec_text = procedural;
   // Check the size from the spec before generating anything.

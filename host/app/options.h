@@ -54,9 +54,15 @@ struct VolumeOptions {
   std::optional<float> nan_as;
   std::string grid;           // VDB: --grid NAME
   std::vector<int> vdb_box;   // VDB: --vdb-box I0,J0,K0,I1,J1,K1 (index box, inclusive)
+  std::vector<std::string> channel;  // --channel NAME=FILE, or NAME (a grid of a .vdb/.nvdb volume)
+  bool read_color = false;           // VDB: the `color` grid too (set by --classifier media)
   unsigned long long max_voxels = VolumeLimits{}.max_voxels;
   uint32_t seed = 1;
   LoadOptions load_options() const;
+  // These options with what the render reads besides the density (docs/media.md): with
+  // --classifier media, a VDB file's `color` grid, and its --emission channel from the VDB
+  // file's grid of that name unless --channel gave it.
+  VolumeOptions for_render(const RenderSettings& settings) const;
   // The file, the procedural volume, or the default scene (volume/default_scene.h).
   Volume load() const;
 };
@@ -70,8 +76,8 @@ void add_device_options(CLI::App& cmd, DeviceOptions& opt);
 void require_finite_numbers(CLI::App& app);
 
 
-// --volume or --procedural (neither: the default scene), --world, --seed, and the file options
-// below.
+// --volume or --procedural (neither: the default scene), --world, --seed, --channel, and the file
+// options below.
 void add_volume_options(CLI::App& cmd, VolumeOptions& opt);
 // --procedural NAME[:N] and --seed (returns --procedural), for commands that take their input
 // file otherwise (`convert IN`) and call add_volume_file_options themselves.

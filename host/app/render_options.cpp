@@ -203,7 +203,7 @@ EncodeOptions RenderOptions::encode_options() const {
 }
 
 Scene load_scene(const VolumeOptions& volume, const RenderOptions& render) {
-  Scene scene{volume.load(), {}, {}};
+  Scene scene{volume.for_render(render.resolve()).load(), {}, {}};
   auto [settings, camera] = resolve_for(scene.volume, render);
   scene.settings = std::move(settings);
   scene.camera = camera;

@@ -131,6 +131,13 @@ std::vector<float> SmokeSolver::download_density() const {
   return d;
 }
 
+std::vector<float> SmokeSolver::download_temperature() const {
+  const Impl& m = *impl_;
+  std::vector<float> t(m.p.cells());
+  m.temperature.read(m.ctx, t.data(), t.size() * sizeof(float));
+  return t;
+}
+
 void SmokeSolver::emit(int step) {
   Impl& m = *impl_;
   m.run(m.emit, m.vfaces, {&m.density, &m.temperature, &m.v}, m.p.emit_radius, m.p.emit_height, m.p.emit_inflow,

@@ -22,6 +22,7 @@ class SmokeSolver {
   void upload(const SmokeState& state);
   SmokeState download() const;
   std::vector<float> download_density() const;
+  std::vector<float> download_temperature() const;  // simulate's second channel
 
   void emit(int step);
   void add_forces();

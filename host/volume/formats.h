@@ -13,7 +13,9 @@ StoredGrid read_raw(const std::string& path, const LoadOptions& options);       
 StoredGrid read_nrrd(const std::string& path, const LoadOptions& options);       // nrrd.cpp
 StoredGrid read_metaimage(const std::string& path, const LoadOptions& options);  // metaimage.cpp
 StoredGrid read_vtk(const std::string& path, const LoadOptions& options);        // vtk.cpp
-StoredGrid read_vdb(const std::string& path, const LoadOptions& options);        // vdb/openvdb_read.cpp
-StoredGrid read_nvdb(const std::string& path, const LoadOptions& options);       // vdb/nanovdb_read.cpp
+// VDB: with `extras`, also the grids LoadOptions::channels names without a file (in that order)
+// and the colour grid, resampled onto the density's voxels (vdb/grid.h resample_extras).
+StoredGrid read_vdb(const std::string& path, const LoadOptions& options, StoredExtras* extras = nullptr);   // vdb/openvdb_read.cpp
+StoredGrid read_nvdb(const std::string& path, const LoadOptions& options, StoredExtras* extras = nullptr);  // vdb/nanovdb_read.cpp
 
 }  // namespace vr::formats

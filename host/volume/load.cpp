@@ -174,27 +174,115 @@ StoredGrid read_raw(const std::string& path, const LoadOptions& options) {
 
 }  // namespace formats
 
-StoredGrid load_stored_grid(const std::string& path, const LoadOptions& options) {
+namespace {
+
+std::string dims_text(glm::ivec3 d) { return std::to_string(d.x) + "x" + std::to_string(d.y) + "x" + std::to_string(d.z); }
+std::string vec_text(glm::dvec3 v) { return number(v.x) + " " + number(v.y) + " " + number(v.z); }
+
+// Spacing and origin as one header gives them, written by another: equal to rounding.
+bool same_placement(glm::dvec3 a, glm::dvec3 b, double scale) {
+  for (int i = 0; i < 3; ++i)
+    if (!(std::fabs(a[i] - b[i]) <= 1e-9 * std::max({std::fabs(a[i]), std::fabs(b[i]), scale}))) return false;
+  return true;
+}
+
+// The checks every channel request gets before anything is read.
+void check_channel_requests(const std::string& path, const LoadOptions& options, bool vdb) {
+  if (options.channels.empty()) return;
+  if (options.region) throw InputError("--channel: channels are not carried by --distribute bricks (region reads)");
+  std::vector<Channel> seen;
+  for (const ChannelSpec& c : options.channels) {
+    const std::string what = "--channel " + c.name + (c.file.empty() ? "" : "=" + c.file);
+    check_channel_name(what, c.name, seen);
+    if (c.file.empty() && !vdb)
+      throw InputError(what + ": name a file (NAME=FILE): only a .vdb or .nvdb volume has grids of its own (" + path + ")");
+    seen.push_back(Channel{c.name, {}, {}});
+  }
+}
+
+// The channels given by file, read with the volume's file options (format by extension, the same
+// raw layout, --nan-as, --vdb-box), merged with the VDB grids' in the order given.
+void read_channel_files(const StoredGrid& density, const LoadOptions& options, StoredExtras& extras) {
+  LoadOptions o = options;
+  o.channels.clear();
+  o.read_color = false;
+  o.grid.clear();  // a VDB channel file: its density grid, else its only scalar grid
+  std::vector<Channel> from_grids = std::move(extras.channels);
+  extras.channels.clear();
+  size_t next_grid = 0;
+  for (const ChannelSpec& c : options.channels) {
+    if (c.file.empty()) {
+      extras.channels.push_back(std::move(from_grids.at(next_grid++)));
+      continue;
+    }
+    throw_if_interrupted();
+    extras.channels.push_back(channel_from_grid(c.name, "--channel " + c.name + "=" + c.file, load_stored_grid(c.file, o), density));
+  }
+}
+
+}  // namespace
+
+void check_channel_name(const std::string& what, const std::string& name, const std::vector<Channel>& taken) {
+  if (name.empty() || name.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_.-") != std::string::npos)
+    throw InputError(what + ": a channel name is letters, digits, '_', '.' and '-' (got '" + io::excerpt(name) + "')");
+  if (name == "density") throw InputError(what + ": 'density' is the volume itself, not a channel");
+  for (const Channel& c : taken)
+    if (c.name == name) throw InputError(what + ": a second channel named '" + name + "'");
+}
+
+Channel channel_from_grid(const std::string& name, const std::string& what, const StoredGrid& grid, const StoredGrid& density) {
+  if (grid.dims != density.dims)
+    throw InputError(what + ": dims " + dims_text(grid.dims) + " differ from the volume's " + dims_text(density.dims));
+  const double scale = std::max({density.spacing.x, density.spacing.y, density.spacing.z});
+  if (!same_placement(grid.spacing, density.spacing, scale))
+    throw InputError(what + ": spacing " + vec_text(grid.spacing) + " differs from the volume's " + vec_text(density.spacing));
+  if (!same_placement(grid.origin, density.origin, scale))
+    throw InputError(what + ": origin " + vec_text(grid.origin) + " differs from the volume's " + vec_text(density.origin));
+  Channel c;
+  c.name = name;
+  c.source.name = grid.name;
+  c.source.format = grid.format;
+  c.source.dtype = dtype_name(grid.dtype);
+  c.source.file_spacing = grid.spacing;
+  c.source.file_origin = grid.origin;
+  const auto [lo, hi] = stored_range(grid);
+  c.source.raw_min = lo;
+  c.source.raw_max = hi;
+  const size_t n = grid.voxel_count();
+  c.values.resize(n);
+  visit_dtype(grid.dtype, [&](auto tag) {
+    using T = decltype(tag);
+    for (size_t i = 0; i < n; ++i) c.values[i] = float(grid.get<T>(i));
+  });
+  return c;
+}
+
+StoredGrid load_stored_grid(const std::string& path, const LoadOptions& options, StoredExtras* extras) {
   const RawOptions& raw = options.raw;
   const bool raw_input = raw.dims || !raw.dtype.empty();
   if (!raw_input && (raw.spacing || raw.header_bytes != 0))
     throw InputError(path + ": --spacing and --header-bytes apply only to headerless raw input (with --dims and --dtype)");
   if (options.nan_as && !std::isfinite(*options.nan_as)) throw InputError("--nan-as: V must be a finite number");
+  if (!extras && !options.channels.empty())  // a caller that would drop them
+    throw InputError(options.region ? "--channel: channels are not carried by --distribute bricks (region reads)"
+                                    : "--channel does not apply here (this reads the density only)");
   const std::string format = raw_input ? "raw" : detect_format(path, options);
   const bool vdb = format == "vdb" || format == "nvdb";
   if (!vdb && (!options.grid.empty() || options.index_box))
     throw InputError(path + ": --grid and --vdb-box apply only to OpenVDB and NanoVDB input (.vdb, .nvdb)");
+  check_channel_requests(path, options, vdb);
   StoredGrid g = format == "raw"         ? formats::read_raw(path, options)
                  : format == "bin"       ? formats::read_bin(path, options)
                  : format == "nrrd"      ? formats::read_nrrd(path, options)
                  : format == "metaimage" ? formats::read_metaimage(path, options)
-                 : format == "vdb"       ? formats::read_vdb(path, options)
-                 : format == "nvdb"      ? formats::read_nvdb(path, options)
+                 : format == "vdb"       ? formats::read_vdb(path, options, extras)
+                 : format == "nvdb"      ? formats::read_nvdb(path, options, extras)
                                          : formats::read_vtk(path, options);
   // Every reader reads by region (payload.cpp, vdb/); one that did not would be cropped here.
   if (options.region && !g.region) g = crop(g, options.region(g.dims, g.spacing));
   check_geometry(g);
   check_finite(g, options);
+  if (extras && !options.channels.empty()) read_channel_files(g, options, *extras);
   return g;
 }
 
@@ -254,14 +342,24 @@ Volume volume_from_grid(const StoredGrid& grid, const LoadOptions& options) {
   return v;
 }
 
-Volume volume_from_memory(StoredGrid grid, const LoadOptions& options) {
+Volume volume_from_memory(StoredGrid grid, const LoadOptions& options, std::vector<std::pair<std::string, StoredGrid>> channels) {
   checked_voxel_count(grid.name, grid.dims.x, grid.dims.y, grid.dims.z, options.limits);
   if (grid.bytes.size() != grid.voxel_count() * dtype_size(grid.dtype))
     throw InputError(grid.name + ": " + std::to_string(grid.bytes.size()) + " bytes do not hold the grid's voxels");
   if (options.nan_as && !std::isfinite(*options.nan_as)) throw InputError("--nan-as: V must be a finite number");
   check_geometry(grid);
   check_finite(grid, options);
-  return volume_from_grid(grid, options);
+  Volume v = volume_from_grid(grid, options);
+  for (auto& [name, c] : channels) {
+    const std::string what = grid.name + ": channel '" + name + "'";
+    check_channel_name(what, name, v.channels);
+    c.name = what;
+    if (c.bytes.size() != c.voxel_count() * dtype_size(c.dtype))
+      throw InputError(what + ": " + std::to_string(c.bytes.size()) + " bytes do not hold the grid's voxels");
+    check_finite(c, options);
+    v.channels.push_back(channel_from_grid(name, what, c, grid));
+  }
+  return v;
 }
 
 Volume load_bin(const std::string& path, const LoadOptions& options) {
@@ -271,7 +369,11 @@ Volume load_bin(const std::string& path, const LoadOptions& options) {
 }
 
 Volume load_volume_file(const std::string& path, const LoadOptions& options) {
-  return volume_from_grid(load_stored_grid(path, options), options);
+  StoredExtras extras;
+  Volume v = volume_from_grid(load_stored_grid(path, options, &extras), options);
+  v.channels = std::move(extras.channels);
+  v.color = std::move(extras.color);
+  return v;
 }
 
 namespace {
@@ -338,6 +440,8 @@ std::optional<std::array<double, 2>> sequence_window(const std::vector<std::stri
 
 SequencePlan plan_sequence(const std::vector<std::string>& paths, const LoadOptions& options) {
   if (paths.empty()) throw InputError("--sequence: no files");
+  // Each frame would need its own channel files: not carried yet.
+  if (!options.channels.empty()) throw InputError("--channel does not apply to --sequence (one volume file and its channels)");
   size_t vdb_files = 0;
   for (const std::string& p : paths) vdb_files += (options.raw.dims || !options.raw.dtype.empty()) ? 0 : is_vdb_path(p);
   if (vdb_files != 0 && vdb_files != paths.size())

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "volume/grid.h"
@@ -19,6 +20,14 @@ struct RawOptions {
   std::string endian = "little";
   std::optional<std::array<double, 3>> spacing;
   long long header_bytes = 0;
+};
+
+// A further channel to read with the volume (--channel, docs/media.md): `file` read with the
+// volume's own file options, or, with no file, the float grid `name` of the volume's own
+// .vdb/.nvdb file.
+struct ChannelSpec {
+  std::string name;
+  std::string file;  // empty: a grid of the volume's VDB file
 };
 
 struct LoadOptions {
@@ -37,6 +46,18 @@ struct LoadOptions {
   // the region where it lies in the whole grid's world box. Raw and compressed single-file
   // payloads and VDB grids are read by region; other layouts are read whole and cropped.
   RegionChooser region;
+  // Further channels, in this order (docs/media.md): stored values, on the density's grid.
+  std::vector<ChannelSpec> channels;
+  // OpenVDB/NanoVDB input: also read the vec3 grid `color` into Volume::color where the file has
+  // one (--classifier media asks for it).
+  bool read_color = false;
+};
+
+// What a volume file carries besides its density: the channels LoadOptions::channels names (in
+// that order) and the colour grid (LoadOptions::read_color).
+struct StoredExtras {
+  std::vector<Channel> channels;
+  std::vector<glm::vec3> color;
 };
 
 // Loads a volume file; throws InputError naming the file and the problem. The entry point:
@@ -46,7 +67,18 @@ Volume load_volume_file(const std::string& path, const LoadOptions& options);
 // Reads a file as stored. The format: headerless raw when options.raw has dims or dtype, else by
 // extension (.bin .nrrd .nhdr .mhd .mha .vtk .vdb .nvdb), else by content (magic or a consistent .bin
 // header). Spacing and origin are checked, NaN/Inf rejected or replaced (check_finite).
-StoredGrid load_stored_grid(const std::string& path, const LoadOptions& options);
+// With `extras`, the channels and colour the options ask for are read too; without, asking for
+// any is an InputError (the caller does not carry them). Channels are not read by region.
+StoredGrid load_stored_grid(const std::string& path, const LoadOptions& options, StoredExtras* extras = nullptr);
+
+// Throws InputError (naming `what`) unless `name` can name a channel: [A-Za-z0-9_.-]+, not
+// "density" and not among `taken`.
+void check_channel_name(const std::string& what, const std::string& name, const std::vector<Channel>& taken);
+
+// A channel from a stored grid that must lie on the density's grid: the same dims, spacing and
+// origin (file units) as `density`, else InputError naming `what` and what differs. Its values
+// as stored (converted to float32), never mapped.
+Channel channel_from_grid(const std::string& name, const std::string& what, const StoredGrid& grid, const StoredGrid& density);
 
 // Densities from stored values: options.range as a clamped window if given, else the values as
 // stored for the report's .bin (grid.values_are_densities), else min..max -> [0,1]. Fills
@@ -68,8 +100,10 @@ struct SequencePlan {
 SequencePlan plan_sequence(const std::vector<std::string>& paths, const LoadOptions& options);
 
 // A grid made in memory (the Python module's NumPy arrays), checked as a file's is (spacing,
-// origin, NaN/Inf per options.nan_as) and mapped by volume_from_grid().
-Volume volume_from_memory(StoredGrid grid, const LoadOptions& options);
+// origin, NaN/Inf per options.nan_as) and mapped by volume_from_grid(); `channels` (name, grid)
+// become its channels through channel_from_grid(), checked the same way.
+Volume volume_from_memory(StoredGrid grid, const LoadOptions& options,
+                          std::vector<std::pair<std::string, StoredGrid>> channels = {});
 
 // The report's `.bin` layout: int32 nx,ny,nz; float32 Lx,Ly,Lz; nx*ny*nz float32 densities,
 // x fastest, little endian; spacing Lx/(nx-1) on every axis, as the report's loader does.

@@ -61,8 +61,9 @@ uint64_t vdb_active_voxels_read(const std::string& path, const LoadOptions& opti
 
 // Writes `volume`'s densities as a float grid named "density" (fog volume, background 0) whose
 // voxel (i,j,k) is the volume's voxel (i,j,k), with voxel size = the file spacing and
-// translation = the file origin. A voxel is active where |density| > tolerance; the others are
-// left at the background. Blosc compression where OpenVDB has it, else zip. Atomic.
+// translation = the file origin, and each channel likewise as a float grid of its name. A voxel
+// is active where |value| > tolerance; the others are left at the background. Blosc compression
+// where OpenVDB has it, else zip. Atomic.
 void write_vdb(const std::string& path, const Volume& volume, double tolerance);
 
 }  // namespace vr

@@ -68,7 +68,8 @@ def load(path=None, **file_options):
     """A volume file (.bin, .nrrd/.nhdr, .mhd/.mha, .vtk, raw with dims=, dtype=) or, without a
     path, procedural="NAME[:N]" (neither: the CLI's default scene); file_options are the CLI's volume options
     (range=(lo, hi), nan_as=, world="physical", dims=, dtype=, endian=, spacing=, header_bytes=,
-    max_voxels=, seed=), mapped and placed as the CLI does."""
+    max_voxels=, seed=, channel=["temperature=t.nrrd"] or, for a .vdb, channel=["temperature"]),
+    mapped and placed as the CLI does; Volume.channels() returns the channels (docs/media.md)."""
     return _volrender._load(path, file_options)
 
 

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <mutex>
 
 #include "util/path.h"
@@ -228,6 +229,131 @@ StoredGrid dense_whole(const std::string& path, const openvdb::GridBase::Ptr& g,
                        uint64_t* active_read) {
   return dense_grid(path, *g, read_box(path, *g, options), options, format, [&](const openvdb::CoordBBox&) { return g; },
                     active_read);
+}
+
+std::vector<std::string> wanted_grids(const LoadOptions& options) {
+  std::vector<std::string> names;
+  for (const ChannelSpec& c : options.channels)
+    if (c.file.empty()) names.push_back(c.name);
+  if (options.read_color) names.push_back("color");
+  return names;
+}
+
+size_t find_grid(const std::vector<VdbGridInfo>& listing, const std::string& name) {
+  for (size_t i = 0; i < listing.size(); ++i)
+    if (listing[i].name == name) return i;
+  return listing.size();
+}
+
+InputError channel_type_error(const std::string& path, const std::string& name, const std::string& type) {
+  return InputError(path + ": grid '" + name + "' holds " + type + " values: a channel is a float or double grid");
+}
+
+namespace {
+
+// `grid` at the voxels of `box` in `to`'s index space, x fastest (resample_extras): put(i, sum)
+// receives each sample, summed as `Sum` (double, or Vec3d for vector grids).
+template <class GridT, class Sum, class Put>
+void resample(const GridT& grid, const openvdb::math::Transform& to, const openvdb::CoordBBox& box, Put put) {
+  using V = typename GridT::ValueType;
+  const auto acc = grid.getConstAccessor();
+  const V bg = grid.background();
+  const openvdb::math::Transform& from = grid.transform();
+  // Inactive values are not data (as in fill_dense): they read as the background.
+  auto value = [&](const openvdb::Coord& c) {
+    V v;
+    return Sum(acc.probeValue(c, v) ? v : bg);
+  };
+  const openvdb::Coord d = box.dim();
+  size_t i = 0;
+  for (int z = 0; z < d.z(); ++z)
+    for (int y = 0; y < d.y(); ++y)
+      for (int x = 0; x < d.x(); ++x, ++i) {
+        openvdb::Vec3d p = from.worldToIndex(to.indexToWorld(box.min() + openvdb::Coord(x, y, z)));
+        openvdb::Coord c0;
+        openvdb::Vec3d f;
+        bool far = false;
+        for (int a = 0; a < 3; ++a) {
+          const double r = std::round(p[a]);
+          if (std::fabs(p[a] - r) < 1e-6) p[a] = r;  // a voxel of the same lattice, off by rounding: exact
+          far = far || !(std::fabs(p[a]) < 1e9);     // no int coordinate: outside every tree
+          const double fl = std::floor(p[a]);
+          c0[a] = far ? 0 : int(fl);
+          f[a] = p[a] - fl;
+        }
+        if (far) {
+          put(i, Sum(bg));
+          continue;
+        }
+        Sum sum(0.0);
+        for (int corner = 0; corner < 8; ++corner) {
+          double w = 1.0;
+          openvdb::Coord c = c0;
+          for (int a = 0; a < 3; ++a) {
+            const bool up = (corner >> a) & 1;
+            w *= up ? f[a] : 1.0 - f[a];
+            if (up) c[a] += 1;
+          }
+          if (w != 0.0) sum += value(c) * w;
+        }
+        put(i, sum);
+      }
+}
+
+}  // namespace
+
+void resample_extras(const std::string& path, const FileGrids& files, const openvdb::CoordBBox& box, const LoadOptions& options,
+                     StoredExtras& out) {
+  const std::vector<std::string> names = wanted_grids(options);
+  const openvdb::GridBase& density = *files.chosen;
+  const openvdb::math::Transform& to = density.transform();
+  glm::dvec3 spacing, translation;
+  axis_aligned_map(path, density, spacing, translation);
+  const openvdb::Coord d = box.dim();
+  const size_t n = size_t(d.x()) * size_t(d.y()) * size_t(d.z());
+  for (size_t w = 0; w < names.size(); ++w) {
+    const openvdb::GridBase::Ptr& g = files.wanted.at(w);
+    if (options.read_color && w + 1 == names.size()) {
+      // The colour grid, where the file has a vector one (a scalar grid named `color` is none).
+      std::vector<glm::vec3> color(n);
+      auto put = [&](size_t i, const openvdb::Vec3d& v) { color[i] = glm::vec3(float(v.x()), float(v.y()), float(v.z())); };
+      if (auto s3 = openvdb::gridPtrCast<openvdb::Vec3SGrid>(g)) resample<openvdb::Vec3SGrid, openvdb::Vec3d>(*s3, to, box, put);
+      else if (auto d3 = openvdb::gridPtrCast<openvdb::Vec3DGrid>(g)) resample<openvdb::Vec3DGrid, openvdb::Vec3d>(*d3, to, box, put);
+      else continue;
+      std::vector<float> flat(3 * n);
+      std::memcpy(flat.data(), color.data(), flat.size() * sizeof(float));
+      check_finite(flat, path + ": grid 'color'", options);
+      std::memcpy(color.data(), flat.data(), flat.size() * sizeof(float));
+      out.color = std::move(color);
+      continue;
+    }
+    if (!g)
+      throw InputError(path + ": no grid named '" + names[w] + "' for --channel " + names[w] + " (grids: " +
+                       list_names(files.listing, false) + ")");
+    Channel c;
+    c.name = names[w];
+    c.values.resize(n);
+    auto put = [&](size_t i, double v) { c.values[i] = float(v); };
+    if (auto f = openvdb::gridPtrCast<openvdb::FloatGrid>(g)) {
+      c.source.dtype = "float32";
+      resample<openvdb::FloatGrid, double>(*f, to, box, put);
+    } else if (auto d64 = openvdb::gridPtrCast<openvdb::DoubleGrid>(g)) {
+      c.source.dtype = "float64";
+      resample<openvdb::DoubleGrid, double>(*d64, to, box, put);
+    } else {
+      throw channel_type_error(path, names[w], g->valueType());
+    }
+    check_finite(c.values, path + ": grid '" + names[w] + "'", options);
+    c.source.name = path;
+    c.source.format = lower_extension(path);
+    c.source.file_spacing = spacing;
+    c.source.file_origin = translation + glm::dvec3(box.min().x(), box.min().y(), box.min().z()) * spacing;
+    const glm::vec2 r = value_range(c.values);
+    c.source.raw_min = r.x;
+    c.source.raw_max = r.y;
+    if (!(g->transform() == to)) c.source.mapping = "as stored, resampled trilinearly at the density grid's voxels";
+    out.channels.push_back(std::move(c));
+  }
 }
 
 }  // namespace vr::vdb

@@ -35,13 +35,32 @@ size_t choose_grid(const std::string& path, const std::vector<VdbGridInfo>& grid
 // what it is instead.
 void axis_aligned_map(const std::string& path, const openvdb::GridBase& g, glm::dvec3& spacing, glm::dvec3& translation);
 
-// The grids of a file: OpenVDB reads .vdb itself; .nvdb grids are converted. `only` reads one
-// grid (by index) instead of all; the listing covers all either way.
+// The grids besides the chosen one that the options ask for: LoadOptions::channels without a
+// file, in order, then "color" with read_color (docs/media.md).
+std::vector<std::string> wanted_grids(const LoadOptions& options);
+
+// The grids of a file: OpenVDB reads .vdb itself; .nvdb grids are converted. The listing covers
+// all; `chosen` is the grid to render, `wanted` those wanted_grids() names (null where the file
+// has no grid of that name).
 struct FileGrids {
   std::vector<VdbGridInfo> listing;
   openvdb::GridBase::Ptr chosen;
   size_t chosen_index = 0;
+  std::vector<openvdb::GridBase::Ptr> wanted;
 };
+
+// The index of the grid named `name` in the listing, or listing.size().
+size_t find_grid(const std::vector<VdbGridInfo>& listing, const std::string& name);
+
+// The error for a grid that cannot be a channel (not float or double).
+InputError channel_type_error(const std::string& path, const std::string& name, const std::string& type);
+
+// The channels and colour `files.wanted` holds (wanted_grids(options)'s order), each sampled at
+// the world position of every voxel of `box` in `files.chosen`'s index space: trilinear in its
+// own index space at its own transform, its inactive voxels (and all outside its tree) reading as
+// its background. A channel the file lacks: InputError naming the file's grids.
+void resample_extras(const std::string& path, const FileGrids& files, const openvdb::CoordBBox& box, const LoadOptions& options,
+                     StoredExtras& out);
 
 template <class F>
 auto guarded(const std::string& path, F&& f) {
@@ -77,8 +96,9 @@ StoredGrid dense_grid(const std::string& path, const openvdb::GridBase& placemen
 StoredGrid dense_whole(const std::string& path, const openvdb::GridBase::Ptr& g, const LoadOptions& options, const char* format,
                        uint64_t* active_read = nullptr);
 
-// Every grid's listing of a file (trees included) and, when `choose`, the grid to render, read
-// whole: a .vdb (openvdb_read.cpp) or a .nvdb converted to an OpenVDB grid (nanovdb_read.cpp).
+// Every grid's listing of a file (trees included) and, when `choose`, the grid to render and the
+// wanted ones, read whole: a .vdb (openvdb_read.cpp) or a .nvdb converted to an OpenVDB grid
+// (nanovdb_read.cpp).
 FileGrids read_vdb_file(const std::string& path, const LoadOptions& options, bool choose);
 FileGrids read_nvdb_file(const std::string& path, const LoadOptions& options, bool choose);
 

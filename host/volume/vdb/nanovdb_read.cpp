@@ -52,7 +52,8 @@ std::string nano_class_name(nanovdb::GridClass c) {
 }
 
 // The node tables of a NanoVDB grid lie within its buffer, every child offset lands on a node of
-// the next level, and its checksum (when it has one) covers the nodes. For T = float, double.
+// the next level, and its checksum (when it has one) covers the nodes. For T = float, double,
+// Vec3f (a colour grid).
 template <class T>
 void check_nano_grid(const std::string& path, const nanovdb::NanoGrid<T>& grid, uint64_t buffer_size) {
   auto bad = [&](const std::string& what) { throw InputError(path + ": NanoVDB grid '" + io::excerpt(grid.gridName()) + "': " + what); };
@@ -170,6 +171,27 @@ FileGrids read_nvdb_file(const std::string& path, const LoadOptions& options, bo
       const glm::ivec3 box[2] = {stored.box_min, stored.box_max};
       check_tree_agrees(path, exact, stored.active_voxels, stored.empty ? nullptr : box, "its NanoVDB tree and root headers");
       out.listing[out.chosen_index] = exact;
+      // The channels and colour grid asked for, converted too (the colour only from a vector
+      // grid: a grid `color` of another type is no colour).
+      const std::vector<std::string> wanted = wanted_grids(options);
+      for (size_t w = 0; w < wanted.size(); ++w) {
+        const size_t i = find_grid(out.listing, wanted[w]);
+        openvdb::GridBase::Ptr g;
+        const bool color = options.read_color && w + 1 == wanted.size();
+        if (i < handles.size()) {
+          const auto& wh = handles[i];
+          if (color) {
+            if (const auto* v = nano_grid<nanovdb::Vec3f>(wh)) check_nano_grid(path, *v, wh.size()), g = nanovdb::nanoToOpenVDB(*v);
+          } else if (const auto* f = nano_grid<float>(wh)) {
+            g = nanovdb::nanoToOpenVDB(*f);
+          } else if (const auto* d = nano_grid<double>(wh)) {
+            g = nanovdb::nanoToOpenVDB(*d);
+          } else {
+            throw channel_type_error(path, wanted[w], out.listing[i].type);
+          }
+        }
+        out.wanted.push_back(g);
+      }
     }
     return out;
   });
@@ -181,8 +203,13 @@ namespace formats {
 
 using namespace vdb;  // this folder's internals (grid.h)
 
-StoredGrid read_nvdb(const std::string& path, const LoadOptions& options) {
-  return guarded(path, [&] { return dense_whole(path, read_nvdb_file(path, options, true).chosen, options, "nvdb"); });
+StoredGrid read_nvdb(const std::string& path, const LoadOptions& options, StoredExtras* extras) {
+  return guarded(path, [&] {
+    const FileGrids files = read_nvdb_file(path, options, true);
+    StoredGrid out = dense_whole(path, files.chosen, options, "nvdb");
+    if (extras) resample_extras(path, files, read_box(path, *files.chosen, options), options, *extras);
+    return out;
+  });
 }
 
 }  // namespace formats

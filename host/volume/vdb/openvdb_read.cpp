@@ -60,6 +60,10 @@ FileGrids read_vdb_file(const std::string& path, const LoadOptions& options, boo
     if (choose) {
       out.chosen_index = choose_grid(path, out.listing, options.grid);
       out.chosen = grids[out.chosen_index];
+      for (const std::string& name : wanted_grids(options)) {
+        const size_t i = find_grid(out.listing, name);
+        out.wanted.push_back(i < grids.size() ? grids[i] : nullptr);
+      }
     }
     return out;
   });
@@ -118,11 +122,16 @@ std::optional<StoredGrid> read_vdb_region(const std::string& path, const LoadOpt
   return out;
 }
 
-StoredGrid read_vdb_any(const std::string& path, const LoadOptions& options, uint64_t* active_read) {
+// Channels and colour (`extras`) come with whole reads only (load_stored_grid refuses channels
+// with a region).
+StoredGrid read_vdb_any(const std::string& path, const LoadOptions& options, uint64_t* active_read, StoredExtras* extras) {
   return guarded(path, [&] {
     if (options.region)
       if (auto part = read_vdb_region(path, options, active_read)) return std::move(*part);
-    return dense_whole(path, read_vdb_file(path, options, true).chosen, options, "vdb", active_read);
+    const FileGrids files = read_vdb_file(path, options, true);
+    StoredGrid out = dense_whole(path, files.chosen, options, "vdb", active_read);
+    if (extras) resample_extras(path, files, read_box(path, *files.chosen, options), options, *extras);
+    return out;
   });
 }
 
@@ -130,13 +139,15 @@ StoredGrid read_vdb_any(const std::string& path, const LoadOptions& options, uin
 
 namespace formats {
 
-StoredGrid read_vdb(const std::string& path, const LoadOptions& options) { return read_vdb_any(path, options, nullptr); }
+StoredGrid read_vdb(const std::string& path, const LoadOptions& options, StoredExtras* extras) {
+  return read_vdb_any(path, options, nullptr, extras);
+}
 
 }  // namespace formats
 
 uint64_t vdb_active_voxels_read(const std::string& path, const LoadOptions& options) {
   uint64_t n = 0;
-  read_vdb_any(path, options, &n);
+  read_vdb_any(path, options, &n, nullptr);
   return n;
 }
 
