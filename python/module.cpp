@@ -334,6 +334,8 @@ PyVolume load(const py::object& path, const py::dict& kwargs) {
   std::vector<std::string> extra;
   if (!path.is_none()) extra.push_back("--volume=" + py::module_::import("os").attr("fspath")(path).cast<std::string>());
   auto c = parse(Kind::volume, kwargs, py::none(), extra);
+  // A VDB file's colour grid where it has one: the classifier is not known yet (docs/media.md).
+  c->volume.read_color = true;
   py::gil_scoped_release nogil;
   return PyVolume{std::make_shared<const Volume>(c->volume.load())};
 }
@@ -578,6 +580,13 @@ PYBIND11_MODULE(_volrender, m) {
       .def("densities", &densities, "The mapped float32 densities, indexed [z, y, x] (a copy).")
       .def("channels", &channel_arrays, "Every channel as {name: float32 array indexed [z, y, x]}, values as stored (copies).")
       .def("channel", &channel_array, "name"_a, "One channel's float32 values, indexed [z, y, x] (a copy); InputError if none.")
+      .def("color", [](const PyVolume& pv) -> py::object {
+        const vr::Volume& v = *pv.v;
+        if (v.color.empty()) return py::none();
+        py::array_t<float> out({size_t(v.dims.z), size_t(v.dims.y), size_t(v.dims.x), size_t(3)});
+        std::memcpy(out.mutable_data(), v.color.data(), v.color.size() * sizeof(glm::vec3));
+        return std::move(out);
+      }, "A .vdb's RGB `color` grid as float32 [z, y, x, 3] (a copy), or None.")
       .def_property_readonly("channel_names", [](const PyVolume& pv) {
         py::list names;
         for (const vr::Channel& c : pv.v->channels) names.append(c.name);

@@ -289,6 +289,11 @@ TEST_CASE("simulate writes numbered gzip NRRD frames with the parameters in thei
       CHECK(g.dims == glm::ivec3(8, 12, 8));
       CHECK(stored_range(g).second == 65535.0);  // the emitter's density 1
       std::remove(path.c_str());
+      // The temperature beside it (docs/media.md), float32 whatever --dtype.
+      const std::string temperature = base + "_" + backend + "_temperature_000" + std::to_string(f) + ".nrrd";
+      CHECK(test::read_text(temperature).find("type: float\n") != std::string::npos);
+      CHECK(stored_range(load_stored_grid(temperature, LoadOptions{})).second == 1.0);  // --emit-temperature
+      std::remove(temperature.c_str());
     }
     CHECK_FALSE(test::read_text(base + "_" + backend + "_0002.nrrd").size() > 0);
   }

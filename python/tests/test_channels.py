@@ -18,6 +18,7 @@ def test_channels_from_arrays_are_stored_unmapped():
     np.testing.assert_array_equal(v.channel("fuel"), np.ones((2, 3, 4), np.float32))
     assert v.densities().max() == 1.0  # the density mapped as ever
     assert volrender.Volume(density).channels() == {}
+    assert v.color() is None  # only a .vdb's `color` grid gives one
 
 
 @pytest.mark.parametrize("channels, message", [
@@ -55,3 +56,4 @@ def test_load_with_channel_files(tmp_path, cli):
     cli("simulate", "--backend", "reference", "--dims", "8,12,8", "--steps", "2", "--pressure-iterations", "4", "--out", vdb)
     w = volrender.load(tmp_path / "s_0000.vdb", channel=["temperature"], vdb_box=(0, 0, 0, 7, 11, 7))
     np.testing.assert_array_equal(w.channel("temperature"), t)
+    assert w.color() is None
