@@ -1,7 +1,7 @@
 // Volumes with several channels (docs/media.md): --channel NAME=FILE from NRRD and raw files, a
 // .vdb's other grids resampled into the density's index box at their own transforms (against
-// the analytic field they sample), the colour grid, NanoVDB, the refusals, `info`, scene files
-// and `simulate`'s second channel. Built with the VDB tests: it writes its files with OpenVDB.
+// the analytic field they sample), the colour grid, NanoVDB (scalar channels; its colour grids
+// refused), the refusals, `info`, scene files and `simulate`'s second channel. Built with the VDB tests: it writes its files with OpenVDB.
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +16,7 @@
 #include <nanovdb/util/IO.h>
 #include <nanovdb/util/OpenToNanoVDB.h>
 
+#include "app/options.h"
 #include "run_cli.h"
 #include "temp_dir.h"
 #include "util/error.h"
@@ -270,12 +271,13 @@ TEST_CASE("NanoVDB files carry channels like .vdb files", "[channels]") {
   nanovdb::io::writeGrids(nvdb, handles);
   LoadOptions o;
   o.channels = {{"temperature", ""}};
-  o.read_color = true;
   const Volume a = load_volume_file(vdb, o), b = load_volume_file(nvdb, o);
   REQUIRE(b.channels.size() == 1);
   CHECK(b.channels[0].values == a.channels[0].values);
-  CHECK(b.color.size() == a.color.size());
-  CHECK(b.color[a.index(3, 5, 7)] == a.color[a.index(3, 5, 7)]);
+  CHECK(b.color.empty());  // a vector NanoVDB grid is not read for the colour: refused where asked for
+  o.read_color = true;
+  CHECK(has(load_error(nvdb, o), "grid 'color': volrender reads colour grids from .vdb files, not .nvdb"));
+  o.read_color = false;
   o.channels = {{"fuel", ""}};  // not written to the .nvdb
   INFO(load_error(nvdb, o));
   CHECK(has(load_error(nvdb, o), "no grid named 'fuel' for --channel fuel (grids: color (vec3s), density (float), temperature (float))"));
@@ -364,4 +366,28 @@ TEST_CASE("simulate writes density and temperature: NRRD one file per channel, .
   CHECK(r.exit_code == 2);
   CHECK(has(r.err, "a .vdb holds float grids"));
   CHECK(!std::filesystem::exists(dir.path / "q_0000.vdb"));
+}
+
+TEST_CASE("--classifier media reads its --emission grid and the colour from a .vdb unless --channel gave it", "[channels]") {
+  TempDir dir;
+  const std::string vdb = (dir.path / "media.vdb").string(), nrrd = (dir.path / "d.nrrd").string();
+  write_media_vdb(vdb);
+  app::VolumeOptions v;
+  v.volume_file = vdb;
+  RenderSettings s;
+  s.media.emission = "temperature";
+  CHECK(v.for_render(s).channel.empty());  // another classifier reads no channel
+  CHECK_FALSE(v.for_render(s).read_color);
+  s.classifier = Classifier::media;
+  const app::VolumeOptions m = v.for_render(s);
+  CHECK(m.channel == std::vector<std::string>{"temperature"});
+  CHECK(m.read_color);
+  const Volume loaded = m.load();
+  REQUIRE(loaded.find_channel("temperature"));
+  CHECK(loaded.color.size() == loaded.voxel_count());
+  v.channel = {"temperature=" + nrrd};  // given: not added twice
+  CHECK(v.for_render(s).channel == v.channel);
+  v.channel.clear();
+  v.volume_file = nrrd;  // not a VDB file: nothing to name
+  CHECK(v.for_render(s).channel.empty());
 }

@@ -43,7 +43,8 @@ void add_info_command(CLI::App& app) {
       std::fflush(stdout);
     }
     VolumeOptions with_color = *vol;
-    with_color.read_color = true;  // a VDB file's colour grid, as --classifier media reads it
+    // A .vdb's colour grid, as --classifier media reads it (an .nvdb's is refused there, not here).
+    with_color.read_color = lower_extension(vol->volume_file) == "vdb";
     const Volume v = with_color.load();
     const ChosenBackend chosen = choose_backend(*dev);
     Backend* const backend = chosen.backend.get();

@@ -52,8 +52,7 @@ std::string nano_class_name(nanovdb::GridClass c) {
 }
 
 // The node tables of a NanoVDB grid lie within its buffer, every child offset lands on a node of
-// the next level, and its checksum (when it has one) covers the nodes. For T = float, double,
-// Vec3f (a colour grid).
+// the next level, and its checksum (when it has one) covers the nodes. For T = float, double.
 template <class T>
 void check_nano_grid(const std::string& path, const nanovdb::NanoGrid<T>& grid, uint64_t buffer_size) {
   auto bad = [&](const std::string& what) { throw InputError(path + ": NanoVDB grid '" + io::excerpt(grid.gridName()) + "': " + what); };
@@ -171,8 +170,8 @@ FileGrids read_nvdb_file(const std::string& path, const LoadOptions& options, bo
       const glm::ivec3 box[2] = {stored.box_min, stored.box_max};
       check_tree_agrees(path, exact, stored.active_voxels, stored.empty ? nullptr : box, "its NanoVDB tree and root headers");
       out.listing[out.chosen_index] = exact;
-      // The channels and colour grid asked for, converted too (the colour only from a vector
-      // grid: a grid `color` of another type is no colour).
+      // The channels asked for, converted too (a colour grid is refused, below; a grid `color`
+      // that is not a vector grid is no colour).
       const std::vector<std::string> wanted = wanted_grids(options);
       for (size_t w = 0; w < wanted.size(); ++w) {
         const size_t i = find_grid(out.listing, wanted[w]);
@@ -181,7 +180,11 @@ FileGrids read_nvdb_file(const std::string& path, const LoadOptions& options, bo
         if (i < handles.size()) {
           const auto& wh = handles[i];
           if (color) {
-            if (const auto* v = nano_grid<nanovdb::Vec3f>(wh)) check_nano_grid(path, *v, wh.size()), g = nanovdb::nanoToOpenVDB(*v);
+            // Converting a vector grid would cost this file ~13 s more of build (nanoToOpenVDB
+            // and the node checks for Vec3f): refused instead, the scalar channels are read.
+            if (out.listing[i].type.rfind("vec", 0) == 0)
+              throw InputError(path + ": grid 'color': volrender reads colour grids from .vdb files, not .nvdb (convert the "
+                                      "file to .vdb for its colour; scalar channels are read from either)");
           } else if (const auto* f = nano_grid<float>(wh)) {
             g = nanovdb::nanoToOpenVDB(*f);
           } else if (const auto* d = nano_grid<double>(wh)) {
