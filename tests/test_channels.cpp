@@ -118,7 +118,7 @@ void write_media_vdb(const std::string& path) {
 
 }  // namespace
 
-TEST_CASE("--channel NAME=FILE: NRRD and raw channels keep their stored values on the density's grid", "[channels]") {
+TEST_CASE("channel files from NRRD and raw keep their stored values on the density's grid", "[channels]") {
   TempDir dir;
   const std::string d = (dir.path / "d.nrrd").string(), t = (dir.path / "t.nrrd").string();
   write_nrrd(d, float_grid({4, 3, 2}, [](int i, int, int) { return 10.0 + i; }), false);
@@ -152,7 +152,7 @@ TEST_CASE("--channel NAME=FILE: NRRD and raw channels keep their stored values o
   CHECK(rv.channels[0].source.dtype == "uint8");
 }
 
-TEST_CASE("--channel: other dims, spacing or origin, bad names and paths that do not carry channels are refused", "[channels]") {
+TEST_CASE("channels of other dims or placement and bad names and the paths that do not carry channels are refused", "[channels]") {
   TempDir dir;
   const std::string d = (dir.path / "d.nrrd").string();
   write_nrrd(d, float_grid({4, 4, 4}, [](int i, int, int) { return i; }), false);
@@ -237,7 +237,7 @@ TEST_CASE("a .vdb's other grids resample into the density's index box at their o
   CHECK(b.channels[1].values[1] == Approx(field({3, 0, 0})).margin(1e-5));
 }
 
-TEST_CASE("a .vdb channel the file lacks, or of another type, is refused naming the file's grids", "[channels]") {
+TEST_CASE("a .vdb channel the file lacks or of another type is refused naming the file's grids", "[channels]") {
   TempDir dir;
   const std::string path = (dir.path / "media.vdb").string();
   write_media_vdb(path);
@@ -283,7 +283,7 @@ TEST_CASE("NanoVDB files carry channels like .vdb files", "[channels]") {
   CHECK(has(load_error(nvdb, o), "no grid named 'fuel' for --channel fuel (grids: color (vec3s), density (float), temperature (float))"));
 }
 
-TEST_CASE("volrender info lists the channels with their ranges; scene files carry --channel", "[channels]") {
+TEST_CASE("volrender info lists the channels with their ranges and scene files carry the channel list", "[channels]") {
   TempDir dir;
   const std::string d = (dir.path / "d.nrrd").string(), t = (dir.path / "t.nrrd").string();
   write_nrrd(d, float_grid({8, 8, 8}, [](int i, int j, int k) { return (i + j + k) % 5; }), false);
@@ -334,7 +334,7 @@ TEST_CASE("volrender info lists the channels with their ranges; scene files carr
   CHECK(has(r.err, t));
 }
 
-TEST_CASE("simulate writes density and temperature: NRRD one file per channel, .vdb one file with both grids", "[channels]") {
+TEST_CASE("simulate writes density and temperature as NRRD files per channel or one .vdb with both grids", "[channels]") {
   TempDir dir;
   const std::string nrrd = (dir.path / "s.nrrd").string(), vdb = (dir.path / "s.vdb").string();
   const std::string common = "simulate --backend reference --dims 8,12,8 --steps 4 --every 2 --pressure-iterations 4 ";
@@ -368,7 +368,7 @@ TEST_CASE("simulate writes density and temperature: NRRD one file per channel, .
   CHECK(!std::filesystem::exists(dir.path / "q_0000.vdb"));
 }
 
-TEST_CASE("--classifier media reads its --emission grid and the colour from a .vdb unless --channel gave it", "[channels]") {
+TEST_CASE("the media classifier reads its emission grid and the colour from a .vdb unless a channel option gave it", "[channels]") {
   TempDir dir;
   const std::string vdb = (dir.path / "media.vdb").string(), nrrd = (dir.path / "d.nrrd").string();
   write_media_vdb(vdb);

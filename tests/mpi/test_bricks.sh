@@ -7,7 +7,8 @@
 # stream) and as a .vdb (each rank's grid clipped to its brick), and an anisotropic headerless raw
 # volume (read by seeking) with an orthographic, clipped, jittered view; each rank's device bytes
 # about 1/P of the volume plus ghosts (bench); a turntable; a failing rank (a NaN in one brick
-# only), shadows, video and --procedural end all ranks with exit 2, one line on stderr, no output;
+# only), shadows, video, --procedural and --channel end all ranks with exit 2, one line on stderr,
+# no output;
 # so does a rank that fails on its own after the inputs were agreed (no device, kernels that do not
 # build).
 #   test_bricks.sh MPIEXEC VOLRENDER_MPI VOLRENDER WORKDIR [GROUP...]
@@ -132,6 +133,8 @@ group_failures() {
   expect_failure "shadows" "shadows" render --distribute bricks --volume "$iron" --shadows rays "${scene[@]}" --out "$work/bad/s.png"
   expect_failure "video" "video" render --distribute bricks --volume "$iron" "${scene[@]}" --frames 2 --out "$work/bad/v.mp4"
   expect_failure "procedural" "--volume file" render --distribute bricks --procedural sphere "${scene[@]}" --out "$work/bad/p.png"
+  # Bricks read the density by region only (docs/media.md): channels are refused.
+  expect_failure "channels" "channels are not carried by --distribute bricks" render --distribute bricks --volume "$iron" --channel "t=$iron" "${scene[@]}" --out "$work/bad/c.png"
 }
 
 # expect_late_failure NAME CODE EXPECT_IN_MESSAGE ENV ARGS...: rank 3 of 3 runs with ENV.
