@@ -391,3 +391,60 @@ TEST_CASE("the media classifier reads its emission grid and the colour from a .v
   v.volume_file = nrrd;  // not a VDB file: nothing to name
   CHECK(v.for_render(s).channel.empty());
 }
+
+TEST_CASE("a smoke VDB with Blender's grid names renders as lit, tinted smoke and fire on device and reference", "[channels][media][device][cli]") {
+  // Blender's fluid cache writes density, flame, heat, temperature and color side by side; here a
+  // ball of smoke whose core burns, written with OpenVDB's API (docs/media.md).
+  const TempDir dir;
+  const std::string path = dir / "blender_smoke.vdb";
+  auto density = openvdb::FloatGrid::create(0.0f), flame = openvdb::FloatGrid::create(0.0f);
+  auto heat = openvdb::FloatGrid::create(0.0f), temperature = openvdb::FloatGrid::create(0.0f);
+  auto color = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+  density->setName("density"), flame->setName("flame"), heat->setName("heat"), temperature->setName("temperature");
+  color->setName("color");
+  auto d = density->getAccessor();
+  auto f = flame->getAccessor();
+  auto h = heat->getAccessor();
+  auto t = temperature->getAccessor();
+  auto c = color->getAccessor();
+  for (int k = 0; k < 20; ++k)
+    for (int j = 0; j < 20; ++j)
+      for (int i = 0; i < 20; ++i) {
+        const double r = std::sqrt((i - 9.5) * (i - 9.5) + (j - 9.5) * (j - 9.5) + (k - 9.5) * (k - 9.5));
+        const openvdb::Coord ijk(i, j, k);
+        if (r < 9.0) d.setValue(ijk, float(1.0 - r / 9.0));
+        if (r < 4.0) f.setValue(ijk, float(1.0 - r / 4.0));
+        h.setValue(ijk, float(std::max(0.0, 1.0 - r / 12.0)));
+        t.setValue(ijk, float(300.0 + 1200.0 * std::max(0.0, 1.0 - r / 8.0)));
+        c.setValue(ijk, openvdb::Vec3s(0.9f, 0.6f + 0.02f * float(j), 0.4f));
+      }
+  write_grids(path, {density, flame, heat, temperature, color});
+  const std::string scene = "--volume " + path + " --classifier media --width 32 --height 32 --light-dir 1,1,0.2 ";
+  const std::pair<const char*, const char*> renders[] = {
+      {"lit, tinted smoke", "--shadows rays"},
+      {"fire from flame", "--emission flame --emission-scale 20 --shadows volume --light-volume-size 12"},
+      {"fire from temperature in kelvin", "--emission temperature --emission-range 300,1500 --blackbody-kelvin 300,1500 --emission-scale 5"},
+  };
+  for (const auto& [what, flags] : renders) {
+    INFO(what);
+    const auto r = run_volrender("compare " + scene + flags);
+    INFO(r.out << r.err);
+    CHECK(r.exit_code == 0);
+    CHECK(has(r.out, "within_tolerance: yes"));
+  }
+  // The colour is read and tints: the same smoke without a colour grid differs.
+  const std::string plain = dir / "plain.vdb";
+  write_grids(plain, {density, flame});
+  const std::string a = dir / "a.pfm", b = dir / "b.pfm";
+  REQUIRE(run_volrender("render " + scene + "--quiet --out " + a).exit_code == 0);
+  REQUIRE(run_volrender("render --volume " + plain + " --classifier media --width 32 --height 32 --light-dir 1,1,0.2 --quiet --out " + b).exit_code == 0);
+  const auto diff = run_volrender("diff " + a + " " + b);
+  CHECK(!has(diff.out, "max_abs_error: 0\n"));
+  // An unknown grid names the file's grids.
+  const auto bad = run_volrender("render " + scene + "--emission fuel --out " + (dir / "x.png"));
+  CHECK(bad.exit_code == 2);
+  CHECK(line_count(bad.err) == 1);
+  CHECK(has(bad.err, "fuel"));
+  CHECK(has(bad.err, "flame"));
+  CHECK(!std::filesystem::exists(dir / "x.png"));
+}
