@@ -40,16 +40,6 @@ glm::dmat3 xyz_to_linear_srgb() {
   return glm::inverse(rgb_to_xyz);
 }
 
-// User text inside a message: quoted, shortened, control characters replaced (one line).
-std::string shown(const std::string& text) {
-  constexpr std::size_t kMaxShown = 60;
-  std::string out = "'";
-  for (std::size_t i = 0; i < text.size() && i < kMaxShown; ++i)
-    out += static_cast<unsigned char>(text[i]) < 0x20 ? '?' : text[i];
-  if (text.size() > kMaxShown) out += "...";
-  return out + "'";
-}
-
 std::string kelvin_text(double kelvin) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%g", kelvin);

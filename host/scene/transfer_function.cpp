@@ -24,17 +24,6 @@ using nlohmann::json;
   throw InputError(std::string(origin) + ": " + message);
 }
 
-// User text inside a message: quoted, shortened, control characters replaced, so the message
-// stays one line whatever the input holds.
-std::string shown(std::string_view text) {
-  constexpr std::size_t kMaxShown = 60;
-  std::string out = "'";
-  for (std::size_t i = 0; i < text.size() && i < kMaxShown; ++i)
-    out += static_cast<unsigned char>(text[i]) < 0x20 ? '?' : text[i];
-  if (text.size() > kMaxShown) out += "...";
-  return out + "'";
-}
-
 std::string number_text(double v) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%g", v);

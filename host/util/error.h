@@ -1,8 +1,10 @@
 // Error types that carry an exit code, so main() can map every failure to one documented
 // status and one line on stderr. See docs/usage.md "Exit codes".
 #pragma once
+#include <cstddef>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace vr {
 
@@ -32,5 +34,16 @@ class InputError : public Error {
  public:
   explicit InputError(const std::string& message) : Error(kExitBadInput, message) {}
 };
+
+// User text inside a message: quoted, shortened to 60 characters, control characters replaced, so
+// the message stays one line whatever the input holds.
+inline std::string shown(std::string_view text) {
+  constexpr std::size_t kMaxShown = 60;
+  std::string out = "'";
+  for (std::size_t i = 0; i < text.size() && i < kMaxShown; ++i)
+    out += static_cast<unsigned char>(text[i]) < 0x20 ? '?' : text[i];
+  if (text.size() > kMaxShown) out += "...";
+  return out + "'";
+}
 
 }  // namespace vr
