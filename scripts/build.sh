@@ -23,5 +23,12 @@ done
 # may be another one, without Debian's python3-numpy and python3-pytest).
 python=()
 if [[ -x /usr/bin/python3 ]]; then python=(-DPython3_EXECUTABLE=/usr/bin/python3); fi
+# ccache (scripts/setup.sh installs it) for a build folder's first configure: the viewer's venv build
+# (scripts/view.sh) compiles the same sources with the same flags, so it takes their objects from
+# the cache. CMake reads the variable only when it creates a build folder: one that exists keeps
+# its compiler rules (no rebuild of what it has).
+if [[ -z "${CMAKE_CXX_COMPILER_LAUNCHER+x}" ]] && command -v ccache >/dev/null; then
+  export CMAKE_CXX_COMPILER_LAUNCHER=ccache
+fi
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release "${python[@]}" "${configure[@]}" >/dev/null
 cmake --build "$build" -j"$(nproc)" "${targets[@]}"

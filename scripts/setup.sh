@@ -12,7 +12,8 @@ packages=(g++ make cmake pkg-config ocl-icd-opencl-dev opencl-headers pocl-openc
           libglm-dev libstb-dev catch2 libcli11-dev nlohmann-json3-dev zlib1g-dev nettle-dev
           libpng-dev libopenexr-dev ffmpeg python3-dev pybind11-dev python3-numpy python3-venv
           libopenvdb-dev libnanovdb-dev libboost-iostreams-dev
-          openmpi-bin libopenmpi-dev)  # OpenMPI: volrender-mpi and its tests (docs/mpi.md)
+          openmpi-bin libopenmpi-dev  # OpenMPI: volrender-mpi and its tests (docs/mpi.md)
+          ccache)  # the viewer's venv build reuses build/'s objects (scripts/build.sh, view.sh)
 if [[ "${1:-}" == "--test" ]]; then
   packages+=(oclgrind clang libclang-rt-14-dev openexr python3-pytest mesa-opencl-icd
             chromium chromium-driver python3-selenium)

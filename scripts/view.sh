@@ -28,6 +28,12 @@ if [[ ! -f "$stamp" ]] || [[ -n "$(find "$root/python/volrender" "$root/python"/
   echo "view: building the volrender module into $venv (pip install .[view])" >&2
   # Every core: scikit-build-core's Makefile build runs one job otherwise.
   export CMAKE_BUILD_PARALLEL_LEVEL=${CMAKE_BUILD_PARALLEL_LEVEL:-$(nproc)}
+  # The core's objects from ccache where scripts/build.sh compiled them already (same sources,
+  # flags and relative object paths; only the module's two sources, with the venv's pybind11,
+  # compile anew). Read by CMake on the venv build folder's first configure.
+  if [[ -z "${CMAKE_CXX_COMPILER_LAUNCHER+x}" ]] && command -v ccache >/dev/null; then
+    export CMAKE_CXX_COMPILER_LAUNCHER=ccache
+  fi
   "$venv/bin/pip" install -q --disable-pip-version-check --no-build-isolation \
     --config-settings=build-dir="$venv/skbuild" "$root[view]" >&2
   touch "$stamp"

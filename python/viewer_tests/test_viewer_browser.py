@@ -118,6 +118,24 @@ def test_bad_value_refused_and_server_stays_up(server, browser, key, value):
     assert server.proc.poll() is None
 
 
+def test_unknown_option_key_refused(server, browser):
+    """A key in the viewer's namespace of scene state (o_...) that names no option is refused with
+    a visible message and not kept: a page loaded after it does not have it; trame's own keys
+    (trame__...) and the viewer's other keys are not refused."""
+    ensure_page(browser, server.url)
+    before = wait_still(browser)
+    set_state(browser, "error", "")
+    set_state(browser, "o_no_such_option", 3)
+    wait_for("the refusal", lambda: state(browser, "error") == "refused: unknown option 'no-such-option'")
+    assert browser.find_element("id", "error").is_displayed()
+    set_state(browser, "o_gamma", 1.6 if state(browser, "o_gamma") != 1.6 else 2.4)  # a good change renders
+    _new_frame(browser, before)
+    wait_for("the message cleared by the good change", lambda: state(browser, "error") == "")
+    open_page(browser, server.url)  # the server's state, as a new page gets it
+    assert state(browser, "o_no_such_option") is None
+    assert state(browser, "trame__title") == "volrender"
+
+
 def test_second_client_shares_the_view(server, browser):
     ensure_page(browser, server.url)
     other = make_browser(900, 700)
@@ -273,26 +291,105 @@ def _nrrd(path, array):
     path.write_bytes(header.encode() + a.tobytes())
 
 
-def test_sequence_time_slider(tmp_path):
+def test_sequence_time_slider_and_play(tmp_path):
     import numpy as np
 
     zz, yy, xx = np.mgrid[0:24, 0:24, 0:24].astype(np.float32)
     files = []
-    for i, cx in enumerate((6.0, 17.0)):  # a blob that moves along x
+    for i, cx in enumerate((5.0, 12.0, 19.0)):  # a blob that moves along x; each file's own peak
         f = tmp_path / f"step_{i}.nrrd"
-        _nrrd(f, np.exp(-((xx - cx) ** 2 + (yy - 12) ** 2 + (zz - 12) ** 2) / 20.0))
+        _nrrd(f, (1.0 + i) * np.exp(-((xx - cx) ** 2 + (yy - 12) ** 2 + (zz - 12) ** 2) / 20.0))
         files.append(str(f))
     s = Server(["--sequence", *files, "--port", str(free_port()), "--out-dir", str(tmp_path)], cwd=str(tmp_path))
     d = make_browser(1000, 700)
     try:
         open_page(d, s.url)
-        assert state(d, "time_steps") == 1
+        assert state(d, "time_steps") == 2
         before = wait_still(d)
         set_state(d, "time_step", 1)
         wait_for("the second file's frame", lambda: (lambda f: f and differs(f, before))(frame(d)))
         set_state(d, "time_step", 5)  # out of range: refused, the step stays
         wait_for("the refusal", lambda: (state(d, "error") or "").startswith("refused"))
         assert state(d, "time_step") == 1
+        # Play: the steps advance (1 -> 2 -> 0 ...), each painting its frame, until play is off.
+        seen, shown = set(), frame(d)
+        play = d.find_element("id", "play")  # the checkbox's input
+        play.click()
+
+        def advanced():
+            nonlocal shown
+            f = frame(d)
+            if f and differs(f, shown):
+                seen.add(state(d, "time_step"))
+                shown = f
+            return len(seen) >= 2
+        wait_for("two steps played", advanced, timeout=60)
+        play.click()
+        wait_for("play off", lambda: state(d, "playing") is False)
+        step = state(d, "time_step")
+        time.sleep(1.5)  # three periods of the player
+        assert state(d, "time_step") == step
+        # One window for all files (the union of their ranges, as `render --sequence`), in the saved scene.
+        d.find_element("id", "save-scene").click()
+        msg = wait_for("saved", lambda: (state(d, "message") or "").startswith("saved ") and state(d, "message"))
+        saved = json.loads((tmp_path / msg.split(" ", 1)[1]).read_text())
+        assert saved["volume"] == files[step] and saved["range"][1] == pytest.approx(3.0, rel=1e-3)
     finally:
         d.quit()
         s.stop()
+
+
+# ---- the mouse's other gestures, Reset view, play
+def _new_frame(d, before, still=False):
+    """The next frame the page paints that differs from `before` (with still=True: the still one)."""
+    return wait_for("a new frame", lambda: (lambda f: f if f and differs(f, before) and (
+        not still or (state(d, "still") and f["w"] == state(d, "view_w"))) else None)(frame(d)))
+
+
+def _camera(d):
+    return state(d, "camera_options") or {}
+
+
+def test_pan_zoom_and_reset_view(server, browser):
+    """Right drag and shift+left drag pan (the look-at point moves in the view plane), the wheel
+    zooms (the distance grows scrolling down, shrinks scrolling up), Reset view puts the launch's
+    camera back; each paints a new frame."""
+    ensure_page(browser, server.url)
+    from selenium.webdriver import ActionChains
+    from selenium.webdriver.common.actions.action_builder import ActionBuilder
+    from selenium.webdriver.common.actions.mouse_button import MouseButton
+    from selenium.webdriver.common.actions.wheel_input import ScrollOrigin
+    from selenium.webdriver.common.keys import Keys
+
+    browser.find_element("id", "reset").click()
+    launch = wait_for("the launch's camera", lambda: (lambda c: c if "look-at" not in c and "distance" not in c
+                                                       else None)(_camera(browser)))
+    start = wait_still(browser)
+    view = browser.find_element("css selector", "#view img")
+
+    ab = ActionBuilder(browser)  # right-button drag
+    ab.pointer_action.move_to(view).pointer_down(MouseButton.RIGHT).move_by(60, 30).pause(0.1) \
+        .move_by(40, 0).pointer_up(MouseButton.RIGHT)
+    ab.perform()
+    panned = _new_frame(browser, start, still=True)
+    look = wait_for("the look-at point", lambda: _camera(browser).get("look-at"))
+    assert {k: v for k, v in _camera(browser).items() if k != "look-at"} == launch  # only the look-at moved
+
+    ActionChains(browser).key_down(Keys.SHIFT).move_to_element(view).click_and_hold().move_by_offset(-50, -40) \
+        .release().key_up(Keys.SHIFT).perform()  # shift+left drag: a pan too, not an orbit
+    panned2 = _new_frame(browser, panned, still=True)
+    wait_for("a second pan", lambda: _camera(browser).get("look-at") not in (None, look))
+    assert _camera(browser)["azimuth"] == launch["azimuth"] and "elevation" not in _camera(browser)
+
+    ActionChains(browser).scroll_from_origin(ScrollOrigin.from_element(view), 0, 200).perform()
+    farther = wait_for("a zoom out", lambda: _camera(browser).get("distance"))
+    zoomed = _new_frame(browser, panned2, still=True)
+    ActionChains(browser).scroll_from_origin(ScrollOrigin.from_element(view), 0, -400).perform()
+    wait_for("a zoom in", lambda: _camera(browser).get("distance", farther) < farther * 0.95)
+    zoomed_in = _new_frame(browser, zoomed, still=True)
+
+    browser.find_element("id", "reset").click()
+    wait_for("the launch's camera again", lambda: _camera(browser) == launch)
+    back = _new_frame(browser, zoomed_in, still=True)
+    assert not differs(back, start, min_pixels=1, min_step=0)  # the launch's still frame, pixel for pixel
+    assert state(browser, "frame_gen") == state(browser, "state_gen")

@@ -153,22 +153,66 @@ class Viewer:
 
     # ---- volumes
     def _load_volumes(self):
+        """The volume, or a sequence's volumes as `render --sequence` maps them: every file by
+        one window, --range if given, else the union of the files' stored ranges (none when every
+        file holds densities as stored; plan_sequence() in host/volume/load.cpp). Each file is
+        read once here to find the window; the volumes of that read are kept where they are
+        already mapped by it (the files whose own range is the window, or every file when there is
+        no window), and the others are loaded with the window when their step is first shown
+        (set_step): at start-up one read per file, not two (the files loaded for their ranges and
+        then all loaded again)."""
         vo = self.state_model.volume_options
         kw = {k.replace("-", "_"): v for k, v in vo.items() if k not in ("volume",)}
-        if self.sequence:
-            # The CLI's --sequence maps every file by one window: the union of their ranges
-            # unless --range is given.
-            first = [volrender.load(p, **kw) for p in self.sequence]
-            if "range" not in vo:
-                lo = min(v.source["range"][0] for v in first)
-                hi = max(v.source["range"][1] for v in first)
-                kw["range"] = (lo, hi)
-                self.volumes = [volrender.load(p, **kw) for p in self.sequence]
-            else:
-                self.volumes = first
-            self.window = kw.get("range")
-        else:
+        if not self.sequence:
             self.volumes = [volrender.load(vo.get("volume"), **kw)]
+            return
+        self._load_kw = kw
+        if "range" in vo:
+            self.window = tuple(float(x) for x in vo["range"])
+            self.volumes = [None] * len(self.sequence)
+            self._load_step(getattr(self, "step", 0))
+            return
+        scanned, lo, hi, all_stored = [], math.inf, -math.inf, True
+        for p in self.sequence:
+            v = volrender.load(p, **kw)
+            if scanned and (v.dims != scanned[0].dims or v.source["spacing"] != scanned[0].source["spacing"]
+                            or v.source["origin"] != scanned[0].source["origin"]):
+                e = volrender.InputError(f"{p}: --sequence needs the first file's grid in every file (as in "
+                                         f"{self.sequence[0]})")
+                e.exit_code = 2
+                raise e
+            a, b = v.source["range"]
+            lo, hi = min(lo, a), max(hi, b)
+            all_stored = all_stored and v.source["mapping"] == "as stored"
+            scanned.append(v)
+        self.window = None if all_stored or not hi > lo else (lo, hi)
+        if self.window is None:
+            self.volumes = scanned
+        else:
+            # Mapped by the window already: a file whose stored range is the window (the same
+            # (value - lo) / span in double, and the clamp changes nothing inside the range).
+            self.volumes = [v if v.source["mapping"] != "as stored" and tuple(v.source["range"]) == self.window
+                            else None for v in scanned]
+        self._load_step(getattr(self, "step", 0))
+
+    def _load_step(self, step):
+        if self.volumes[step] is None:
+            kw = dict(self._load_kw)
+            if self.window is not None:
+                kw["range"] = self.window
+            self.volumes[step] = volrender.load(self.sequence[step], **kw)
+        return self.volumes[step]
+
+    def set_step(self, step):
+        """Shows a sequence's step (its file loaded with the window on first use)."""
+        volume = self._load_step(step) if self.sequence else self.volumes[step]
+        with self._cond:
+            self.step = step
+            self.state_model.set_volume(volume)
+            if self.sequence:
+                self.state_model.volume_options["volume"] = self.sequence[step]
+                if self.window:
+                    self.state_model.volume_options["range"] = list(self.window)
 
     @property
     def volume(self):
@@ -220,6 +264,11 @@ class Viewer:
     def _camera_text(self):
         o = self.state_model.options
         return " ".join(f"{k} {o[k]}" for k in ("azimuth", "elevation", "distance", "look-at") if k in o)
+
+    def _camera_options(self):
+        """The camera's scene keys the mouse drives, as the frame shown was rendered with them."""
+        o = self.state_model.options
+        return {k: o[k] for k in vs.CAMERA_KEYS if k in o}
 
     def resize(self, w, h):
         w, h = max(16, min(self.max_size, w)), max(16, min(self.max_size, h))
@@ -298,6 +347,7 @@ class Viewer:
                     return
                 gen = self.gen
                 scene = self.state_model.render_scene(*self.size)
+                camera = self._camera_options()
                 volume, renderer = self.volume, self.renderer
                 w, h = self.size
             try:
@@ -307,6 +357,8 @@ class Viewer:
                 if mode == "interactive":
                     scene["width"] = max(16, int(w * self.scale))
                     scene["height"] = max(16, int(h * self.scale))
+                else:
+                    self._ui(still_started=gen)  # (the tests' way to know a full-size frame is in flight)
                 t0 = time.perf_counter()
                 img = renderer.render(volume, scene)
                 frame_ms = 1000.0 * (time.perf_counter() - t0)
@@ -339,7 +391,7 @@ class Viewer:
                          samples_per_s=f"{samples / (kernel_ms / 1000.0):.3g}" if kernel_ms > 0 else "-",
                          frame_kind=f"{mode} {img.shape[1]}x{img.shape[0]}", frame_gen=gen,
                          still=mode == "still", device_name=self._device_name(renderer), view_w=w, view_h=h,
-                         camera=self._camera_text())
+                         camera=self._camera_text(), camera_options=camera)
             except volrender.Error as e:
                 with self._cond:
                     # Shown once; the last good frame stays. Mark it done so it is not retried.
@@ -400,6 +452,7 @@ class Viewer:
             pass  # the loop is closed: the server is stopping
 
     _loop = None
+    _player = None
     compare_on = False
 
     # ---- saving
@@ -435,21 +488,46 @@ class Viewer:
         volrender.save(img, path)
         return path
 
-    # ---- the page
+    # ---- the page: the state, its handlers, and the layout, one part per panel
+    @staticmethod
+    def _var(name):
+        """The state variable of a client option: o_NAME (the viewer's namespace of scene state)."""
+        return "o_" + name.replace("-", "_")
+
     def _build_ui(self):
         from trame.ui.vuetify3 import SinglePageWithDrawerLayout
-        from trame.widgets import html, vuetify3 as v
-        from trame_rca.widgets import rca
 
-        server, state, ctrl = self.server, self.server.state, self.server.controller
+        server = self.server
         opts = {o["name"]: o for o in vs.client_options()}
+        self._init_state(opts)
+        self._guard_namespace()
+        self._bind_options()
+        self._bind_tf()
+        self._bind_clip()
+        self._bind_device()
+        self._bind_time()
+        self._bind_compare()
+        self._bind_actions()
+        server.controller.on_server_ready.add(self._on_ready)
+        with SinglePageWithDrawerLayout(server) as layout:
+            layout.title.set_text("volrender")
+            with layout.toolbar:
+                self._toolbar()
+            with layout.drawer as drawer:
+                drawer.width = 340
+                self._drawer(opts)
+            with layout.content:
+                self._content()
+
+    def _on_ready(self, **_):
+        self._loop = asyncio.get_event_loop()
+        self.server.controller.rc_area_register(self.area)
+
+    def _init_state(self, opts):
+        """Every client option is a state variable o_NAME holding its scene value (None: the
+        default); then the readout's, the TF editor's, the clip sliders' and the panels' variables."""
+        state, sm, var = self.server.state, self.state_model, self._var
         self.controls = {}
-        sm = self.state_model
-
-        def var(name):
-            return "o_" + name.replace("-", "_")
-
-        # Every client option is a state variable o_NAME holding its scene value (None: default).
         for name, o in opts.items():
             value = sm.options.get(name, sm.volume_options.get(name))
             if value is None and o["default"] != "":
@@ -471,12 +549,14 @@ class Viewer:
         state.state_gen = 0
         state.view_w = state.view_h = 0
         state.camera = self._camera_text()
+        state.camera_options = self._camera_options()
         state.still = False
+        state.still_started = -1
         state.device_name = self._device_name(self.renderer)
         state.device_items = self._device_items()
         state.device_choice = self._device_choice
         state.time_step = 0
-        state.time_steps = max(0, len(self.volumes) - 1)
+        state.time_steps = max(0, len(self.sequence or self.volumes) - 1)
         state.playing = False
         state.compare = False
         state.compare_stale = True
@@ -485,8 +565,34 @@ class Viewer:
         state.compare_error = ""
         state.clip_ranges = self._clip_ranges()
         state.trame__title = "volrender"
-
         self._last_good = {k: state[k] for k in self.controls}
+
+    def _guard_namespace(self):
+        """A client's key in the viewer's namespace of scene state (o_...) that names no option is
+        refused with a message, not kept (trame would keep any key a client sends, and its own
+        keys, trame__..., are not in that namespace). Client changes reach the state through
+        State.update (trame's `trame.state.update` call); the check wraps that method on this
+        state object only."""
+        state = self.server.state
+        update = state.update
+        controls = self.controls
+
+        def checked_update(_dict=None, **inline):
+            changes = {**(_dict or {}), **inline}
+            unknown = [k for k in changes if isinstance(k, str) and k.startswith("o_") and k not in controls]
+            if unknown:
+                for k in unknown:
+                    del changes[k]
+                changes["error"] = "refused: unknown option " + ", ".join(
+                    repr(k[2:].replace("_", "-")) for k in sorted(unknown))
+            return update(changes)
+
+        state.__dict__["update"] = checked_update  # an instance attribute: trame's State.__setattr__ would make a key
+
+    def _bind_options(self):
+        """A change of an o_NAME variable goes through the state model's checks (the CLI's): kept,
+        or refused with a message and the last good value put back."""
+        state, sm = self.server.state, self.state_model
 
         @state.change(*self.controls.keys())
         def _on_option(**kw):
@@ -509,6 +615,8 @@ class Viewer:
                     state.tf_points = vs.parse_opacity_points(kw[k])
                 self._changed()
 
+    def _bind_tf(self):
+        state, sm, var = self.server.state, self.state_model, self._var
         self._last_tf = state.tf_points
 
         @state.change("tf_points")
@@ -528,6 +636,9 @@ class Viewer:
                     self._last_good[var("classifier")] = "tf"
                 state[var("opacity-points")] = text  # goes through _on_option's checks
 
+    def _bind_clip(self):
+        state, var = self.server.state, self._var
+
         @state.change("clip_ranges")
         def _on_clip(clip_ranges, **_):
             try:
@@ -543,6 +654,9 @@ class Viewer:
                 return
             state[var("clip")] = clips or None
 
+    def _bind_device(self):
+        state = self.server.state
+
         @state.change("device_choice")
         def _on_device(device_choice, **_):
             if device_choice == self._device_choice:
@@ -555,32 +669,57 @@ class Viewer:
                 state.error = f"refused: {e}"
                 state.device_choice = self._device_choice
 
+    def _bind_time(self):
+        """The time slider (a sequence's step) and play (one step each 0.5 s, wrapping)."""
+        state = self.server.state
+
         @state.change("time_step")
         def _on_time(time_step, **_):
+            steps = len(self.sequence or self.volumes)
             if isinstance(time_step, bool) or not isinstance(time_step, (int, float)) or not (
-                    0 <= time_step < len(self.volumes)):
+                    0 <= time_step < steps):
                 state.error = f"refused: time step {time_step!r}"
                 state.time_step = self.step
                 return
             if int(time_step) != self.step:
-                with self._cond:
-                    self.step = int(time_step)
-                    sm.set_volume(self.volume)
-                    if self.sequence:
-                        sm.volume_options["volume"] = self.sequence[self.step]
-                        if self.window:
-                            sm.volume_options["range"] = list(self.window)
+                try:
+                    self.set_step(int(time_step))
+                except volrender.Error as e:
+                    state.error = str(e)
+                    state.time_step = self.step
+                    return
                 state.histogram = vs.histogram(self.volume)
                 self._changed()
 
-        @state.change("compare")
+        async def play():
+            try:
+                while state.playing and len(self.sequence or self.volumes) > 1:
+                    await asyncio.sleep(0.5)
+                    if not state.playing:
+                        break
+                    with state:
+                        state.time_step = (self.step + 1) % len(self.sequence or self.volumes)
+            finally:
+                self._player = None
+
+        @state.change("playing")
+        def _on_play(playing, **_):
+            if playing and self._player is None:  # one player however often play is toggled
+                self._player = asyncio.ensure_future(play())
+
+    def _bind_compare(self):
+        @self.server.state.change("compare")
         def _on_compare(compare, **_):
             self.compare_on = bool(compare)
             with self._cond:
                 self._cond.notify_all()
 
+    def _bind_actions(self):
+        """Reset view, Save scene, Screenshot (PNG or EXR)."""
+        state, ctrl = self.server.state, self.server.controller
+
         def reset_view():
-            sm.reset_view()
+            self.state_model.reset_view()
             self._changed()
 
         def save_scene():
@@ -598,102 +737,122 @@ class Viewer:
         ctrl.reset_view = reset_view
         ctrl.save_scene = save_scene
         ctrl.screenshot = screenshot
+        ctrl.trigger("screenshot")(screenshot)
 
-        async def play():
-            while state.playing and len(self.volumes) > 1:
-                await asyncio.sleep(0.5)
-                with state:
-                    state.time_step = (self.step + 1) % len(self.volumes)
+    # ---- the layout's panels
+    def _toolbar(self):
+        """The readout and the buttons."""
+        from trame.widgets import html, vuetify3 as v
 
-        @state.change("playing")
-        def _on_play(playing, **_):
-            if playing:
-                asyncio.ensure_future(play())
+        ctrl = self.server.controller
+        v.VSpacer()
+        html.Div("{{ frame_kind }} · {{ frame_ms }} ms frame · {{ kernel_ms }} ms kernel · "
+                 "{{ samples_per_s }} samples/s · {{ device_name }} · {{ camera }}", id="readout",
+                 classes="text-caption mx-2")
+        v.VBtn("Reset view", click=ctrl.reset_view, id="reset", variant="text")
+        v.VBtn("Save scene", click=ctrl.save_scene, id="save-scene", variant="text")
+        v.VBtn("Screenshot", click="trigger('screenshot', ['png'])", id="screenshot", variant="text")
+        v.VBtn("EXR", click="trigger('screenshot', ['exr'])", id="screenshot-exr", variant="text")
 
-        def on_ready(**_):
-            self._loop = asyncio.get_event_loop()
-            ctrl.rc_area_register(self.area)
+    def _drawer(self, opts):
+        from trame.widgets import html, vuetify3 as v
 
-        ctrl.on_server_ready.add(on_ready)
+        with v.VContainer(classes="pa-2", fluid=True):
+            html.Div("{{ error }}", v_show="error", id="error", classes="text-error text-body-2 mb-2")
+            html.Div("{{ message }}", v_show="message", id="message", classes="text-success text-body-2 mb-2")
+            v.VSelect(label="device", items=("device_items",), v_model=("device_choice",), density="compact",
+                      hide_details=True, id="device")
+            self._tf_editor(html)
+            self._main_options_panel(opts)
+            self._clip_panel()
+            self._time_panel()
+            v.VCheckbox(label="compare with the reference", v_model=("compare",), density="compact",
+                        hide_details=True, id="compare")
+            self._all_options_panel(opts)
 
-        with SinglePageWithDrawerLayout(server) as layout:
-            layout.title.set_text("volrender")
-            with layout.toolbar:
-                v.VSpacer()
-                html.Div("{{ frame_kind }} · {{ frame_ms }} ms frame · {{ kernel_ms }} ms kernel · "
-                         "{{ samples_per_s }} samples/s · {{ device_name }} · {{ camera }}", id="readout", classes="text-caption mx-2")
-                v.VBtn("Reset view", click=ctrl.reset_view, id="reset", variant="text")
-                v.VBtn("Save scene", click=ctrl.save_scene, id="save-scene", variant="text")
-                v.VBtn("Screenshot", click="trigger('screenshot', ['png'])", id="screenshot", variant="text")
-                v.VBtn("EXR", click="trigger('screenshot', ['exr'])", id="screenshot-exr", variant="text")
-            ctrl.trigger("screenshot")(screenshot)
-            with layout.drawer as drawer:
-                drawer.width = 340
-                with v.VContainer(classes="pa-2", fluid=True):
-                    html.Div("{{ error }}", v_show="error", id="error", classes="text-error text-body-2 mb-2")
-                    html.Div("{{ message }}", v_show="message", id="message", classes="text-success text-body-2 mb-2")
-                    v.VSelect(label="device", items=("device_items",), v_model=("device_choice",), density="compact",
-                              hide_details=True, id="device")
-                    self._tf_editor(html)
-                    for name in ("blend", "classifier", "colormap", "interp", "composite", "shadows"):
-                        if name in opts:
-                            v.VSelect(label=name, items=(repr(vs.choices(opts[name])),), v_model=(var(name),),
-                                      density="compact", hide_details=True, clearable=name == "colormap",
-                                      id=f"opt-{name}")
-                    v.VSlider(label="iso", v_model_number=(var("iso"),), min=0, max=1, step=0.01, density="compact",
-                              hide_details=True, thumb_label=True, id="opt-iso")
-                    v.VSlider(label="gamma", v_model_number=(var("gamma"),), min=0.5, max=3, step=0.05,
-                              density="compact", hide_details=True, thumb_label=True, id="opt-gamma")
-                    v.VCheckbox(label="headlight", v_model=(var("headlight"),), density="compact", hide_details=True,
-                                id="opt-headlight")
-                    html.Div("clip (world units)", classes="text-caption")
-                    box_min, box_max = self.volume.box_min, self.volume.box_max
-                    for i, axis in enumerate("xyz"):
-                        v.VRangeSlider(label=axis, v_model=(f"clip_ranges[{i}]",),
-                                       update_modelValue=f"clip_ranges[{i}] = $event; flushState('clip_ranges')",
-                                       min=box_min[i], max=box_max[i], step=(box_max[i] - box_min[i]) / 100.0,
-                                       density="compact", hide_details=True, id=f"clip-{axis}")
-                    with html.Div(v_show="time_steps > 0"):
-                        v.VSlider(label="time", v_model_number=("time_step",), min=0, max=("time_steps",), step=1,
-                                  density="compact", hide_details=True, thumb_label=True, id="time")
-                        v.VCheckbox(label="play", v_model=("playing",), density="compact", hide_details=True)
-                    v.VCheckbox(label="compare with the reference", v_model=("compare",), density="compact",
-                                hide_details=True, id="compare")
-                    with v.VExpansionPanels(variant="accordion"):
-                        with v.VExpansionPanel(title="all render options (the CLI's flags)"):
-                            with v.VExpansionPanelText():
-                                for name, o in opts.items():
-                                    kind = vs.control_kind(o)
-                                    common = dict(label=f"--{name}", density="compact", hide_details=True,
-                                                  id=f"all-{name}")
-                                    if kind == "flag":
-                                        v.VCheckbox(v_model=(var(name),), **common)
-                                    elif kind == "choice":
-                                        v.VSelect(items=(repr(vs.choices(o)),), v_model=(var(name),), **common)
-                                    elif kind in ("int", "float"):
-                                        v.VTextField(v_model_number=(var(name),), type="number",
-                                                     hint=o["help"], **common)
-                                    else:
-                                        v.VTextField(v_model=(var(name),), hint=o["help"], **common)
-            with layout.content:
-                with html.Div(style="display: flex; height: 100%; width: 100%;"):
-                    with html.Div(style="flex: 1; position: relative; min-width: 0;"):
-                        rca.RemoteControlledArea(name=AREA, display="image", send_mouse_move=True, id="view",
-                                                 image_style=("{ width: '100%', height: '100%' }",),
-                                                 style="width: 100%; height: 100%;")
-                    with html.Div(v_show="compare", style="width: 30%; overflow: auto;", id="compare-view",
-                                  classes="pa-2"):
-                        html.Div("stale: the view changed (recomputed when still)", v_show="compare_stale",
-                                 classes="text-warning text-caption", id="compare-stale")
-                        html.Div("{{ compare_error }}", v_show="compare_error", classes="text-error text-caption")
-                        html.Div("device", classes="text-caption")
-                        html.Img(src=("compare_dev",), style="width: 100%")
-                        html.Div("reference", classes="text-caption")
-                        html.Img(src=("compare_ref",), style="width: 100%")
-                        html.Div("difference (compare --diff)", classes="text-caption")
-                        html.Img(src=("compare_diff",), style="width: 100%")
-                        html.Pre("{{ JSON.stringify(compare_numbers, null, 1) }}", id="compare-numbers",
-                                 classes="text-caption")
+    def _main_options_panel(self, opts):
+        """The common options: blend, classifier, colormap, ... selects; iso, gamma; headlight."""
+        from trame.widgets import vuetify3 as v
+
+        var = self._var
+        for name in ("blend", "classifier", "colormap", "interp", "composite", "shadows"):
+            if name in opts:
+                v.VSelect(label=name, items=(repr(vs.choices(opts[name])),), v_model=(var(name),),
+                          density="compact", hide_details=True, clearable=name == "colormap", id=f"opt-{name}")
+        v.VSlider(label="iso", v_model_number=(var("iso"),), min=0, max=1, step=0.01, density="compact",
+                  hide_details=True, thumb_label=True, id="opt-iso")
+        v.VSlider(label="gamma", v_model_number=(var("gamma"),), min=0.5, max=3, step=0.05,
+                  density="compact", hide_details=True, thumb_label=True, id="opt-gamma")
+        v.VCheckbox(label="headlight", v_model=(var("headlight"),), density="compact", hide_details=True,
+                    id="opt-headlight")
+
+    def _clip_panel(self):
+        """One range slider per axis, in world units."""
+        from trame.widgets import html, vuetify3 as v
+
+        html.Div("clip (world units)", classes="text-caption")
+        box_min, box_max = self.volume.box_min, self.volume.box_max
+        for i, axis in enumerate("xyz"):
+            v.VRangeSlider(label=axis, v_model=(f"clip_ranges[{i}]",),
+                           update_modelValue=f"clip_ranges[{i}] = $event; flushState('clip_ranges')",
+                           min=box_min[i], max=box_max[i], step=(box_max[i] - box_min[i]) / 100.0,
+                           density="compact", hide_details=True, id=f"clip-{axis}")
+
+    def _time_panel(self):
+        """A sequence's time slider and play (hidden for one volume)."""
+        from trame.widgets import html, vuetify3 as v
+
+        with html.Div(v_show="time_steps > 0"):
+            v.VSlider(label="time", v_model_number=("time_step",), min=0, max=("time_steps",), step=1,
+                      density="compact", hide_details=True, thumb_label=True, id="time")
+            v.VCheckbox(label="play", v_model=("playing",), density="compact", hide_details=True, id="play")
+
+    def _all_options_panel(self, opts):
+        """Every client option in the CLI's spelling, its control from its type."""
+        from trame.widgets import vuetify3 as v
+
+        var = self._var
+        with v.VExpansionPanels(variant="accordion"):
+            with v.VExpansionPanel(title="all render options (the CLI's flags)"):
+                with v.VExpansionPanelText():
+                    for name, o in opts.items():
+                        kind = vs.control_kind(o)
+                        common = dict(label=f"--{name}", density="compact", hide_details=True, id=f"all-{name}")
+                        if kind == "flag":
+                            v.VCheckbox(v_model=(var(name),), **common)
+                        elif kind == "choice":
+                            v.VSelect(items=(repr(vs.choices(o)),), v_model=(var(name),), **common)
+                        elif kind in ("int", "float"):
+                            v.VTextField(v_model_number=(var(name),), type="number", hint=o["help"], **common)
+                        else:
+                            v.VTextField(v_model=(var(name),), hint=o["help"], **common)
+
+    def _content(self):
+        """The view (trame-rca's image) and, beside it, the compare panel."""
+        from trame.widgets import html
+        from trame_rca.widgets import rca
+
+        with html.Div(style="display: flex; height: 100%; width: 100%;"):
+            with html.Div(style="flex: 1; position: relative; min-width: 0;"):
+                rca.RemoteControlledArea(name=AREA, display="image", send_mouse_move=True, id="view",
+                                         image_style=("{ width: '100%', height: '100%' }",),
+                                         style="width: 100%; height: 100%;")
+            self._compare_panel()
+
+    def _compare_panel(self):
+        from trame.widgets import html
+
+        with html.Div(v_show="compare", style="width: 30%; overflow: auto;", id="compare-view", classes="pa-2"):
+            html.Div("stale: the view changed (recomputed when still)", v_show="compare_stale",
+                     classes="text-warning text-caption", id="compare-stale")
+            html.Div("{{ compare_error }}", v_show="compare_error", classes="text-error text-caption")
+            html.Div("device", classes="text-caption")
+            html.Img(src=("compare_dev",), style="width: 100%")
+            html.Div("reference", classes="text-caption")
+            html.Img(src=("compare_ref",), style="width: 100%")
+            html.Div("difference (compare --diff)", classes="text-caption")
+            html.Img(src=("compare_diff",), style="width: 100%")
+            html.Pre("{{ JSON.stringify(compare_numbers, null, 1) }}", id="compare-numbers", classes="text-caption")
 
     @staticmethod
     def _typed_default(o):
