@@ -3,8 +3,9 @@ headless Chromium against a viewer server in the viewer's venv, all on this mach
 
 Interaction: left-drags across the view (real pointer events through ChromeDriver); the page
 records each pointer move and each frame's image load (performance.now()); a move's latency is
-the time to the next frame loaded after it. Still: from the drag's last event to the load of the
-full-size lossless frame. --soak MINUTES: two clients drag and edit the TF for that long; the
+the time to the next frame loaded after it. Still: from the drag's last event (the release) to
+the load of the full-size lossless frame (also from its last move), and that frame's render call
+(the readout's frame ms). --soak MINUTES: two clients drag and edit the TF for that long; the
 server's resident memory is sampled, every error and lost frame stream counted.
 """
 import argparse
@@ -18,9 +19,10 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 from conftest import Server, free_port, make_browser, open_page, set_state, state, wait_for, wait_still  # noqa: E402
 
 RECORD_JS = """
-window.__vb = {moves: [], loads: []};
+window.__vb = {moves: [], ups: [], loads: []};
 const view = document.querySelector('#view');
 view.addEventListener('pointermove', e => { if (e.buttons) window.__vb.moves.push(performance.now()); }, true);
+view.addEventListener('pointerup', e => window.__vb.ups.push(performance.now()), true);
 const watch = img => img.addEventListener('load', () => window.__vb.loads.push(
     [performance.now(), img.naturalWidth, img.naturalHeight]));
 view.querySelectorAll('img').forEach(watch);
@@ -53,16 +55,19 @@ def percentile(xs, p):
 
 
 def measure(d, drags):
-    lat, still = [], []
+    lat, still, render, from_move, gaps = [], [], [], [], []
     for _ in range(drags):
         wait_still(d)
-        d.execute_script("window.__vb.moves = []; window.__vb.loads = [];")
+        d.execute_script("window.__vb.moves = []; window.__vb.ups = []; window.__vb.loads = [];")
         drag(d)
         w = state(d, "view_w")
         # the still frame: a load at the full view width after the last move
+        # the still frame: a load at the full view width after the release (the drag's last
+        # event; ChromeDriver sends it one action after the last move, which on a loaded machine
+        # is a few hundred ms later: the time from the last move is kept as well)
         def done():
             vb = d.execute_script("return window.__vb")
-            last = vb["moves"][-1] if vb["moves"] else None
+            last = max(vb["moves"][-1:] + vb["ups"][-1:], default=None)
             full = [t for t, iw, _ in vb["loads"] if last is not None and t > last and iw == w]
             return (vb, last, full[0]) if full and state(d, "still") else None
         vb, last, t_still = wait_for("the still frame after the drag", done, timeout=30)
@@ -72,7 +77,10 @@ def measure(d, drags):
             if nxt:
                 lat.append(nxt[0] - m)
         still.append(t_still - last)
-    return lat, still
+        from_move.append(t_still - vb["moves"][-1])
+        gaps.extend(b - a for a, b in zip(vb["moves"], vb["moves"][1:]))
+        render.append(float(state(d, "frame_ms") or 0))  # the still frame's render call (the readout's)
+    return lat, still, render, from_move, gaps
 
 
 def main():
@@ -107,12 +115,15 @@ def main():
             time.sleep(1.0)
         d.execute_script(RECORD_JS)
         wait_still(d)
-        lat, still = measure(d, a.drags)
+        lat, still, render, from_move, gaps = measure(d, a.drags)
         result = {"view": [state(d, "view_w"), state(d, "view_h")], "device": state(d, "device_name"),
                   "moves": len(lat), "drag_to_frame_ms_p50": round(percentile(lat, 50), 1),
                   "drag_to_frame_ms_p95": round(percentile(lat, 95), 1),
                   "last_event_to_still_ms_p50": round(statistics.median(still), 1),
-                  "last_event_to_still_ms_max": round(max(still), 1)}
+                  "last_event_to_still_ms_max": round(max(still), 1),
+                  "still_render_ms_p50": round(statistics.median(render), 1),
+                  "last_move_to_still_ms_p50": round(statistics.median(from_move), 1),
+                  "move_interval_ms_p50": round(statistics.median(gaps), 1)}
         print(json.dumps(result), flush=True)
         if a.screenshot:
             wait_still(d)

@@ -393,3 +393,40 @@ def test_pan_zoom_and_reset_view(server, browser):
     back = _new_frame(browser, zoomed_in, still=True)
     assert not differs(back, start, min_pixels=1, min_step=0)  # the launch's still frame, pixel for pixel
     assert state(browser, "frame_gen") == state(browser, "state_gen")
+
+
+def test_sequence_files_read_once_at_start(tmp_path):
+    """A --sequence's files are each loaded once at start-up (for the shared window); only a file
+    whose own range is not the window is loaded again, with the window, when its step is shown
+    (step 0 at start).
+    The window is `render --sequence`'s: the union of the stored ranges (none when every file
+    holds densities as stored)."""
+    import numpy as np
+
+    files = []
+    for i, peak in enumerate((1.0, 3.0, 2.0)):
+        f = tmp_path / f"s_{i}.nrrd"
+        _nrrd(f, np.linspace(0.0, peak, 8 * 8 * 8, dtype=np.float32).reshape(8, 8, 8))
+        files.append(str(f))
+    code = ("import sys, volrender\n"
+            "from volrender import _viewer_app\n"
+            "loads = []\n"
+            "real = volrender.load\n"
+            "def load(path=None, **kw):\n"
+            "    loads.append((path, kw.get('range')))\n"
+            "    return real(path, **kw)\n"
+            "volrender.load = load\n"
+            "v = _viewer_app.Viewer({}, {}, sequence=sys.argv[1:], out_dir='.')\n"
+            "print(len(loads), v.window, [x is None for x in v.volumes])\n"
+            "v.set_step(2); v.set_step(1); v.set_step(2)\n"
+            "print(loads[4:], v.state_model.volume_options['range'])\n"
+            "v.stop()\n")
+    env = dict(os.environ)
+    env.pop("PYTHONPATH", None)
+    r = subprocess.run([VIEW_PYTHON, "-c", code, *files], cwd=str(tmp_path), env=env, capture_output=True, text=True,
+                       timeout=120)
+    assert r.returncode == 0, r.stdout + r.stderr
+    first, then = r.stdout.strip().splitlines()[-2:]
+    # Three reads for the window, then step 0 again (its range is not the window); step 1's is.
+    assert first == "4 (0.0, 3.0) [False, False, True]", first
+    assert then == f"[({files[2]!r}, (0.0, 3.0))] [0.0, 3.0]", then  # step 2 once, on first show; step 1 kept

@@ -143,7 +143,7 @@ class ViewHandle:
             asyncio.run_coroutine_threadsafe(srv.stop(), loop)
 
 
-def view(volume=None, /, *, host="127.0.0.1", port=8765, out_dir=".", target_ms=50.0, still_ms=300.0,
+def view(volume=None, /, *, host="127.0.0.1", port=8765, out_dir=".", target_ms=35.0, still_ms=300.0,
          platform=None, device=None, backend="opencl", **options):
     """The browser viewer (docs/viewer.md) in a background thread: ``volume`` is a Volume, a file
     path or None (the default scene); options are Renderer.render's keywords. Returns a

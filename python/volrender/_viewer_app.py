@@ -109,7 +109,7 @@ def _data_url(png):
 
 
 class Viewer:
-    def __init__(self, volume_options=None, render_options=None, sequence=None, out_dir=".", target_ms=50.0,
+    def __init__(self, volume_options=None, render_options=None, sequence=None, out_dir=".", target_ms=35.0,
                  still_ms=300, platform=None, device=None, backend="opencl", max_size=2048, name="volrender",
                  volume=None):
         from trame.app import get_server
@@ -137,6 +137,7 @@ class Viewer:
         self.gen = 0
         self.done_gen = -1  # the generation the last interactive frame showed
         self.still_gen = -1  # ... and the last still frame
+        self.released_gen = -1  # the generation a drag ended on (its still frame starts at once)
         self.compare_gen = -1
         self.last_event = 0.0
         self.last_still = None  # (generation, Image, png bytes, (w, h))
@@ -295,8 +296,12 @@ class Viewer:
             return
         if t.endswith("ButtonRelease"):
             with self._cond:
+                # The release ends the drag: the still frame follows it without the idle delay
+                # (--still-ms is for changes with no end event: the wheel, sliders, fields).
+                if self._drag is not None:
+                    self.released_gen = self.gen
                 self._drag = None
-                self.last_event = time.monotonic()  # the still frame follows the release
+                self.last_event = time.monotonic()
                 self._cond.notify_all()
             return
         if t == "MouseMove" and self._drag:
@@ -324,7 +329,8 @@ class Viewer:
             with self._cond:
                 while self._running:
                     now = time.monotonic()
-                    if self.gen != self.done_gen and self.gen != self.still_gen and self._interactive:
+                    if (self.gen != self.done_gen and self.gen != self.still_gen and self._interactive
+                            and self.released_gen != self.gen):  # (a released drag's next frame is the still one)
                         mode = "interactive"
                         break
                     if self.gen != self.still_gen:
@@ -334,6 +340,8 @@ class Viewer:
                         # wait for it. A lost release still gets one after 2 s.
                         if self._drag is not None:
                             wait = max(wait, self.last_event + 2.0 - now)
+                        elif self.released_gen == self.gen:
+                            wait = 0.0
                         if wait <= 0 or not self._interactive:
                             mode = "still"
                             break

@@ -14,8 +14,9 @@ Viewer options:
   --host ADDR     address to bind (default 127.0.0.1; any other needs the printed token)
   --open          open the URL in the system's browser
   --out-dir DIR   where Save scene and Screenshot write (default: the current folder)
-  --target-ms MS  frame time to hold while dragging, by lowering the resolution (default 50)
-  --still-ms MS   idle time before the full-resolution lossless frame (default 300)
+  --target-ms MS  frame time to hold while dragging, by lowering the resolution (default 35)
+  --still-ms MS   idle time before the full-resolution lossless frame (default 300; a drag's
+                  starts at its release)
   --sequence FILE...  a time series (a time slider), mapped by one value window as render's
 Volume, device and render options: those of `volrender render --help` (not --out, --frames,
 --orbit or video options), e.g. --procedural sphere:64 --blend mip --colormap magma.
@@ -30,7 +31,7 @@ def parse(argv):
     from volrender import _viewer_state as vs
 
     table = {o["name"]: o for o in vs.option_table()}
-    viewer = {"port": 8765, "host": "127.0.0.1", "open": False, "out-dir": ".", "target-ms": 50.0,
+    viewer = {"port": 8765, "host": "127.0.0.1", "open": False, "out-dir": ".", "target-ms": 35.0,
               "still-ms": 300.0, "sequence": []}
     volume, render, device = {}, {}, {}
     i = 0
