@@ -185,7 +185,12 @@ def test_screenshot_writes_the_clis_png(server, browser, out_dir):
     msg = wait_for("wrote", lambda: (state(browser, "message") or "").startswith("wrote ") and state(browser, "message"))
     png = (out_dir / msg.split(" ", 1)[1]).read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n"
-    assert _decoded(png) == _decoded(_shown_png(browser))
+    # Clients share one view size (docs/viewer.md): a resize that lands between the still and the
+    # click (a client of an earlier test leaving) renders the screenshot at the new size, and the
+    # page shows that still frame once it has caught up. Either way it equals a still it shows.
+    want = _decoded(png)
+    wait_for("the page's still frame equal to the screenshot",
+             lambda: wait_still(browser) and _decoded(_shown_png(browser)) == want, 60)
     shot = os.environ.get("VOLRENDER_VIEW_SCREENSHOT")
     if shot:  # the README's picture: scripts/test.sh leaves it where it says
         browser.get_screenshot_as_file(shot)
