@@ -44,6 +44,23 @@ ClipRange parse_clip(const std::string& text) {
   return c;
 }
 
+// The camera: placement, projection, orbit.
+void add_camera_options(CLI::App& cmd, RenderOptions& o) {
+  RenderSettings& s = o.settings;
+  add_vec3(cmd, "--camera-pos", o.camera_pos, "camera position X,Y,Z (default: fitted view from -z)");
+  add_vec3(cmd, "--look-at", o.look_at, "look-at point (default: box centre)");
+  add_vec3(cmd, "--up", o.up, "up vector (default 0,1,0)");
+  cmd.add_option("--fov", s.camera.fov_degrees, "vertical field of view, degrees")->capture_default_str();
+  cmd.add_flag("--report-camera", s.camera.report_camera, "the report's camera: box centre - 2.5*(0,0,Lz)");
+  cmd.add_option("--projection", o.projection, "camera projection")
+      ->check(CLI::IsMember(mode_names<Projection>()))
+      ->capture_default_str();
+  cmd.add_option("--ortho-height", o.ortho_height, "orthographic view height (default: the perspective view's at the look-at point)");
+  cmd.add_option("--azimuth", o.azimuth, "orbit: degrees about the view-up through the box centre (vtkCamera::Azimuth)");
+  cmd.add_option("--elevation", o.elevation, "orbit: degrees about the camera's right axis (vtkCamera::Elevation)");
+  cmd.add_option("--distance", o.distance, "orbit: camera distance from the box centre (default: fitted)");
+}
+
 // --classifier media's flags (docs/media.md).
 void add_media_options(CLI::App& cmd, RenderOptions& o) {
   RenderSettings::Media& m = o.settings.media;
@@ -123,18 +140,7 @@ void add_render_options(CLI::App& cmd, RenderOptions& o) {
   light_dir->excludes(light)->excludes(offset);
   add_vec3(cmd, "--light-color", o.light_color, "light colour R,G,B (default 1,1,1)");
   add_vec3(cmd, "--background", o.background, "background colour R,G,B, linear (default 0,0,0)");
-  add_vec3(cmd, "--camera-pos", o.camera_pos, "camera position X,Y,Z (default: fitted view from -z)");
-  add_vec3(cmd, "--look-at", o.look_at, "look-at point (default: box centre)");
-  add_vec3(cmd, "--up", o.up, "up vector (default 0,1,0)");
-  cmd.add_option("--fov", s.camera.fov_degrees, "vertical field of view, degrees")->capture_default_str();
-  cmd.add_flag("--report-camera", s.camera.report_camera, "the report's camera: box centre - 2.5*(0,0,Lz)");
-  cmd.add_option("--projection", o.projection, "camera projection")
-      ->check(CLI::IsMember(mode_names<Projection>()))
-      ->capture_default_str();
-  cmd.add_option("--ortho-height", o.ortho_height, "orthographic view height (default: the perspective view's at the look-at point)");
-  cmd.add_option("--azimuth", o.azimuth, "orbit: degrees about the view-up through the box centre (vtkCamera::Azimuth)");
-  cmd.add_option("--elevation", o.elevation, "orbit: degrees about the camera's right axis (vtkCamera::Elevation)");
-  cmd.add_option("--distance", o.distance, "orbit: camera distance from the box centre (default: fitted)");
+  add_camera_options(cmd, o);
   cmd.add_option("--clip", o.clips, "keep AXIS:MIN:MAX (x|y|z, world units); repeatable");
 
   cmd.add_option("--classifier", o.classifier,
