@@ -230,6 +230,20 @@ void check_channel_name(const std::string& what, const std::string& name, const 
     if (c.name == name) throw InputError(what + ": a second channel named '" + name + "'");
 }
 
+// Where a grid came from and its stored range, as `info` reports it (mapping: "as stored").
+static VolumeSource source_of(const StoredGrid& grid) {
+  VolumeSource src;
+  src.name = grid.name;
+  src.format = grid.format;
+  src.dtype = dtype_name(grid.dtype);
+  src.file_spacing = grid.spacing;
+  src.file_origin = grid.origin;
+  const auto [lo, hi] = stored_range(grid);
+  src.raw_min = lo;
+  src.raw_max = hi;
+  return src;
+}
+
 Channel channel_from_grid(const std::string& name, const std::string& what, const StoredGrid& grid, const StoredGrid& density) {
   if (grid.dims != density.dims)
     throw InputError(what + ": dims " + dims_text(grid.dims) + " differ from the volume's " + dims_text(density.dims));
@@ -240,14 +254,7 @@ Channel channel_from_grid(const std::string& name, const std::string& what, cons
     throw InputError(what + ": origin " + vec_text(grid.origin) + " differs from the volume's " + vec_text(density.origin));
   Channel c;
   c.name = name;
-  c.source.name = grid.name;
-  c.source.format = grid.format;
-  c.source.dtype = dtype_name(grid.dtype);
-  c.source.file_spacing = grid.spacing;
-  c.source.file_origin = grid.origin;
-  const auto [lo, hi] = stored_range(grid);
-  c.source.raw_min = lo;
-  c.source.raw_max = hi;
+  c.source = source_of(grid);
   const size_t n = grid.voxel_count();
   c.values.resize(n);
   visit_dtype(grid.dtype, [&](auto tag) {
@@ -289,14 +296,8 @@ StoredGrid load_stored_grid(const std::string& path, const LoadOptions& options,
 Volume volume_from_grid(const StoredGrid& grid, const LoadOptions& options) {
   Volume v;
   v.dims = grid.dims;
-  v.source.name = grid.name;
-  v.source.format = grid.format;
-  v.source.dtype = dtype_name(grid.dtype);
-  v.source.file_spacing = grid.spacing;
-  v.source.file_origin = grid.origin;
-  const auto [raw_min, raw_max] = stored_range(grid);
-  v.source.raw_min = raw_min;
-  v.source.raw_max = raw_max;
+  v.source = source_of(grid);
+  const double raw_min = v.source.raw_min, raw_max = v.source.raw_max;
   // density = (value - lo) / span, clamped for a window.
   double lo = 0, span = 1;
   bool clamp = false;
