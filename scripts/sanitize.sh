@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Builds volrender and its tests with AddressSanitizer + UndefinedBehaviorSanitizer (RelWithDebInfo,
+# Builds volrender and its tests with AddressSanitizer + UndefinedBehaviorSanitizer (-O1 -g1,
 # build-asan/ or $1) and runs the whole ctest suite with them: any memory error, undefined
 # behaviour or leak in project code fails the test it happens in. Leaks inside PoCL and LLVM
 # (process-lifetime driver state) are suppressed by library name in tests/lsan.supp. The pass
@@ -10,7 +10,11 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$root/build-asan}
 shift || true
 # No Python module: an ASan-built extension cannot load into an uninstrumented interpreter.
-cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVOLRENDER_SANITIZE=ON -DVOLRENDER_PYTHON=OFF "$@" >/dev/null
+# -O1 -g1 (line tables: sanitizer reports keep file:line), not RelWithDebInfo's -O2 -g: the build
+# was 19 of the pass's 24 minutes on 2 cores, and a heavy TU compiles 1.7-1.9x faster this way
+# (openvdb_read.cpp 18.3 -> 10.7 s, test_media.cpp 14.8 -> 7.8 s), as ASan's own docs suggest -O1.
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" \
+  -DVOLRENDER_SANITIZE=ON -DVOLRENDER_PYTHON=OFF "$@" >/dev/null
 # Only what the ctest suite runs: vr_tests and the volrender its CLI tests start. Not the rest of
 # `all`: volrender-mpi and its library (the MPI tests are Release-only, see CMakeLists.txt).
 cmake --build "$build" -j"$(nproc)" --target vr_tests volrender
