@@ -412,8 +412,9 @@ inline float volume_sample_trilinear(VolumeSource density, __constant RenderPara
 }
 
 /* The density integral towards the light, divided by the step: the sum of the shadow samples'
- * densities at p + j*step*L (p: the sample clamped into the clipped box), j = 1, 2, ... while inside the (clipped) box and before a point
- * light (a directional one, VR_LIGHT_DIRECTIONAL, lies beyond the box). */
+ * densities at p + j*step*L (p: the sample clamped into the clipped box), j = 1, 2, ... while
+ * inside the (clipped) box and before a point light (a directional one, VR_LIGHT_DIRECTIONAL,
+ * lies beyond the box), and until the sum exceeds P->shadow_sum_limit (VR_SHADOW_DEPTH_CUTOFF). */
 inline float shadow_density_sum(VolumeSource density, __constant RenderParams* P, float3 sample, uint* samples) {
   /* From the sample clamped into the box: a sample on a face (the first one of a ray entering
    * there) may lie a rounding error outside it, which would leave a shadow ray parallel to that
@@ -433,9 +434,11 @@ inline float shadow_density_sum(VolumeSource density, __constant RenderParams* P
   const float step = P->shadow_dt;
   /* Integer trip count: sample j is taken iff j*step <= min(t_far, dist). */
   const int count = (int)floor(fmin(t_far, dist) / step);
+  const float limit = P->shadow_sum_limit;
   float sum = 0.0f;
-  for (int j = 1; j <= count; ++j) sum += volume_sample_trilinear(density, P, p + ((float)j * step) * L);
-  *samples += (uint)max(count, 0);
+  int j = 1;
+  for (; j <= count && !(sum > limit); ++j) sum += volume_sample_trilinear(density, P, p + ((float)j * step) * L);
+  *samples += (uint)(j - 1);
   return sum;
 }
 

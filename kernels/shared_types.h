@@ -72,6 +72,12 @@ static_assert(sizeof(vr_int4) == 16 && alignof(vr_int4) == 16, "int4 layout");
 /* Macrocell edge in voxel steps for empty-space skipping (measurements: render/params.h). */
 #define VR_MACROCELL_SIZE 8
 
+/* A shadow ray stops once the light's transmittance has fallen below exp(-this) = 1.2e-4 in every
+ * channel (docs/conventions.md "Shadow rays"): what it would still let through is under half
+ * an 8-bit step after sRGB encoding (12.92 x 1.2e-4 x 255 = 0.41), and in dense smoke most of a
+ * shadow ray's samples lay beyond it. */
+#define VR_SHADOW_DEPTH_CUTOFF 9.0f
+
 /* Brick edge in voxel steps of VR_STORAGE_BRICKS: bricks are the macrocells (one min/max each). */
 #define VR_BRICK_SIZE VR_MACROCELL_SIZE
 
@@ -180,6 +186,11 @@ typedef struct RenderParams {
   vr_float emission_scale; /* emitted radiance per world unit at t = 1 */
   vr_float emission_lo;    /* the channel value at t = 0 */
   vr_float emission_inv_width; /* 1 / (hi - lo): t = clamp((value - lo) * this, 0, 1) */
+  /* Shadow rays stop once their density sum (shadow_density_sum) exceeds this:
+   * VR_SHADOW_DEPTH_CUTOFF / (shadow_dt x the least extinction per unit density: kappa, or
+   * under media the smallest channel of media_extinction); +inf where that extinction is 0. */
+  vr_float shadow_sum_limit;
+  vr_float pad_end0, pad_end1, pad_end2;
 } RenderParams;
 
 /* The owned box's bound at a face of the whole volume: finite, so the comparisons hold under any
@@ -193,7 +204,8 @@ VR_NAMESPACE_END
 static_assert(sizeof(vr::gpu::VolumeDesc) == 112, "VolumeDesc layout");
 static_assert(offsetof(vr::gpu::VolumeDesc, max_gradient_norm) == 96, "VolumeDesc layout");
 static_assert(sizeof(vr::gpu::CameraDesc) == 80, "CameraDesc layout");
-static_assert(sizeof(vr::gpu::RenderParams) == 608, "RenderParams layout");
+static_assert(sizeof(vr::gpu::RenderParams) == 624, "RenderParams layout");
+static_assert(offsetof(vr::gpu::RenderParams, shadow_sum_limit) == 608, "RenderParams layout");
 static_assert(offsetof(vr::gpu::RenderParams, light_direction) == 544, "RenderParams layout");
 static_assert(offsetof(vr::gpu::RenderParams, phase_g) == 592, "RenderParams layout");
 static_assert(offsetof(vr::gpu::RenderParams, own_min) == 448, "RenderParams layout");

@@ -87,16 +87,20 @@ mutant slab-empty-box common.cl "[clip]" \
   '' \
   "an empty (clipped-away) box is swapped into a slab again (the bug of issue 12)"
 mutant shadow-step common.cl "[shadow]" \
-  'depth += volume_sample_trilinear(density, P, p + ((float)j * step) * L);' \
-  'depth += volume_sample_trilinear(density, P, p + ((float)j * 2.0f * step) * L);' \
+  'sum += volume_sample_trilinear(density, P, p + ((float)j * step) * L);' \
+  'sum += volume_sample_trilinear(density, P, p + ((float)j * 2.0f * step) * L);' \
   "shadow samples at twice the step"
 mutant shadow-count common.cl "[shadow]" \
-  'for (int j = 1; j <= count; ++j)' \
-  'for (int j = 1; j < count; ++j)' \
+  'for (; j <= count && !(sum > limit); ++j)' \
+  'for (; j < count && !(sum > limit); ++j)' \
   "the last shadow sample dropped"
+mutant shadow-cutoff common.cl "[shadow]" \
+  'for (; j <= count && !(sum > limit); ++j)' \
+  'for (; j <= count; ++j)' \
+  "shadow rays never stop at the transmittance cutoff"
 mutant shadow-dt common.cl "[shadow]" \
-  'return exp(-P->kappa * step * depth);' \
-  'return exp(-P->kappa * depth);' \
+  'return exp(-P->kappa * P->shadow_dt * shadow_density_sum(density, P, p, samples));' \
+  'return exp(-P->kappa * shadow_density_sum(density, P, p, samples));' \
   "optical depth without the step length"
 mutant pow-int common.cl "[stage]" \
   'VR_POW_INT_STEP(0) VR_POW_INT_STEP(1)' \
@@ -235,13 +239,13 @@ mutant preint-entry-segment march_composite.cl "[preint]" \
 
 # Participating media (march_media.cl, common.cl, macrocell.cl)
 mutant media-step-weight march_media.cl "[media]" \
-  'const float3 weight = select(-expm1(-x) / sigma_t, (float3)(P->dt), sigma_t <= 0.0f);' \
-  'const float3 weight = select(-expm1(-x) / sigma_t, (float3)(0.0f), sigma_t <= 0.0f);' \
+  'const float3 weight = select(-em1 / sigma_t, (float3)(P->dt), sigma_t <= 0.0f);' \
+  'const float3 weight = select(-em1 / sigma_t, (float3)(0.0f), sigma_t <= 0.0f);' \
   "a step without extinction emits nothing (its length dropped)"
 mutant media-transmittance march_media.cl "[media]" \
-  '*step_T = exp(-x);' \
-  '*step_T = exp(-0.5f * x);' \
-  "a step attenuates by half its optical depth"
+  '*step_T = 1.0f + em1;' \
+  '*step_T = 1.0f + 0.5f * em1;' \
+  "a step lets through half of what it should stop"
 mutant media-phase march_media.cl "[media]" \
   'const float phase = hg_phase_4pi(P->phase_g, dot(L, d));' \
   'const float phase = hg_phase_4pi(P->phase_g, -dot(L, d));' \
@@ -332,6 +336,10 @@ host_mutant light-offset host/render/params.cpp "[aniso]" \
   'return s.light_position ? *s.light_position : c.position + s.light_offset;' \
   'return s.light_position ? *s.light_position : c.position - s.light_offset;' \
   "light position: the camera offset subtracted"
+host_mutant shadow-cutoff-channel host/render/params.cpp "[shadow]" \
+  's.classifier == Classifier::media ? std::min({extinction.x, extinction.y, extinction.z}) : s.kappa;' \
+  's.classifier == Classifier::media ? std::max({extinction.x, extinction.y, extinction.z}) : s.kappa;' \
+  "media's shadow rays stop when the most attenuated channel passes the cutoff"
 host_mutant light-grid-spacing host/render/params.cpp "[aniso]" \
   'g.spacing.s[a] = ln[a] > 1 ? (bmax[a] - bmin[a]) / float(ln[a] - 1) : 0.0f;' \
   'g.spacing.s[a] = ln[a] > 1 ? (bmax[a] - bmin[a]) / float(ln[a]) : 0.0f;' \

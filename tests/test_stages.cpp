@@ -206,6 +206,60 @@ TEST_CASE("stage: shadow transmittance matches the reference, and an empty clip 
   }
 }
 
+// A shadow ray stops once the light left is below exp(-VR_SHADOW_DEPTH_CUTOFF): through a constant
+// density of 1 with kappa x step = 0.7 after ceil(9 / 0.7) = 13 samples (T = e^-9.1), where the box
+// would give it 39; under media once the least attenuated channel's depth passes 9 (0.4 x step:
+// after 23 samples; the largest channel's would stop at 11), device and reference alike.
+TEST_CASE("stage: a shadow ray stops at the transmittance cutoff, on both sides", "[device][stage][shadow]") {
+  Volume v;
+  v.dims = {41, 3, 3};
+  v.density.assign(v.voxel_count(), 1.0f);
+  v.source.file_spacing = {1.0, 1.0, 1.0};
+  place_in_world(v, WorldUnits::physical);
+  const std::vector<glm::vec4> gradients = reference::central_difference_gradient(v);
+  const DeviceVolume device(test::device_context(), v, GradientStorage::stored, DensityFetch::buffer);
+  reference::SampledVolume sampled{v, gradients, reference::max_gradient_norm(gradients)};
+  struct Case {
+    const char* what;
+    Classifier classifier;
+    glm::vec3 absorb;
+    double samples;
+  };
+  const Case cases[] = {{"report, kappa x step = 0.7", Classifier::report, {}, 13.0},
+                        {"media, least extinction 0.4 x step", Classifier::media, {0.9f, 0.4f, 0.5f}, 23.0}};
+  for (const Case& c : cases) {
+    INFO(c.what);
+    RenderSettings s;
+    s.classifier = c.classifier;
+    s.media.absorb = c.absorb;
+    s.media.scatter = {};
+    s.shadow_dt = 1.0f;
+    s.kappa = 0.7f;
+    const glm::vec3 light(1000.0f, 1.0f, 1.0f);  // along +x from the points, far beyond the box
+    s.light_position = light;
+    const Camera cam = make_camera(s.camera, v, 8, 8);
+    const cl::Buffer params = upload(std::vector<gpu::RenderParams>{make_render_params(s, cam, device.desc())});
+    // On the axis at x = 0.5 (box from 0 to 40): samples at 1.5, 2.5, ... 39.5 inside it.
+    const std::vector<glm::vec4> pts = {{0.5f, 1.0f, 1.0f, 0.0f}};
+    const cl::Buffer points = upload(pts);
+    cl::Kernel k(stage_program(), "stage_shadow");
+    k.set_arg(0, device.density());
+    k.set_arg(1, params);
+    k.set_arg(2, points);
+    const auto out = run<glm::vec2>(k, 1, 3, 1);
+    reference::SampleCounts counts;
+    sampled.counts = &counts;
+    if (c.classifier == Classifier::media) {
+      CHECK(reference::shadow_optical_depth(sampled, s, glm::vec3(pts[0]), light) == Approx(c.samples).epsilon(1e-6));
+    } else {
+      CHECK(reference::shadow_transmittance(sampled, s, glm::vec3(pts[0]), light) == Approx(std::exp(-0.7 * 13)).epsilon(1e-5));
+      CHECK(out[0].x == Approx(std::exp(-0.7 * 13)).epsilon(1e-5));
+    }
+    CHECK(double(counts.shadow) == c.samples);
+    CHECK(double(out[0].y) == c.samples);
+  }
+}
+
 TEST_CASE("stage: the report's classifier matches the reference", "[device][stage][classify]") {
   Fixture f;
   RenderSettings s;

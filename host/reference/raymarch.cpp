@@ -312,8 +312,11 @@ float shadow_transmittance(const SampledVolume& v, const RenderSettings& s, glm:
   clipped(v, s, lo, hi);
   const glm::vec3 p = glm::clamp(sample, lo, hi);  // a sample on a face may lie a rounding error outside
   if (!shadow_ray(s, p, light, L, dist)) return 1.0f;
+  // The ray stops once the light left is below exp(-VR_SHADOW_DEPTH_CUTOFF) (the specification's
+  // cutoff, shared_types.h).
+  const float T_cutoff = std::exp(-VR_SHADOW_DEPTH_CUTOFF);
   float T = 1.0f;
-  for (int j = 1;; ++j) {
+  for (int j = 1; !(T < T_cutoff); ++j) {
     const float t = float(j) * s.shadow_dt;
     if (t > dist) break;  // the light is reached
     const glm::vec3 q = p + t * L;
@@ -330,8 +333,11 @@ double shadow_optical_depth(const SampledVolume& v, const RenderSettings& s, glm
   clipped(v, s, lo, hi);
   const glm::vec3 p = glm::clamp(sample, lo, hi);
   if (!shadow_ray(s, p, light, L, dist)) return 0.0;
+  // Until the least attenuated channel's optical depth passes the cutoff (shared_types.h).
+  const glm::vec3 extinction = s.media.absorb + s.media.scatter;
+  const double least = std::min({extinction.x, extinction.y, extinction.z});
   double depth = 0.0;
-  for (int j = 1;; ++j) {
+  for (int j = 1; !(depth * least > double(VR_SHADOW_DEPTH_CUTOFF)); ++j) {
     const float t = float(j) * s.shadow_dt;
     const glm::vec3 q = p + t * L;
     if (t > dist || !inside(lo, hi, q)) break;

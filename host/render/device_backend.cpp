@@ -15,7 +15,14 @@ std::string DeviceBackend::description() const {
 
 void DeviceBackend::prepare(const Volume& volume, const RenderSettings& settings) {
   volume_.reset();  // the previous volume's device memory goes before the next one's
-  volume_ = std::make_unique<DeviceVolume>(ctx_, volume, settings.gradients, settings.density_fetch, 0, settings.storage,
+  // Media reads no gradient: automatic gradients are then taken on the fly, which spares the
+  // gradient pass (half the device work of preparing the plume, scripts/kernel_instructions.sh)
+  // and 16 of 20 bytes a voxel; another classifier on the same volume still renders, from the
+  // density.
+  const GradientStorage gradients = settings.gradients == GradientStorage::automatic && settings.classifier == Classifier::media
+                                        ? GradientStorage::on_the_fly
+                                        : settings.gradients;
+  volume_ = std::make_unique<DeviceVolume>(ctx_, volume, gradients, settings.density_fetch, 0, settings.storage,
                                            max_buffer_bytes_);
   host_volume_ = &volume;
 }

@@ -125,6 +125,13 @@ gpu::RenderParams make_render_params(const RenderSettings& s, const Camera& c, c
   p.emission_scale = m.emission_scale;
   p.emission_lo = m.emission_range.x;
   p.emission_inv_width = 1.0f / (m.emission_range.y - m.emission_range.x);
+  // The extinction a shadow ray's density sum is multiplied by; under media the least of the
+  // channels, whose light lasts longest.
+  const float shadow_extinction =
+      s.classifier == Classifier::media ? std::min({extinction.x, extinction.y, extinction.z}) : s.kappa;
+  p.shadow_sum_limit = shadow_extinction > 0.0f && s.shadow_dt > 0.0f
+                           ? VR_SHADOW_DEPTH_CUTOFF / (s.shadow_dt * shadow_extinction)
+                           : std::numeric_limits<float>::infinity();
   p.dt = s.dt;
   p.shadow_dt = s.shadow_dt;
   p.gain = s.gain;
