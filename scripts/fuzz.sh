@@ -22,11 +22,13 @@ if ! [[ " $targets $library_targets " == *" $target "* ]]; then
 fi
 [[ "$seconds" =~ ^[0-9]+$ ]] || { echo "fuzz.sh: SECONDS must be a whole number" >&2; exit 2; }
 
-# Configure once; rebuilding is incremental.
+# Configure once; rebuilding is incremental. -O1 -g1 as in sanitize.sh (line tables for the reports;
+# 7 targets fuzz 140 s of the pass's 432 s in CI: the rest is mostly the build).
 mkdir -p "$build"
 if ! { [[ -f "$build/CMakeCache.txt" ]] ||
        cmake -S "$root" -B "$build" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-             -DVOLRENDER_FUZZ=ON -DVOLRENDER_TESTS=OFF; } >"$build/fuzz-build.log" 2>&1 ||
+             "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" -DVOLRENDER_FUZZ=ON -DVOLRENDER_TESTS=OFF; } \
+       >"$build/fuzz-build.log" 2>&1 ||
    ! cmake --build "$build" --target "fuzz_$target" -j"$(nproc)" >>"$build/fuzz-build.log" 2>&1; then
   tail -n 40 "$build/fuzz-build.log" >&2
   echo "fuzz $target: the fuzz build failed (log: $build/fuzz-build.log)" >&2
