@@ -95,6 +95,35 @@ def test_dump_is_the_clis_scene_and_the_cli_replays_it(st, tmp_path):
     assert png == (tmp_path / "x.png").read_bytes()
 
 
+def test_media_is_a_client_choice_with_the_clis_refusals(st, tmp_path):
+    """The media classifier's options come from the CLI table like every other; its bad values are
+    refused with the last good state kept, and the state renders as the CLI renders its dump."""
+    names = {o["name"] for o in vs.client_options()}
+    for n in ("absorb", "scatter", "phase-g", "light-dir", "emission", "emission-scale"):
+        assert n in names
+    st.set("classifier", "media")
+    st.set("absorb", [0.5, 1.0, 2.0])
+    st.set("phase-g", 0.4)
+    st.set("light-dir", [0.3, 1.0, 0.2])
+    st.set("shadows", "rays")
+    good = dict(st.options)
+    for name, value in (("phase-g", 1.0), ("phase-g", float("nan")), ("absorb", [-1, 0, 0]),
+                        ("scatter", [0, float("inf"), 0]), ("emission", "temperature"),  # sphere:16 has none
+                        ("emission-range", [1, 1]), ("blend", "mip")):
+        with pytest.raises(vs.Refused):
+            st.set(name, value)
+        assert st.options == good, name
+    if not os.path.exists(EXE):
+        pytest.skip("no CLI build to replay with")
+    path = tmp_path / "m.json"
+    path.write_text(st.dump(24, 20))
+    subprocess.run([EXE, "render", "--scene", str(path), "--out", str(tmp_path / "m.png"), "--quiet"], check=True,
+                   timeout=300)
+    img = volrender.Renderer().render(st._volume, st.render_scene(24, 20))
+    png = volrender._volrender._encode(img.__array__(), img.encode, "png")
+    assert png == (tmp_path / "m.png").read_bytes()
+
+
 def test_range_is_the_one_volume_option_a_client_changes(tmp_path):
     import numpy as np
 
