@@ -541,19 +541,11 @@ PyObject* new_exception(py::module_& m, const char* name, py::tuple bases, const
 }  // namespace
 }  // namespace vr::python
 
-PYBIND11_MODULE(_volrender, m) {
-  using namespace vr::python;
-  m.doc() = "volrender's C++ core (use the volrender package)";
-  m.attr("__version__") = VOLRENDER_VERSION;
-  g_error = new_exception(m, "Error", py::make_tuple(py::handle(PyExc_Exception)), "A volrender error: the CLI's one-line message; .exit_code is the CLI's exit status.");
-  py::handle base(g_error);
-  g_input_error = new_exception(m, "InputError", py::make_tuple(base, py::handle(PyExc_ValueError)), "Bad option, array or file (CLI exit 2).");
-  g_no_device = new_exception(m, "NoDeviceError", py::make_tuple(base, py::handle(PyExc_RuntimeError)), "No OpenCL platform or device, or not the one asked for (CLI exit 3).");
-  g_kernel_build = new_exception(m, "KernelBuildError", py::make_tuple(base, py::handle(PyExc_RuntimeError)), "An OpenCL kernel failed to build; .log holds the build log (CLI exit 4).");
-  g_device_limit = new_exception(m, "DeviceLimitError", py::make_tuple(base, py::handle(PyExc_MemoryError)), "The device cannot hold the volume or image (CLI exit 5).");
-  py::register_exception_translator(translate);
-  vr::set_interrupt_poll(python_interrupted);
+namespace {
 
+// volrender.Volume: construction from arrays, its grid, source and channels.
+void bind_volume(py::module_& m) {
+  using namespace vr::python;
   py::class_<PyVolume>(m, "Volume",
                        "A volume from a 3-D NumPy array indexed [z, y, x] (float32, float64, uint8, int8, uint16, "
                        "int16, uint32 or int32; any memory order). spacing and origin are (x, y, z); values map "
@@ -598,6 +590,11 @@ PYBIND11_MODULE(_volrender, m) {
                std::to_string(v.dims.z) + " (x, y, z) from " + v.source.name + ", " + v.source.mapping + ">";
       });
 
+}
+
+// volrender.Renderer's core: the device or reference session, its caches and counters.
+void bind_renderer(py::module_& m) {
+  using namespace vr::python;
   py::class_<PyRenderer>(m, "Renderer", "The device (or the reference backend) and its caches; see volrender.Renderer.")
       .def(py::init(&make_renderer), "platform"_a = py::none(), "device"_a = py::none(), "backend"_a = "opencl")
       .def("_render", &render)
@@ -621,6 +618,11 @@ PYBIND11_MODULE(_volrender, m) {
                         "tiles"_a = t.tiles, "primary_samples"_a = t.primary_samples, "shadow_samples"_a = t.shadow_samples);
       });
 
+}
+
+// Loading, comparing, the option table, scene dumps, devices, and image encoding.
+void bind_functions(py::module_& m) {
+  using namespace vr::python;
   m.def("_load", &load);
   m.def("_compare", &compare);
   m.def("_option_table", &option_table);
@@ -650,4 +652,24 @@ PYBIND11_MODULE(_volrender, m) {
     }
     return py::bytes(bytes);
   });
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_volrender, m) {
+  using namespace vr::python;
+  m.doc() = "volrender's C++ core (use the volrender package)";
+  m.attr("__version__") = VOLRENDER_VERSION;
+  g_error = new_exception(m, "Error", py::make_tuple(py::handle(PyExc_Exception)), "A volrender error: the CLI's one-line message; .exit_code is the CLI's exit status.");
+  py::handle base(g_error);
+  g_input_error = new_exception(m, "InputError", py::make_tuple(base, py::handle(PyExc_ValueError)), "Bad option, array or file (CLI exit 2).");
+  g_no_device = new_exception(m, "NoDeviceError", py::make_tuple(base, py::handle(PyExc_RuntimeError)), "No OpenCL platform or device, or not the one asked for (CLI exit 3).");
+  g_kernel_build = new_exception(m, "KernelBuildError", py::make_tuple(base, py::handle(PyExc_RuntimeError)), "An OpenCL kernel failed to build; .log holds the build log (CLI exit 4).");
+  g_device_limit = new_exception(m, "DeviceLimitError", py::make_tuple(base, py::handle(PyExc_MemoryError)), "The device cannot hold the volume or image (CLI exit 5).");
+  py::register_exception_translator(translate);
+  vr::set_interrupt_poll(python_interrupted);
+
+  bind_volume(m);
+  bind_renderer(m);
+  bind_functions(m);
 }
