@@ -66,12 +66,18 @@ inline int ceil_to_int(float x) {
  * a sample at the segment's midpoint, with the gradient there: the point whose colour the segment
  * carries (the ends' gradients would light it as if it lay at either end; one fetch a segment, as
  * one a sample after post-classification). Gradient opacity scales the segment's opacity. */
+/* Whether the segment between densities rho_a and rho_b can contribute; tested at the call sites,
+ * before composite_segment, which PoCL keeps out of line (a call per segment cost as much as the
+ * sample's fetch: 40 of the segment's 114 instructions, most segments failing this test). */
+inline int segment_may_contribute(__constant RenderParams* P, float rho_a, float rho_b) {
+  return fmax(rho_a, rho_b) >= P->tf_zero_below; /* else every density between: zero opacity */
+}
+
 static inline float4 composite_segment(VolumeSource density, __global const float4* gradient_density,
                                        __global const float4* lut, __global const float* light_volume,
                                        __constant RenderParams* P,
                                        __global const float4* preint_table, float3 o, float3 d, float t_a,
                                        float rho_a, float t_b, float rho_b, float ratio, uint* shadow_samples) {
-  if (fmax(rho_a, rho_b) < P->tf_zero_below) return (float4)(0.0f); /* every density between: zero opacity */
 #if VR_MODE_COMPOSITE == VR_COMPOSITE_FORWARD
   const float4 seg = preintegrated_segment(preint_table, lut, P->tf_size, rho_a, rho_b, ratio);
 #else
@@ -188,11 +194,13 @@ static inline MarchResult march_composite(VolumeSource density, __global const f
       const float t_prev = m == 0 ? ray->t_end : t_start + ((float)(k + 1) + j) * P->dt;
 #endif
       if (prev_m != m - 1) rho_prev = cell_density(VR_KERNEL_DENSITY, P, vol_cell_at(&P->volume, u_origin + t_prev * u_dir));
-      const float4 src = composite_segment(density, gradient_density, lut, light_volume, P, preint_table, o, d, t_prev,
-                                           rho_prev, t, rho, m == 0 ? fabs(t - t_prev) / P->dt : 1.0f,
-                                           &r.shadow_samples);
+      const float rho_a = rho_prev;
       prev_m = m;
       rho_prev = rho;
+      if (!segment_may_contribute(P, rho_a, rho)) continue;
+      const float4 src = composite_segment(density, gradient_density, lut, light_volume, P, preint_table, o, d, t_prev,
+                                           rho_a, t, rho, m == 0 ? fabs(t - t_prev) / P->dt : 1.0f,
+                                           &r.shadow_samples);
       if (!(src.w > 0.0f)) continue;
 #elif VR_MODE_CLASSIFIER == VR_CLASSIFIER_TF
       if (rho < P->tf_zero_below) continue; /* zero opacity without the lookup */
@@ -247,8 +255,10 @@ static inline MarchResult march_composite(VolumeSource density, __global const f
 #endif
     if (prev_m != m_hi - 1) rho_prev = cell_density(VR_KERNEL_DENSITY, P, vol_cell_at(&P->volume, u_origin + t_a * u_dir));
     const float rho_b = cell_density(VR_KERNEL_DENSITY, P, vol_cell_at(&P->volume, u_origin + t_b * u_dir));
-    const float4 src = composite_segment(density, gradient_density, lut, light_volume, P, preint_table, o, d, t_a, rho_prev,
-                                         t_b, rho_b, fabs(t_b - t_a) / P->dt, &r.shadow_samples);
+    const float4 src = segment_may_contribute(P, rho_prev, rho_b)
+                           ? composite_segment(density, gradient_density, lut, light_volume, P, preint_table, o, d,
+                                               t_a, rho_prev, t_b, rho_b, fabs(t_b - t_a) / P->dt, &r.shadow_samples)
+                           : (float4)(0.0f);
 #if VR_MODE_COMPOSITE == VR_COMPOSITE_FORWARD
     C += (1.0f - A) * src.xyz;
     A += (1.0f - A) * src.w;

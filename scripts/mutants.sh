@@ -229,8 +229,8 @@ mutant preint-shading-point march_composite.cl "[preint]" \
   'const float3 p = o + t_b * d;' \
   "a segment shaded at its back end instead of its midpoint"
 mutant preint-entry-segment march_composite.cl "[preint]" \
-  'rho_prev, t, rho, m == 0 ? fabs(t - t_prev) / P->dt : 1.0f,' \
-  'rho_prev, t, rho, 1.0f,' \
+  'rho_a, t, rho, m == 0 ? fabs(t - t_prev) / P->dt : 1.0f,' \
+  'rho_a, t, rho, 1.0f,' \
   "the segment from the ray's entry to its first sample taken as a whole step"
 
 # Participating media (march_media.cl, common.cl, macrocell.cl)
