@@ -60,30 +60,42 @@ inline int ceil_to_int(float x) {
 }
 
 #if VR_MODE_PREINTEGRATE
-/* --preintegrate: the premultiplied contribution of the segment from the point visited before
- * (t_a, density rho_a) to the current one (t_b, rho_b), of length ratio x dt: classified from the
- * table (its front is the end nearer the eye: a going forward, b going backward), then shaded as
- * a sample at the segment's midpoint, with the gradient there: the point whose colour the segment
- * carries (the ends' gradients would light it as if it lay at either end; one fetch a segment, as
- * one a sample after post-classification). Gradient opacity scales the segment's opacity. */
-/* Whether the segment between densities rho_a and rho_b can contribute; tested at the call sites,
- * before composite_segment, which PoCL keeps out of line (a call per segment cost as much as the
- * sample's fetch: 40 of the segment's 114 instructions, most segments failing this test). */
+/* Whether the segment between densities rho_a and rho_b can contribute: the cheap test every
+ * segment takes first, inline (most fail it on a sharp TF). */
 inline int segment_may_contribute(__constant RenderParams* P, float rho_a, float rho_b) {
   return fmax(rho_a, rho_b) >= P->tf_zero_below; /* else every density between: zero opacity */
 }
 
-static inline float4 composite_segment(VolumeSource density, __global const float4* gradient_density,
-                                       __global const float4* lut, __global const float* light_volume,
-                                       __constant RenderParams* P,
-                                       __global const float4* preint_table, float3 o, float3 d, float t_a,
-                                       float rho_a, float t_b, float rho_b, float ratio, uint* shadow_samples) {
+/* --preintegrate: the premultiplied colour and opacity, unshaded, of the segment from the point
+ * visited before (density rho_a) to the current one (rho_b), its front the end nearer the eye (a
+ * going forward, b going backward): a whole step from the table; a partial one (the ray's ends,
+ * ratio x dt with ratio < 1) integrated. The call sites know which they have, and PoCL inlines
+ * the lookup only where no function around it holds the integration as well (it kept such a
+ * function out of line: 30 instructions of calls a segment). */
+inline float4 segment_whole(__global const float4* preint_table, float rho_a, float rho_b) {
 #if VR_MODE_COMPOSITE == VR_COMPOSITE_FORWARD
-  const float4 seg = preintegrated_segment(preint_table, lut, P->tf_size, rho_a, rho_b, ratio);
+  return preintegrated_lookup(preint_table, rho_a, rho_b);
 #else
-  const float4 seg = preintegrated_segment(preint_table, lut, P->tf_size, rho_b, rho_a, ratio);
+  return preintegrated_lookup(preint_table, rho_b, rho_a);
 #endif
-  if (!(seg.w > 0.0f)) return (float4)(0.0f);
+}
+
+inline float4 segment_partial(__global const float4* lut, __constant RenderParams* P, float rho_a, float rho_b,
+                              float ratio) {
+#if VR_MODE_COMPOSITE == VR_COMPOSITE_FORWARD
+  return preintegrated_partial(lut, P->tf_size, rho_a, rho_b, ratio);
+#else
+  return preintegrated_partial(lut, P->tf_size, rho_b, rho_a, ratio);
+#endif
+}
+
+/* The classified segment seg (seg.w > 0) from t_a to t_b shaded as a sample at its midpoint,
+ * with the gradient there: the point whose colour the segment carries (the ends' gradients would
+ * light it as if it lay at either end; one fetch a segment, as one a sample after
+ * post-classification). Gradient opacity scales the segment's opacity. Premultiplied. */
+static inline float4 shade_segment(VolumeSource density, __global const float4* gradient_density,
+                                   __global const float* light_volume, __constant RenderParams* P, float3 o, float3 d,
+                                   float t_a, float t_b, float4 seg, uint* shadow_samples) {
   float a = seg.w;
   float3 rgb = seg.xyz / seg.w; /* straight, as the TF's colour of a sample */
   if (P->shading_flags & (VR_SHADE_LIGHTING | VR_SHADE_GRADIENT_OPACITY)) {
@@ -113,7 +125,9 @@ static inline float4 composite_segment(VolumeSource density, __global const floa
  * in the clipped box is integrated. Segments between two samples of an empty cube are empty (the
  * ray's density between them takes values of the cube's cells only), so a leap still skips them,
  * but it takes the cube's first sample, whose segment enters the cube; after a leap the sample
- * before the next one is fetched again. */
+ * before the next one is fetched again. So are those between samples of empty cubes the walk
+ * crosses one after the other (the density along the ray is continuous, so every value between
+ * two such samples is taken in one of the cubes): a leap straight after one takes no sample. */
 static inline MarchResult march_composite(VolumeSource density, __global const float4* gradient_density,
                                           __global const float4* lut, __global const uchar* leap_codes,
                                           __global const float* light_volume, __constant RenderParams* P,
@@ -146,6 +160,7 @@ static inline MarchResult march_composite(VolumeSource density, __global const f
   int prev_m = -2;
   float rho_prev = 0.0f;
   int leap_to = 0;
+  int leapt = 0; /* the step before leapt over an empty cube */
 #endif
   while (m < m_hi && !terminated) {
     int m_end = m_hi;
@@ -157,6 +172,11 @@ static inline MarchResult march_composite(VolumeSource density, __global const f
       m_end = e < (float)m_hi ? max(ceil_to_int(e), m + 1) : m_hi;
       if (empty) {
 #if VR_MODE_PREINTEGRATE
+        if (leapt) { /* an empty cube right after one: no sample (see above) */
+          m = m_end;
+          continue;
+        }
+        leapt = 1;
         leap_to = m_end; /* after sample m */
         m_end = m + 1;
 #else
@@ -164,6 +184,10 @@ static inline MarchResult march_composite(VolumeSource density, __global const f
         continue;
 #endif
       }
+#if VR_MODE_PREINTEGRATE
+      else
+        leapt = 0;
+#endif
     }
     for (; m < m_end; ++m) {
 #if VR_MODE_COMPOSITE == VR_COMPOSITE_FORWARD
@@ -198,10 +222,10 @@ static inline MarchResult march_composite(VolumeSource density, __global const f
       prev_m = m;
       rho_prev = rho;
       if (!segment_may_contribute(P, rho_a, rho)) continue;
-      const float4 src = composite_segment(density, gradient_density, lut, light_volume, P, preint_table, o, d, t_prev,
-                                           rho_a, t, rho, m == 0 ? fabs(t - t_prev) / P->dt : 1.0f,
-                                           &r.shadow_samples);
-      if (!(src.w > 0.0f)) continue;
+      const float4 seg = m == 0 ? segment_partial(lut, P, rho_a, rho, fabs(t - t_prev) / P->dt)
+                                : segment_whole(preint_table, rho_a, rho);
+      if (!(seg.w > 0.0f)) continue;
+      const float4 src = shade_segment(density, gradient_density, light_volume, P, o, d, t_prev, t, seg, &r.shadow_samples);
 #elif VR_MODE_CLASSIFIER == VR_CLASSIFIER_TF
       if (rho < P->tf_zero_below) continue; /* zero opacity without the lookup */
       const float4 tf = tf_lookup(lut, P->tf_size, rho);
@@ -255,10 +279,12 @@ static inline MarchResult march_composite(VolumeSource density, __global const f
 #endif
     if (prev_m != m_hi - 1) rho_prev = cell_density(VR_KERNEL_DENSITY, P, vol_cell_at(&P->volume, u_origin + t_a * u_dir));
     const float rho_b = cell_density(VR_KERNEL_DENSITY, P, vol_cell_at(&P->volume, u_origin + t_b * u_dir));
-    const float4 src = segment_may_contribute(P, rho_prev, rho_b)
-                           ? composite_segment(density, gradient_density, lut, light_volume, P, preint_table, o, d,
-                                               t_a, rho_prev, t_b, rho_b, fabs(t_b - t_a) / P->dt, &r.shadow_samples)
+    const float4 seg = segment_may_contribute(P, rho_prev, rho_b)
+                           ? segment_partial(lut, P, rho_prev, rho_b, fabs(t_b - t_a) / P->dt)
                            : (float4)(0.0f);
+    const float4 src = seg.w > 0.0f ? shade_segment(density, gradient_density, light_volume, P, o, d, t_a, t_b, seg,
+                                                    &r.shadow_samples)
+                                    : (float4)(0.0f);
 #if VR_MODE_COMPOSITE == VR_COMPOSITE_FORWARD
     C += (1.0f - A) * src.xyz;
     A += (1.0f - A) * src.w;

@@ -2,7 +2,9 @@
  * compositing): a ray segment between two samples is classified from the table the host builds
  * over (front density, back density) (host/render/lut.h make_preintegration_table), so its
  * colour and opacity integrate the transfer function over every density between its ends.
- * Reads ray_sample.cl; march_composite.cl calls it. */
+ * A whole step (length dt) takes preintegrated_lookup, a partial one at an end of the ray
+ * preintegrated_partial (march_composite.cl segment_whole, segment_partial). Reads ray_sample.cl;
+ * march_composite.cl calls it. */
 
 #ifndef VR_MODE_PREINTEGRATE
 #define VR_MODE_PREINTEGRATE 0
@@ -23,23 +25,26 @@
 #define VR_PREINT_PARTIAL_STEPS 16
 #endif
 
-/* Premultiplied colour and opacity of a segment from density s_front (its end nearer the eye) to
- * s_back, of length ratio x dt: for a whole step (ratio 1) the table's entry interpolated
- * bilinearly (densities clamped to [0, 1], NaN -> 0, as tf_lookup does). A partial segment at an
- * end of the ray (ratio < 1, at most two a ray) is not in the table, which holds segments of
- * length dt: it is integrated here along its ramp in up to VR_PREINT_PARTIAL_STEPS constant slabs
- * from the 1-D table `lut` (opacity corrected for dt, so a slab of length h takes
- * 1 - (1 - a)^(h / dt)); most end segments span little density, and pow is the cost here. */
-inline float4 preintegrated_segment(__global const float4* table, __global const float4* lut, int lut_size,
-                                    float s_front, float s_back, float ratio) {
+/* Premultiplied colour and opacity of a whole step (length dt) from density s_front (its end
+ * nearer the eye) to s_back: the table's entry interpolated bilinearly (densities clamped to
+ * [0, 1], NaN -> 0, as tf_lookup does). */
+inline float4 preintegrated_lookup(__global const float4* table, float s_front, float s_back) {
   const float last = (float)(VR_PREINT_SIZE - 1);
   const float x = (s_front >= 0.0f ? fmin(s_front, 1.0f) : 0.0f) * last;
   const float y = (s_back >= 0.0f ? fmin(s_back, 1.0f) : 0.0f) * last;
   const int i = min((int)x, VR_PREINT_SIZE - 2), k = min((int)y, VR_PREINT_SIZE - 2);
   __global const float4* e = table + k * VR_PREINT_SIZE + i;
   const float fx = x - (float)i;
-  const float4 c = lerp4(lerp4(e[0], e[1], fx), lerp4(e[VR_PREINT_SIZE], e[VR_PREINT_SIZE + 1], fx), y - (float)k);
-  if (ratio == 1.0f) return c;
+  return lerp4(lerp4(e[0], e[1], fx), lerp4(e[VR_PREINT_SIZE], e[VR_PREINT_SIZE + 1], fx), y - (float)k);
+}
+
+/* A partial segment at an end of the ray (ratio < 1 of dt, at most two a ray), which the table
+ * (segments of length dt) does not hold: integrated along its ramp in up to
+ * VR_PREINT_PARTIAL_STEPS constant slabs from the 1-D table `lut` (opacity corrected for dt, so a
+ * slab of length h takes 1 - (1 - a)^(h / dt)); most end segments span little density, and pow is
+ * the cost here. */
+static float4 preintegrated_partial(__global const float4* lut, int lut_size, float s_front, float s_back,
+                                    float ratio) {
   if (!(ratio > 0.0f)) return (float4)(0.0f);
   const int steps = clamp((int)ceil(fabs(s_back - s_front) * 64.0f), 1, VR_PREINT_PARTIAL_STEPS);
   const float exponent = ratio / (float)steps;

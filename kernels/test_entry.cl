@@ -133,7 +133,9 @@ __kernel void stage_march_isosurface(__global const float* density, __global con
 __kernel void stage_preint_segment(__global const float4* table, __global const float4* lut, int lut_size,
                                    __global const float4* in, __global float4* out) {
   const size_t i = get_global_id(0);
-  out[i] = preintegrated_segment(table, lut, lut_size, in[i].x, in[i].y, in[i].z);
+  /* whole steps (ratio 1) from the table, the ray's partial end segments integrated, as the march */
+  out[i] = in[i].z == 1.0f ? preintegrated_lookup(table, in[i].x, in[i].y)
+                           : preintegrated_partial(lut, lut_size, in[i].x, in[i].y, in[i].z);
 }
 
 /* 4 pi times the Henyey-Greenstein phase (march_media.cl) at (g, cos theta) = g_cos[i]. */

@@ -213,8 +213,8 @@ mutant kernel-arg-order raymarch.cl "[args]" \
 
 # Pre-integrated classification (preintegrate.cl, march_composite.cl)
 mutant preint-front-back march_composite.cl "[preint]" \
-  'const float4 seg = preintegrated_segment(preint_table, lut, P->tf_size, rho_a, rho_b, ratio);' \
-  'const float4 seg = preintegrated_segment(preint_table, lut, P->tf_size, rho_b, rho_a, ratio);' \
+  'return preintegrated_lookup(preint_table, rho_a, rho_b);' \
+  'return preintegrated_lookup(preint_table, rho_b, rho_a);' \
   "forward segments looked up back to front"
 mutant preint-partial preintegrate.cl "[preint]" \
   'const float exponent = ratio / (float)steps;' \
@@ -229,9 +229,19 @@ mutant preint-shading-point march_composite.cl "[preint]" \
   'const float3 p = o + t_b * d;' \
   "a segment shaded at its back end instead of its midpoint"
 mutant preint-entry-segment march_composite.cl "[preint]" \
-  'rho_a, t, rho, m == 0 ? fabs(t - t_prev) / P->dt : 1.0f,' \
-  'rho_a, t, rho, 1.0f,' \
+  'segment_partial(lut, P, rho_a, rho, fabs(t - t_prev) / P->dt)' \
+  'segment_partial(lut, P, rho_a, rho, 1.0f)' \
   "the segment from the ray's entry to its first sample taken as a whole step"
+mutant preint-leap-entry march_composite.cl "[preint]" \
+  'if (leapt) { /* an empty cube right after one: no sample (see above) */' \
+  'if (1) { /* an empty cube right after one: no sample (see above) */' \
+  "every empty cube leapt without the sample whose segment enters it"
+mutant preint-leap-chain march_composite.cl "[preint]" \
+  '      else
+        leapt = 0;' \
+  '      else
+        leapt = leapt;' \
+  "an occupied cell does not end a run of empty cubes (the next one's entering segment skipped)"
 
 # Participating media (march_media.cl, common.cl, macrocell.cl)
 mutant media-step-weight march_media.cl "[media]" \

@@ -3,6 +3,7 @@
 // a TF of linear opacity and constant colour has an integral in closed form), its symmetry, the
 // reference's numerical segment integral against the same closed form, device against reference
 // in every composite mode it takes, skipping that changes no bit, and the modes it refuses.
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -241,6 +242,49 @@ TEST_CASE("pre-integrated segments of noise through a two-colour TF: front and b
     INFO("max error " << d.max_abs_error << ", mean " << d.mean_abs_error);
     CHECK(d.max_abs_error < 1e-3);  // 8e-6 measured on PoCL: a linear TF is linear in the table too
   }
+}
+
+TEST_CASE("pre-integrated skipping over runs of empty cubes changes no bit", "[device][preint]") {
+  // Two slabs across x in empty space, viewed nearly along x: a thick one whose density falls
+  // through the spike at x = 14.25 (the macrocells are 8 voxels: its cell ends at 16) and a thin
+  // one that rises and falls through it at 34.4 and 37.6 (its cell ends at 40); the cells between
+  // and beyond are empty, in runs. A step of about 3 voxels can jump from a sample before such a
+  // crossing (more than the voxel of margin around each cell's value range from the face) to one
+  // in the empty cube beyond: that segment is visible, so skipping it, or the one into the run
+  // after the thin slab, changes the image.
+  Volume v;
+  v.dims = {48, 24, 24};
+  v.density.resize(v.voxel_count());
+  for (size_t i = 0; i < v.density.size(); ++i) {
+    const float x = float(i % size_t(v.dims.x));
+    v.density[i] = 0.8f * std::max(std::clamp((15.0f - x) / 2.0f, 0.0f, 1.0f),
+                                   std::clamp(1.0f - std::fabs(x - 36.0f) / 2.5f, 0.0f, 1.0f));
+  }
+  v.source.file_spacing = {1.0, 1.0, 1.0};
+  place_in_world(v, WorldUnits::normalized);
+  const auto tf = std::make_shared<TransferFunction>(
+      make_preset_transfer_function("viridis", std::string_view("0:0,0.29:0,0.3:0.9,0.31:0,1:0")));
+  for (Composite order : {Composite::forward, Composite::backward})
+    for (bool jitter : {false, true}) {
+      RenderSettings s = preint_settings(tf);
+      s.composite = order;
+      s.jitter = jitter;
+      s.frame_index = 3;
+      s.width = 40;
+      s.height = 24;
+      s.dt = 0.06f;  // 2.9 voxels
+      s.opacity_unit_distance = 0.06f;
+      s.camera.azimuth = 80.0f;
+      s.camera.elevation = 10.0f;
+      INFO(mode_name(order) << (jitter ? ", jitter" : ""));
+      const Camera cam = make_camera(s.camera, v, s.width, s.height);
+      const Image device = test::render_device(test::device_context(), v, s, cam);
+      CHECK(test::channel_sum(device) > 1.0);
+      RenderSettings no_skip = s;
+      no_skip.empty_space_skipping = false;
+      const Image full = test::render_device(test::device_context(), v, no_skip, cam);
+      CHECK(std::memcmp(full.pixels.data(), device.pixels.data(), device.pixels.size() * sizeof(glm::vec4)) == 0);
+    }
 }
 
 TEST_CASE("pre-integration outside tf + composite is refused with one line", "[cli][preint]") {
