@@ -52,7 +52,7 @@ static float4 preintegrated_partial(__global const float4* lut, int lut_size, fl
   float T = 1.0f;
   for (int s = 0; s < steps; ++s) {
     const float4 tf = tf_lookup(lut, lut_size, lerp(s_front, s_back, ((float)s + 0.5f) / (float)steps));
-    const float a = tf.w > 0.0f ? 1.0f - pow(1.0f - fmin(tf.w, 1.0f), exponent) : 0.0f;
+    const float a = tf.w > 0.0f ? 1.0f - exp2(exponent * log2(1.0f - fmin(tf.w, 1.0f))) : 0.0f;
     C += (T * a) * tf.xyz;
     T *= 1.0f - a;
   }
