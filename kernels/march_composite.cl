@@ -52,6 +52,18 @@ inline float macrocell_leap(__global const uchar* leap_codes, __constant RenderP
   return m_xy < m_face.z ? m_xy : m_face.z;
 }
 
+/* Whether the walk's points m_a and m_b (in samples, fractional) lie in one macrocell and it is
+ * empty: the ray's density between them then takes that cell's values only, of zero opacity
+ * (rounding across a face errs by far less than the voxel of margin each cell's range has). */
+inline int macrocell_empty_between(__global const uchar* leap_codes, __constant RenderParams* P,
+                                   const MacrocellWalk* w, float m_a, float m_b) {
+  const int4 g = P->macro_dims;
+  const int3 a = clamp(convert_int3(w->u0 + m_a * w->du), (int3)(0), g.xyz - 1);
+  const int3 b = clamp(convert_int3(w->u0 + m_b * w->du), (int3)(0), g.xyz - 1);
+  if (any(a != b)) return 0;
+  return leap_codes[a.x + g.x * (a.y + g.y * a.z)] < 128;
+}
+
 /* ceil(x) as an int for x in (-1, INT_MAX): conversion and a compare, where ceil itself is a
  * libm-style sequence on some devices. */
 inline int ceil_to_int(float x) {
@@ -160,7 +172,15 @@ static inline MarchResult march_composite(VolumeSource density, __global const f
   int prev_m = -2;
   float rho_prev = 0.0f;
   int leap_to = 0;
-  int leapt = 0; /* the step before leapt over an empty cube */
+  /* The ray's ends in the walk's samples: where it enters (in visiting order) and leaves. */
+#if VR_MODE_COMPOSITE == VR_COMPOSITE_FORWARD
+  const float m_entry = -j, m_exit = (ray->t_end - t_first) / P->dt;
+#else
+  const float m_entry = (t_first - ray->t_end) / P->dt, m_exit = (float)(count - 1) + j;
+#endif
+  /* The step before leapt over an empty cube; at the start: the entry point lies in sample 0's
+   * macrocell, which is empty, so the entry segment is empty and the cube needs no sample. */
+  int leapt = skipping && m_lo == 0 && macrocell_empty_between(leap_codes, P, &walk, m_entry, 0.0f);
 #endif
   while (m < m_hi && !terminated) {
     int m_end = m_hi;
@@ -270,8 +290,10 @@ static inline MarchResult march_composite(VolumeSource density, __global const f
 #endif
   }
 #if VR_MODE_PREINTEGRATE
-  /* The partial segment from the last sample visited to the ray's end in that direction. */
-  if (!terminated && count > 0) {
+  /* The partial segment from the last sample visited to the ray's end in that direction (none
+   * where both lie in one empty macrocell). */
+  if (!terminated && count > 0 &&
+      !(skipping && macrocell_empty_between(leap_codes, P, &walk, (float)(m_hi - 1), m_exit))) {
 #if VR_MODE_COMPOSITE == VR_COMPOSITE_FORWARD
     const float t_a = t_start + ((float)(count - 1) + j) * P->dt, t_b = ray->t_end;
 #else

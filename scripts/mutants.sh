@@ -242,6 +242,10 @@ mutant preint-leap-chain march_composite.cl "[preint]" \
   '      else
         leapt = leapt;' \
   "an occupied cell does not end a run of empty cubes (the next one's entering segment skipped)"
+mutant preint-end-cell march_composite.cl "[preint]" \
+  'return leap_codes[a.x + g.x * (a.y + g.y * a.z)] < 128;' \
+  'return 1;' \
+  "a ray's end segment skipped where it shares a macrocell with its sample, empty or not"
 
 # Participating media (march_media.cl, common.cl, macrocell.cl)
 mutant media-step-weight march_media.cl "[media]" \
