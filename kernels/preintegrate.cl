@@ -19,7 +19,7 @@
 #define VR_PREINT_ARG
 #endif
 
-/* A partial segment's sub-steps (preintegrated_segment): one per 1/64 of density it spans, at
+/* A partial segment's sub-steps (preintegrated_partial): one per 1/64 of density it spans, at
  * most this many; a constant segment is one slab, exact. */
 #ifndef VR_PREINT_PARTIAL_STEPS
 #define VR_PREINT_PARTIAL_STEPS 16
